@@ -167,6 +167,12 @@ impl JointCurve {
     }
 
     fn check_monotone(&self) -> Result<(), Error> {
+        // Sufficient and cheap: t'(u) = 5 Σ (tᵢ₊₁ − tᵢ) B⁴ᵢ(u) > 0 on [0, 1] when every
+        // difference is ≥ 0 and the first and last are > 0 (B⁴₀(0) = B⁴₄(1) = 1).
+        let d: [f64; 5] = std::array::from_fn(|i| self.t[i + 1] - self.t[i]);
+        if d.iter().all(|&v| v >= 0.0) && d[0] > 0.0 && d[4] > 0.0 {
+            return Ok(());
+        }
         // min of t'(u) over [0, 1] is at an end or at a root of t''(u).
         let mut crit = [0.0; MAX_DEGREE];
         let n = roots_in(&self.tu[2], 0.0, 1.0, &mut crit);
@@ -310,18 +316,34 @@ impl JointCurve {
     /// Outside `[start_time, end_time]` the joint is at rest at its end position.
     #[inline]
     pub fn state_at(&self, time: f64) -> JointState {
-        self.state_from(time, f64::NAN).0
+        self.state_near(time, f64::NAN).0
     }
 
-    /// `dt/du` at curve parameter `u` (scaled time) \[s\].
+    /// [`Self::state_near`] for a time close to an earlier evaluation at `previous_time` that
+    /// returned `previous_phase`: the guess is the first-order prediction
+    /// `u + (time − previous_time) / t_u(u)`, which saves Newton steps when sampling a
+    /// trajectory in order or refining a time. Pass NaN as the phase for a cold start.
     #[inline]
-    pub(crate) fn time_slope(&self, u: f64) -> f64 {
-        self.tu[1].eval(u)
+    pub fn state_after(
+        &self,
+        time: f64,
+        previous_time: f64,
+        previous_phase: f64,
+    ) -> (JointState, f64) {
+        let guess = if previous_phase > 0.0 && previous_phase < 1.0 {
+            previous_phase + (time - previous_time) / self.tu[1].eval(previous_phase)
+        } else {
+            f64::NAN
+        };
+        self.state_near(time, guess)
     }
 
-    /// State at `time`, warm-starting the inversion at `guess`; returns the phase too.
+    /// [`Self::state_at`] with the time inversion warm-started at the curve parameter `guess`
+    /// (e.g. the phase returned for a nearby time; NaN for a cold start); returns the state and
+    /// the phase `u(time)`. The result does not depend on the guess beyond the inversion's
+    /// [`PHASE_TOLERANCE`]; a good guess saves Newton steps when sampling densely.
     #[inline]
-    pub(crate) fn state_from(&self, time: f64, guess: f64) -> (JointState, f64) {
+    pub fn state_near(&self, time: f64, guess: f64) -> (JointState, f64) {
         if time < self.start_time() {
             return (rest(self.p[0]), 0.0);
         }

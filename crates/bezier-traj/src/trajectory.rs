@@ -224,12 +224,7 @@ impl Trajectory {
                 let s = match m {
                     JointMotion::Curve(c) => {
                         let t = out.time[k];
-                        let guess = if u_prev > 0.0 && u_prev < 1.0 {
-                            u_prev + (t - t_prev) / c.time_slope(u_prev)
-                        } else {
-                            f64::NAN
-                        };
-                        let (s, u) = c.state_from(t, guess);
+                        let (s, u) = c.state_after(t, t_prev, u_prev);
                         (u_prev, t_prev) = (u, t);
                         s
                     }

@@ -66,7 +66,10 @@ proptest! {
         let back = c.phase_at(t);
         // The inversion is exact to the tolerance in u (rounding of t(u) itself adds ~1e-16/t').
         prop_assert!((back - u).abs() <= PHASE_TOLERANCE, "u {} -> t {} -> u {}", u, t, back);
-        prop_assert!((c.point_at_phase(back).0 - t).abs() < 1e-12);
+        // In time, the error is at most the tolerance in u times dt/du ≤ 5·(t₅ − t₀)
+        // (a bound of 1e-12 s alone failed for dt/du ≈ 12 s; the regression file keeps the case).
+        let slope_bound = 5.0 * (c.end_time() - c.start_time());
+        prop_assert!((c.point_at_phase(back).0 - t).abs() < PHASE_TOLERANCE * slope_bound + 1e-14);
     }
 
     #[test]

@@ -3,7 +3,8 @@
 //! [`Urdf`] parses and checks a robot description; [`Urdf::chain`] builds a validated,
 //! immutable [`Model`] of the serial chain from a named base link to a named tip link, and
 //! [`Model::make_data`] gives the scratch [`Data`] that the kernels ([`forward`],
-//! [`forward_with_jacobian`], [`jacobian_at_point`], [`point_velocity`], [`link_poses`]) write
+//! [`forward_with_jacobian`], [`jacobian_at_point`], [`point_velocity`],
+//! [`point_acceleration`], [`link_poses`]) write
 //! into without allocating. Poses are in the base link's frame even when the base is not the
 //! URDF's root. A tool frame fixed to the tip ([`Model::with_tool`]) moves the evaluated point,
 //! e.g. to the centre of a ball held in the hand.
@@ -56,8 +57,9 @@ pub mod strategies;
 
 pub use error::Error;
 pub use model::{
-    ChainJoint, ChainLink, Data, JointKind, JointLimits, Model, PointVelocity, forward,
-    forward_with_jacobian, jacobian_at_point, link_poses, point_velocity,
+    ChainJoint, ChainLink, Data, JointKind, JointLimits, Model, PointAcceleration, PointVelocity,
+    forward, forward_with_jacobian, jacobian_at_point, link_poses, point_acceleration,
+    point_velocity,
 };
 pub use pose::Pose;
 pub use urdf::Urdf;

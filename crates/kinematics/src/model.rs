@@ -472,6 +472,85 @@ pub fn point_velocity(
     })
 }
 
+/// Velocity and acceleration of a point fixed in the tool (tip) frame, in the base frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointAcceleration {
+    /// Position, velocity and tool pose, as [`point_velocity`] gives them.
+    pub velocity: PointVelocity,
+    /// The point's linear acceleration `J(q) q'' + J'(q, q') q'` \[m/s²\].
+    pub linear: Vector3<f64>,
+    /// The tool's angular acceleration \[rad/s²\].
+    pub angular: Vector3<f64>,
+}
+
+/// Velocity and acceleration of a point fixed in the tool (tip) frame, without forming `J` or
+/// its time derivative: one outward pass over the chain.
+///
+/// Body `i` (after joint `i`) has angular velocity `ωᵢ = ωᵢ₋₁ + zᵢ q'ᵢ` and angular
+/// acceleration `αᵢ = αᵢ₋₁ + zᵢ q''ᵢ + ωᵢ₋₁ × zᵢ q'ᵢ` for a revolute joint (`zᵢ` is fixed in
+/// body `i−1`); the acceleration of a point moves from body origin to body origin by the rigid
+/// transfer `a + α × r + ω × (ω × r)`, and a prismatic joint adds `2 ωᵢ₋₁ × zᵢ q'ᵢ + zᵢ q''ᵢ`
+/// \[Siciliano2009\] §7.5. The result is the time derivative of [`point_velocity`] along any
+/// trajectory with these `q`, `q'`, `q''`.
+///
+/// `q`, `qd`, `qdd`: joint positions, velocities and accelerations, length `model.dof()`;
+/// `point`: tip-frame coordinates \[m\].
+pub fn point_acceleration(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    point: &Point3<f64>,
+) -> Result<PointAcceleration, Error> {
+    model.check("q", q)?;
+    model.check("qd", qd)?;
+    model.check("qdd", qdd)?;
+    data.check_model(model)?;
+    model.run::<true, false>(data, q);
+    let p = data.tip.transform_point(point);
+    // State of the current body's reference point `b` (the base origin first).
+    let (mut b, mut v, mut a) = (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
+    let (mut w, mut alpha) = (Vector3::zeros(), Vector3::zeros());
+    for (i, j) in model.joints.iter().enumerate() {
+        let (z, o) = (data.axes[i], data.origins[i]);
+        // The joint origin is fixed in the previous body: rigid transfer from `b` to `o`.
+        let r = o - b;
+        let wr = w.cross(&r);
+        v += wr;
+        a += alpha.cross(&r) + w.cross(&wr);
+        b = o;
+        match j.kind {
+            JointKind::Prismatic => {
+                let d = z * q[i];
+                let wd = w.cross(&d);
+                let wz = w.cross(&z);
+                v += wd + z * qd[i];
+                a += alpha.cross(&d) + w.cross(&wd) + wz * (2.0 * qd[i]) + z * qdd[i];
+                b += d;
+            }
+            _ => {
+                alpha += z * qdd[i] + w.cross(&z) * qd[i];
+                w += z * qd[i];
+            }
+        }
+    }
+    let r = p.coords - b;
+    let wr = w.cross(&r);
+    v += wr;
+    a += alpha.cross(&r) + w.cross(&wr);
+    Ok(PointAcceleration {
+        velocity: PointVelocity {
+            position: p,
+            linear: v,
+            angular: w,
+            tool: data.tip,
+        },
+        linear: a,
+        angular: alpha,
+    })
+}
+
 /// Poses of every chain link (see [`Model::links`]) in the base frame.
 pub fn link_poses<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d [Pose], Error> {
     model.check("q", q)?;

@@ -322,6 +322,74 @@ proptest! {
     }
 }
 
+/// Velocity of `point` along `q(τ) = q + qd·τ + qdd·τ²/2` at `τ`.
+fn velocity_along(
+    m: &Model,
+    (q, qd, qdd): (&[f64], &[f64], &[f64]),
+    tau: f64,
+    point: &Point3<f64>,
+) -> Vector3<f64> {
+    let mut d = m.make_data();
+    let qt: Vec<f64> = (0..q.len())
+        .map(|i| q[i] + qd[i] * tau + 0.5 * qdd[i] * tau * tau)
+        .collect();
+    let qdt: Vec<f64> = (0..q.len()).map(|i| qd[i] + qdd[i] * tau).collect();
+    point_velocity(m, &mut d, &qt, &qdt, point).unwrap().linear
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    #[test]
+    fn point_acceleration_is_the_time_derivative_of_point_velocity(
+        q in mixed_q(),
+        qd in prop::collection::vec(-2.0..2.0f64, 5),
+        qdd in prop::collection::vec(-5.0..5.0f64, 5),
+    ) {
+        let m = mixed();
+        let mut d = m.make_data();
+        let point = Point3::new(0.02, -0.03, 0.05);
+        let acc = point_acceleration(&m, &mut d, &q, &qd, &qdd, &point).unwrap();
+        let pv = point_velocity(&m, &mut d, &q, &qd, &point).unwrap();
+        // The same sums in another order: equal to rounding.
+        prop_assert!((acc.velocity.linear - pv.linear).norm() < 1e-14);
+        prop_assert_eq!(acc.velocity.angular, pv.angular);
+        prop_assert_eq!(acc.velocity.position, pv.position);
+        // Central difference in time: truncation O(h² |v'''|) ~ 1e-9, rounding ~ 1e-16/h.
+        let h = 1e-5;
+        let path = (&q[..], &qd[..], &qdd[..]);
+        let fd = (velocity_along(&m, path, h, &point) - velocity_along(&m, path, -h, &point))
+            / (2.0 * h);
+        prop_assert!((acc.linear - fd).norm() < 1e-7 * (1.0 + fd.norm()), "{} vs {}", acc.linear, fd);
+    }
+}
+
+#[test]
+fn point_acceleration_of_a_spinning_arm_is_centripetal_plus_tangential() {
+    // One joint about z at the origin, tip 0.5 m along x: at q = 0 the tip is at (0.5, 0, 0).
+    let m = Model::from_urdf_str(&planar(&[0.5]), "l0", "tip").unwrap();
+    let mut d = m.make_data();
+    let (w, alpha) = (3.0, -2.0);
+    let acc = point_acceleration(&m, &mut d, &[0.0], &[w], &[alpha], &Point3::origin()).unwrap();
+    // a = α × r + ω × (ω × r) = (−ω² r, α r, 0).
+    let expected = Vector3::new(-w * w * 0.5, alpha * 0.5, 0.0);
+    assert_relative_eq!(acc.linear, expected, epsilon = 1e-14);
+    assert_relative_eq!(acc.angular, Vector3::new(0.0, 0.0, alpha), epsilon = 1e-15);
+    assert_relative_eq!(
+        acc.velocity.linear,
+        Vector3::new(0.0, w * 0.5, 0.0),
+        epsilon = 1e-15
+    );
+    let bad = point_acceleration(&m, &mut d, &[0.0], &[w], &[f64::NAN], &Point3::origin());
+    assert!(matches!(
+        bad,
+        Err(Error::NonFiniteInput {
+            what: "qdd",
+            index: 0
+        })
+    ));
+}
+
 #[test]
 fn tool_frame_moves_the_evaluated_point() {
     let tool = Pose::from_xyz_rpy([0.0, 0.05, 0.1], [0.0, 1.0, 0.0]);

@@ -1,0 +1,134 @@
+//! The crate's error type.
+
+use crate::prediction::ReleaseState;
+
+/// Everything that can go wrong when building a configuration or forward model, or predicting a
+/// throw.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The robot model refused an input (e.g. a joint vector of the wrong length).
+    #[error(transparent)]
+    Kinematics(#[from] kinematics::Error),
+    /// A joint curve could not be built (e.g. its time coordinates do not increase).
+    #[error("joint {joint:?}: {source}")]
+    Curve {
+        /// The joint's name.
+        joint: String,
+        /// Why the curve was refused.
+        source: bezier_traj::Error,
+    },
+    /// Building or exporting a trajectory failed.
+    #[error(transparent)]
+    Trajectory(#[from] bezier_traj::Error),
+    /// A number that must be finite is NaN or infinite.
+    #[error("{what} is not finite ({value})")]
+    NonFinite {
+        /// Which input.
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// A setting outside its valid range.
+    #[error("{what} = {value} is invalid: {reason}")]
+    InvalidSetting {
+        /// Which setting.
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+        /// What it must satisfy.
+        reason: &'static str,
+    },
+    /// A configuration that does not list the robot's chain joints in chain order.
+    #[error(
+        "configuration joint {index} is {got:?}, but the chain's joint {index} is {expected:?}"
+    )]
+    JointMismatch {
+        /// Position in the chain.
+        index: usize,
+        /// The chain's joint name there.
+        expected: String,
+        /// The configuration's joint name there.
+        got: String,
+    },
+    /// A configuration with a different number of joints than the chain.
+    #[error("configuration has {got} joints, the chain has {expected}")]
+    JointCount {
+        /// The chain's joint count.
+        expected: usize,
+        /// The configuration's joint count.
+        got: usize,
+    },
+    /// A joint entry in a configuration file that is not exactly one of `active`, `aiming`,
+    /// `fixed`.
+    #[error(
+        "joint {joint:?}: give exactly one of \"active\", \"aiming\" or \"fixed\" ({found} given)"
+    )]
+    JointRole {
+        /// The joint's name.
+        joint: String,
+        /// How many roles were given.
+        found: usize,
+    },
+    /// A configuration without active joints: nothing would move.
+    #[error("a throw configuration needs at least one active joint")]
+    NoActiveJoint,
+    /// A configuration whose joint roles differ from the ones an encoding was built for.
+    #[error("joint {joint:?} is {got} in this configuration but {expected} in the encoding")]
+    RoleMismatch {
+        /// The joint's name.
+        joint: String,
+        /// Its role in the encoding.
+        expected: &'static str,
+        /// Its role in the configuration.
+        got: &'static str,
+    },
+    /// A buffer or vector of the wrong length.
+    #[error("{what}: expected length {expected}, got {got}")]
+    DimensionMismatch {
+        /// Which buffer.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Actual length.
+        got: usize,
+    },
+    /// The hand never moves forward along its aperture axis, so there is no release instant.
+    #[error(
+        "the hand never moves along its aperture axis (peak speed {peak_speed} m/s): no release"
+    )]
+    NoRelease {
+        /// The largest speed along the aperture axis found \[m/s\] (≤ 0).
+        peak_speed: f64,
+    },
+    /// The released ball never comes down through the bin height `h` (Eq. 6 has no
+    /// descending root ahead in time).
+    #[error("the ball never comes down through z = {bin_height} m (highest point {apex_height} m)")]
+    NoLanding {
+        /// The release state, for diagnosis.
+        release: Box<ReleaseState>,
+        /// The highest point of the flight \[m\].
+        apex_height: f64,
+        /// The bin height \[m\].
+        bin_height: f64,
+    },
+    /// Reading a configuration file failed.
+    #[error("reading {path}")]
+    Io {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A configuration file or string is not valid JSON for its type.
+    #[error("parsing a throw configuration: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+pub(crate) fn check_finite(what: &'static str, value: f64) -> Result<f64, Error> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Error::NonFinite { what, value })
+    }
+}

@@ -1,0 +1,594 @@
+//! The forward model `g(c)` (§3, Fig. 4): configuration → joint trajectory → tracking →
+//! kinematics → release → flight → measuring.
+
+use bezier_traj::JointMotion;
+use kinematics::nalgebra::{Point3, Vector3};
+use kinematics::{Model, forward, point_acceleration, point_velocity};
+use serde::{Deserialize, Serialize};
+
+use crate::config::{ReleaseRule, ThrowConfiguration, check_names};
+use crate::encoding::Encoding;
+use crate::error::{Error, check_finite};
+use crate::prediction::{HandTrace, Prediction, ReleaseState};
+use crate::search::brent_root;
+use crate::stages::{Flight, Measuring, Release, Tracking, dot};
+
+/// How the hand's velocity is obtained along the sampled trajectory.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Differentiation {
+    /// `J(q) q'` with the analytic joint velocities of the Bézier curves. Default.
+    #[default]
+    Jacobian,
+    /// The paper's: central differences of the sampled hand positions (one-sided at the ends).
+    Differencing,
+}
+
+/// How the release instant (the peak of the speed along the aperture axis) is searched for.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum PeakSearch {
+    /// The default: the exact local maximum, so that `g` is smooth in `c`.
+    ///
+    /// The speed along the aperture axis `s(t) = v·a` and its analytic time derivative
+    /// `s' = a_p·a + v·(ω × a)` (point acceleration `a_p`, angular velocity `ω`) are evaluated
+    /// on an equally spaced grid over the throw. Every grid interval where `s'`
+    /// changes sign from `+` to `−` brackets a local maximum; Brent's method finds the root of
+    /// `s'` in it to 1e-12 s, and the highest of these maxima is the release. Because the
+    /// brackets come from the sign of `s'` rather than from the best sample, a coarse grid finds
+    /// every maximum wider than its spacing.
+    Refined {
+        /// Grid intervals per duration of the shortest active joint motion (the grid's spacing
+        /// is that duration over `grid_points`). Default: 12.
+        grid_points: usize,
+    },
+    /// The paper's (§2-3): sample at `oversampling × control_rate_hz` and take the best sample.
+    Sampled {
+        /// The robot's control rate \[Hz\]. Default: 100.
+        control_rate_hz: f64,
+        /// Samples per control tick. Default: 4 (the paper's).
+        oversampling: u32,
+        /// How the hand velocity at the samples is obtained. Default: `Jacobian`.
+        velocity: Differentiation,
+    },
+}
+
+impl Default for PeakSearch {
+    fn default() -> Self {
+        PeakSearch::Refined { grid_points: 12 }
+    }
+}
+
+impl PeakSearch {
+    /// The paper's search: 4 × 100 Hz, best sample, with the velocity from `velocity`.
+    pub fn paper(velocity: Differentiation) -> PeakSearch {
+        PeakSearch::Sampled {
+            control_rate_hz: 100.0,
+            oversampling: 4,
+            velocity,
+        }
+    }
+}
+
+/// Settings of the forward model: the scene, the hand, the peak search and each stage's model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ForwardModelConfig {
+    /// Gravitational acceleration `g` \[m/s²\], > 0. Default: 9.81.
+    pub gravity: f64,
+    /// Height `h` of the bin's opening above the floor \[m\] (Eq. 6). Default: 0.34 (the paper's
+    /// bin, §7.4).
+    pub bin_height: f64,
+    /// The hand's aperture axis in the tool frame (normalised when the model is built).
+    /// Default: `[1, 0, 0]`, the tool frame's x axis.
+    pub aperture_axis: [f64; 3],
+    /// How the release instant is found. Default: [`PeakSearch::Refined`] with 12 intervals.
+    pub search: PeakSearch,
+    /// Tracking stage. Default: exact.
+    pub tracking: Tracking,
+    /// Release stage. Default: ideal.
+    pub release: Release,
+    /// Flight stage. Default: vacuum.
+    pub flight: Flight,
+    /// Measuring stage. Default: exact.
+    pub measuring: Measuring,
+}
+
+impl Default for ForwardModelConfig {
+    fn default() -> Self {
+        ForwardModelConfig {
+            gravity: 9.81,
+            bin_height: 0.34,
+            aperture_axis: [1.0, 0.0, 0.0],
+            search: PeakSearch::default(),
+            tracking: Tracking::default(),
+            release: Release::default(),
+            flight: Flight::default(),
+            measuring: Measuring::default(),
+        }
+    }
+}
+
+impl ForwardModelConfig {
+    /// Checks every setting.
+    pub fn validate(&self) -> Result<(), Error> {
+        check_finite("gravity", self.gravity)?;
+        if self.gravity <= 0.0 {
+            return Err(Error::InvalidSetting {
+                what: "gravity",
+                value: self.gravity,
+                reason: "must be > 0 m/s²",
+            });
+        }
+        check_finite("bin height", self.bin_height)?;
+        for v in self.aperture_axis {
+            check_finite("aperture axis", v)?;
+        }
+        let norm = dot(&self.aperture_axis, &self.aperture_axis).sqrt();
+        if norm < 1e-9 {
+            return Err(Error::InvalidSetting {
+                what: "aperture axis length",
+                value: norm,
+                reason: "must be a nonzero vector",
+            });
+        }
+        match self.search {
+            PeakSearch::Refined { grid_points } => {
+                if !(2..=100_000).contains(&grid_points) {
+                    return Err(Error::InvalidSetting {
+                        what: "grid points",
+                        value: grid_points as f64,
+                        reason: "must be in 2..=100000",
+                    });
+                }
+            }
+            PeakSearch::Sampled {
+                control_rate_hz,
+                oversampling,
+                ..
+            } => {
+                check_finite("control rate", control_rate_hz)?;
+                if control_rate_hz <= 0.0 || oversampling == 0 {
+                    return Err(Error::InvalidSetting {
+                        what: "control rate × oversampling",
+                        value: control_rate_hz * f64::from(oversampling),
+                        reason: "must be > 0 Hz",
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The forward model `g(c)`: predicts where a throw configuration lands (§3).
+///
+/// Built from the robot's chain with its tool frame at the ball's centre
+/// ([`kinematics::Model::with_tool`]) and a [`ForwardModelConfig`]. Immutable and
+/// `Send + Sync`; evaluate it with a [`ForwardData`] per thread ([`Self::make_data`]).
+#[derive(Clone, Debug)]
+pub struct ForwardModel {
+    model: Model,
+    config: ForwardModelConfig,
+    /// Unit aperture axis in the tool frame.
+    axis: Vector3<f64>,
+}
+
+/// Scratch space for one [`ForwardModel`]; one per thread.
+#[derive(Clone, Debug)]
+pub struct ForwardData {
+    kin: kinematics::Data,
+    motions: Vec<JointMotion>,
+    phases: Vec<(f64, f64)>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    /// Refined search: `(t, s, s')` on the grid.
+    grid: Vec<(f64, f64, f64)>,
+    /// Differencing search: positions and axes at the samples.
+    points: Vec<(Vector3<f64>, Vector3<f64>)>,
+}
+
+/// The hand at one instant.
+#[derive(Clone, Copy, Debug)]
+struct HandSample {
+    time: f64,
+    position: Vector3<f64>,
+    velocity: Vector3<f64>,
+    axis: Vector3<f64>,
+    /// Speed along the aperture axis.
+    speed: f64,
+    /// Its time derivative (NaN when not computed).
+    slope: f64,
+}
+
+fn arr(v: &Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+impl ForwardModel {
+    /// A forward model of `model` (tool frame at the ball's centre) with `config`.
+    pub fn new(model: Model, config: ForwardModelConfig) -> Result<ForwardModel, Error> {
+        config.validate()?;
+        let axis = Vector3::from(config.aperture_axis).normalize();
+        Ok(ForwardModel {
+            model,
+            config,
+            axis,
+        })
+    }
+
+    /// The robot's chain.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &ForwardModelConfig {
+        &self.config
+    }
+
+    /// Scratch space sized for this model (allocates; reuse it across predictions).
+    pub fn make_data(&self) -> ForwardData {
+        let n = self.model.dof();
+        ForwardData {
+            kin: self.model.make_data(),
+            motions: vec![JointMotion::Constant(0.0); n],
+            phases: vec![(0.0, f64::NAN); n],
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            qdd: vec![0.0; n],
+            grid: Vec::new(),
+            points: Vec::new(),
+        }
+    }
+
+    /// One-shot prediction with its own scratch space (allocates; see [`Self::predict_with`]).
+    pub fn predict(&self, config: &ThrowConfiguration) -> Result<Prediction, Error> {
+        self.predict_with(&mut self.make_data(), config)
+    }
+
+    /// Predicts where `config` lands, `g(c)`, reusing `data`; no allocation after the first call
+    /// with a given search setting.
+    pub fn predict_with(
+        &self,
+        data: &mut ForwardData,
+        config: &ThrowConfiguration,
+    ) -> Result<Prediction, Error> {
+        self.load(data, config)?;
+        self.run(data, config.duration(), config.release())
+    }
+
+    /// Predicts where the flat parameter vector `x` of `encoding` lands, without building a
+    /// [`ThrowConfiguration`]: the planner's hot path. No allocation after the first call.
+    pub fn predict_encoded(
+        &self,
+        data: &mut ForwardData,
+        encoding: &Encoding,
+        x: &[f64],
+    ) -> Result<Prediction, Error> {
+        self.check_data(data)?;
+        check_names(
+            &self.model,
+            encoding.joint_names().iter().map(String::as_str),
+        )?;
+        let duration = encoding.motions_into(x, &mut data.motions)?;
+        self.run(data, duration, encoding.release())
+    }
+
+    /// [`Self::predict`] plus the hand sampled at `rate_hz` over the throw, for plots. The trace
+    /// is returned even when the ball does not land (`prediction` is then the error).
+    pub fn predict_with_trace(
+        &self,
+        config: &ThrowConfiguration,
+        rate_hz: f64,
+    ) -> Result<(Result<Prediction, Error>, HandTrace), Error> {
+        let mut data = self.make_data();
+        let trace = self.hand_trace(&mut data, config, rate_hz)?;
+        Ok((self.predict_with(&mut data, config), trace))
+    }
+
+    /// The hand (ball centre) sampled at `rate_hz` at `k / rate` for `k = 0 ..= ceil(T·rate)`.
+    pub fn hand_trace(
+        &self,
+        data: &mut ForwardData,
+        config: &ThrowConfiguration,
+        rate_hz: f64,
+    ) -> Result<HandTrace, Error> {
+        check_finite("trace rate", rate_hz)?;
+        if rate_hz <= 0.0 {
+            return Err(Error::InvalidSetting {
+                what: "trace rate",
+                value: rate_hz,
+                reason: "must be > 0 Hz",
+            });
+        }
+        self.load(data, config)?;
+        let n = tick_count(config.duration(), rate_hz);
+        let mut trace = HandTrace::default();
+        for k in 0..n {
+            let h = self.hand_at(data, k as f64 / rate_hz, false)?;
+            trace.time.push(h.time);
+            trace.position.push(arr(&h.position));
+            trace.velocity.push(arr(&h.velocity));
+            trace.aperture_axis.push(arr(&h.axis));
+            trace.speed_along_axis.push(h.speed);
+        }
+        Ok(trace)
+    }
+
+    fn check_data(&self, data: &ForwardData) -> Result<(), Error> {
+        if data.q.len() != self.model.dof() {
+            return Err(Error::DimensionMismatch {
+                what: "forward data (made for another model)",
+                expected: self.model.dof(),
+                got: data.q.len(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Writes the configuration's joint motions into `data`.
+    fn load(&self, data: &mut ForwardData, config: &ThrowConfiguration) -> Result<(), Error> {
+        self.check_data(data)?;
+        config.check_chain(&self.model)?;
+        for (m, j) in data.motions.iter_mut().zip(config.joints()) {
+            *m = j.role.motion().map_err(|source| Error::Curve {
+                joint: j.name.clone(),
+                source,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// The pipeline after the joint motions are loaded.
+    fn run(
+        &self,
+        data: &mut ForwardData,
+        duration: f64,
+        rule: &ReleaseRule,
+    ) -> Result<Prediction, Error> {
+        data.phases.fill((0.0, f64::NAN));
+        let peak = match self.config.search {
+            PeakSearch::Refined { grid_points } => {
+                self.refined_peak(data, duration, grid_points)?
+            }
+            PeakSearch::Sampled {
+                control_rate_hz,
+                oversampling,
+                velocity,
+            } => {
+                let rate = control_rate_hz * f64::from(oversampling);
+                self.sampled_peak(data, duration, rate, velocity)?
+            }
+        };
+        if peak.speed.is_nan() || peak.speed <= 0.0 {
+            return Err(Error::NoRelease {
+                peak_speed: peak.speed,
+            });
+        }
+        let (v, a) = (arr(&peak.velocity), arr(&peak.axis));
+        let release = ReleaseState {
+            time: peak.time,
+            position: arr(&peak.position),
+            velocity: self.config.release.ball_velocity(rule.velocity, v, a),
+            hand_velocity: v,
+            aperture_axis: a,
+            speed_along_axis: peak.speed,
+        };
+        let (g, h) = (self.config.gravity, self.config.bin_height);
+        let flight = self
+            .config
+            .flight
+            .fly(release.position, release.velocity, g, h)
+            .map_err(|apex_height| Error::NoLanding {
+                release: Box::new(release),
+                apex_height,
+                bin_height: h,
+            })?;
+        let landing = self
+            .config
+            .measuring
+            .measure([flight.impact[0], flight.impact[1]]);
+        Ok(Prediction {
+            release,
+            flight,
+            landing,
+        })
+    }
+
+    /// The hand at `time`: tracking stage, then kinematics (with the acceleration when `slope`).
+    fn hand_at(&self, data: &mut ForwardData, time: f64, slope: bool) -> Result<HandSample, Error> {
+        let ForwardData {
+            kin,
+            motions,
+            phases,
+            q,
+            qd,
+            qdd,
+            ..
+        } = data;
+        self.config
+            .tracking
+            .joint_states(motions, phases, time, (q, qd, qdd));
+        let origin = Point3::origin();
+        let (pv, s_dot) = if slope {
+            let pa = point_acceleration(&self.model, kin, q, qd, qdd, &origin)?;
+            let axis = pa.velocity.tool.rotation * self.axis;
+            // s' = d/dt (v·a) = a_p·a + v·(ω × a).
+            let s_dot =
+                pa.linear.dot(&axis) + pa.velocity.linear.dot(&pa.velocity.angular.cross(&axis));
+            (pa.velocity, s_dot)
+        } else {
+            (point_velocity(&self.model, kin, q, qd, &origin)?, f64::NAN)
+        };
+        let axis = pv.tool.rotation * self.axis;
+        Ok(HandSample {
+            time,
+            position: pv.position.coords,
+            velocity: pv.linear,
+            axis,
+            speed: pv.linear.dot(&axis),
+            slope: s_dot,
+        })
+    }
+
+    /// [`PeakSearch::Refined`].
+    fn refined_peak(
+        &self,
+        data: &mut ForwardData,
+        duration: f64,
+        per_motion: usize,
+    ) -> Result<HandSample, Error> {
+        // `per_motion` intervals over the shortest active motion, the same spacing throughout.
+        let shortest = data
+            .motions
+            .iter()
+            .filter_map(|m| match m {
+                JointMotion::Curve(c) => Some(c.end_time()),
+                JointMotion::Constant(_) => None,
+            })
+            .fold(duration, f64::min);
+        let n =
+            ((per_motion as f64 * duration / shortest).ceil() as usize).clamp(per_motion, 100_000);
+        data.grid.clear();
+        let mut best = self.hand_at(data, 0.0, true)?;
+        data.grid.push((0.0, best.speed, best.slope));
+        for j in 1..=n {
+            let h = self.hand_at(data, duration * j as f64 / n as f64, true)?;
+            data.grid.push((h.time, h.speed, h.slope));
+            if h.speed > best.speed {
+                best = h;
+            }
+        }
+        for j in 0..n {
+            let ((ta, sa, da), (tb, sb, db)) = (data.grid[j], data.grid[j + 1]);
+            if !(da > 0.0 && db <= 0.0) {
+                continue;
+            }
+            // First guess: the maximum of the cubic Hermite interpolant of s on the bracket.
+            let tg = ta + (tb - ta) * hermite_peak(sa, sb, da * (tb - ta), db * (tb - ta));
+            let g = self.hand_at(data, tg, true)?;
+            let (lo, hi) = if g.slope > 0.0 {
+                ((tg, g.slope), (tb, db))
+            } else {
+                ((ta, da), (tg, g.slope))
+            };
+            let mut last = g;
+            let mut failure = None;
+            let t = brent_root(
+                |t| match self.hand_at(data, t, true) {
+                    Ok(h) => {
+                        last = h;
+                        h.slope
+                    }
+                    Err(e) => {
+                        failure.get_or_insert(e);
+                        f64::NAN
+                    }
+                },
+                lo,
+                hi,
+                1e-12,
+            );
+            if let Some(e) = failure {
+                return Err(e);
+            }
+            let h = if last.time == t {
+                last
+            } else {
+                self.hand_at(data, t, false)?
+            };
+            if h.speed > best.speed {
+                best = h;
+            }
+        }
+        Ok(best)
+    }
+
+    /// [`PeakSearch::Sampled`] at `rate` \[Hz\].
+    fn sampled_peak(
+        &self,
+        data: &mut ForwardData,
+        duration: f64,
+        rate: f64,
+        velocity: Differentiation,
+    ) -> Result<HandSample, Error> {
+        let n = tick_count(duration, rate);
+        match velocity {
+            Differentiation::Jacobian => {
+                let mut best = self.hand_at(data, 0.0, false)?;
+                for k in 1..n {
+                    let h = self.hand_at(data, k as f64 / rate, false)?;
+                    if h.speed > best.speed {
+                        best = h;
+                    }
+                }
+                Ok(best)
+            }
+            Differentiation::Differencing => {
+                data.points.clear();
+                for k in 0..n {
+                    let time = k as f64 / rate;
+                    let ForwardData {
+                        kin,
+                        motions,
+                        phases,
+                        q,
+                        qd,
+                        qdd,
+                        points,
+                        ..
+                    } = data;
+                    self.config
+                        .tracking
+                        .joint_states(motions, phases, time, (q, qd, qdd));
+                    let pose = forward(&self.model, kin, q)?;
+                    points.push((pose.translation, pose.rotation * self.axis));
+                }
+                let mut best: Option<HandSample> = None;
+                let p = &data.points;
+                for k in 0..n {
+                    let (lo, hi) = (k.saturating_sub(1), (k + 1).min(n - 1));
+                    if lo == hi {
+                        continue;
+                    }
+                    let v = (p[hi].0 - p[lo].0) * (rate / (hi - lo) as f64);
+                    let speed = v.dot(&p[k].1);
+                    if best.is_none_or(|b| speed > b.speed) {
+                        best = Some(HandSample {
+                            time: k as f64 / rate,
+                            position: p[k].0,
+                            velocity: v,
+                            axis: p[k].1,
+                            speed,
+                            slope: f64::NAN,
+                        });
+                    }
+                }
+                best.ok_or(Error::NoRelease { peak_speed: 0.0 })
+            }
+        }
+    }
+}
+
+/// Where the cubic Hermite interpolant on `[0, 1]` with values `s0`, `s1` and slopes
+/// `m0 > 0 ≥ m1` peaks: the root in `[0, 1]` of its derivative `Aτ² + Bτ + C`.
+fn hermite_peak(s0: f64, s1: f64, m0: f64, m1: f64) -> f64 {
+    let a = 6.0 * (s0 - s1) + 3.0 * (m0 + m1);
+    let b = 6.0 * (s1 - s0) - 4.0 * m0 - 2.0 * m1;
+    let c = m0;
+    let disc = (b * b - 4.0 * a * c).max(0.0);
+    // Stable roots q/a and c/q; p'(0) = m0 > 0 ≥ p'(1) = m1, so one lies in [0, 1].
+    let q = -0.5 * (b + disc.sqrt().copysign(b));
+    let tau = [q / a, c / q]
+        .into_iter()
+        .find(|r| (0.0..=1.0).contains(r))
+        .unwrap_or(0.5);
+    tau.clamp(1e-3, 1.0 - 1e-3)
+}
+
+/// Samples `k / rate` for `k = 0 ..= ceil(T·rate)` (the last at or just past the end).
+fn tick_count(duration: f64, rate: f64) -> usize {
+    (duration * rate * (1.0 - 1e-12)).ceil() as usize + 1
+}
