@@ -101,6 +101,35 @@ fn bench(c: &mut Criterion) {
                 black_box((p.translation, j[(0, 0)]))
             })
         });
+        let qd = vec![0.7; model.dof()];
+        let tool_point = kinematics::nalgebra::Point3::new(0.045, 0.0, -0.07);
+        g.bench_function("point_velocity/throwkit", |b| {
+            b.iter(|| {
+                i = (i + 1) % qs.len();
+                let v = kinematics::point_velocity(
+                    &model,
+                    &mut data,
+                    black_box(&qs[i]),
+                    &qd,
+                    &tool_point,
+                );
+                black_box(v.expect("valid q").linear)
+            })
+        });
+        g.bench_function("point_acceleration/throwkit", |b| {
+            b.iter(|| {
+                i = (i + 1) % qs.len();
+                let a = kinematics::point_acceleration(
+                    &model,
+                    &mut data,
+                    black_box(&qs[i]),
+                    &qd,
+                    &qd,
+                    &tool_point,
+                );
+                black_box(a.expect("valid q").linear)
+            })
+        });
         g.bench_function("pose_jacobian/k", |b| {
             b.iter(|| {
                 i = (i + 1) % qs.len();

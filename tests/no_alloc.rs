@@ -63,6 +63,8 @@ fn kinematics_kernels_do_not_allocate() {
             std::hint::black_box(forward_with_jacobian(&model, &mut data, &q).unwrap());
             std::hint::black_box(jacobian_at_point(&model, &mut data, &q, &p).unwrap());
             std::hint::black_box(point_velocity(&model, &mut data, &q, &qd, &p).unwrap());
+            let acc = kinematics::point_acceleration(&model, &mut data, &q, &qd, &qd, &p);
+            std::hint::black_box(acc.unwrap());
             std::hint::black_box(link_poses(&model, &mut data, &q).unwrap());
         }
     });
@@ -92,6 +94,51 @@ fn trajectory_evaluation_and_sampling_do_not_allocate() {
         traj.sample_paper_into(100.0, 4, &mut samples).unwrap();
     });
     assert_eq!(n, 0);
+}
+
+#[test]
+fn forward_model_and_penalty_do_not_allocate_after_the_first_call() {
+    use ballistic_fwd::{
+        Differentiation, Encoding, EncodingConfig, ForwardModel, ForwardModelConfig, PeakSearch,
+        PenaltyWeights, ThrowConfiguration,
+    };
+    let model = Urdf::from_file(repo("robots/throwbot.urdf"))
+        .unwrap()
+        .chain("base_link", "r_hand")
+        .unwrap()
+        .with_tool(kinematics::Pose::from_xyz_rpy(
+            [0.045, 0.0, -0.07],
+            [0.0; 3],
+        ))
+        .unwrap();
+    let cfg = ThrowConfiguration::from_file(repo("robots/throwbot_source.json")).unwrap();
+    let enc = Encoding::new(&model, &cfg, &EncodingConfig::default()).unwrap();
+    let x = enc.encode(&cfg).unwrap();
+    let mut values = vec![0.0; enc.constraints().len()];
+    let w = PenaltyWeights::default();
+    for search in [
+        PeakSearch::default(),
+        PeakSearch::paper(Differentiation::Jacobian),
+        PeakSearch::paper(Differentiation::Differencing),
+    ] {
+        let config = ForwardModelConfig {
+            search,
+            ..Default::default()
+        };
+        let g = ForwardModel::new(model.clone(), config).unwrap();
+        let mut data = g.make_data();
+        // The first call sizes the search buffers.
+        g.predict_encoded(&mut data, &enc, &x).unwrap();
+        let n = allocations(|| {
+            for _ in 0..5 {
+                std::hint::black_box(g.predict_encoded(&mut data, &enc, &x).unwrap());
+                std::hint::black_box(g.predict_with(&mut data, &cfg).unwrap());
+                std::hint::black_box(enc.penalty(&x, &w).unwrap());
+                enc.constraint_values_into(&x, &mut values).unwrap();
+            }
+        });
+        assert_eq!(n, 0, "{search:?}");
+    }
 }
 
 #[test]

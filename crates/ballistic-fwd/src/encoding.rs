@@ -476,8 +476,9 @@ impl Encoding {
     }
 
     /// The constraint values of `x` in the order of [`Self::constraints`], into `out`. An active
-    /// joint whose time coordinate cannot be inverted (possible only when its times are out of
-    /// order) gets an infinite velocity value. No allocation.
+    /// joint whose time coordinate `t(u)` is not strictly increasing has no velocity: its value
+    /// is `+∞`. That happens only when a time gap is not positive, which its time-order
+    /// constraint reports. No allocation.
     pub fn constraint_values_into(&self, x: &[f64], out: &mut [f64]) -> Result<(), Error> {
         self.check_len(x)?;
         if out.len() != self.constraints.len() {
@@ -496,7 +497,9 @@ impl Encoding {
     }
 
     /// Eq. 10's `f_penalty(c, k, α)`: the weighted absolute distance of every parameter and
-    /// every constraint value outside its valid range (0 for a feasible `x`). No allocation.
+    /// every constraint value outside its valid range (0 for a feasible `x`). Finite for every
+    /// finite `x`: a velocity that cannot be computed (see [`Self::constraint_values_into`]) is
+    /// left out, the violated time order that causes it is not. No allocation.
     pub fn penalty(&self, x: &[f64], weights: &PenaltyWeights) -> Result<f64, Error> {
         self.check_len(x)?;
         let mut sum = 0.0;
@@ -504,12 +507,15 @@ impl Encoding {
             sum += weights.parameter(p.kind) * outside(v, p.lower, p.upper);
         }
         self.for_each_constraint(x, |c, v| {
-            sum += weights.constraint(c.kind) * outside(v, c.lower, c.upper);
+            if v.is_finite() {
+                sum += weights.constraint(c.kind) * outside(v, c.lower, c.upper);
+            }
         });
         Ok(sum)
     }
 
-    /// Every parameter and constraint outside its valid range, with the distance.
+    /// Every parameter and constraint outside its valid range, with the distance (an
+    /// uncomputable velocity is left out, as in [`Self::penalty`]).
     pub fn violations(&self, x: &[f64]) -> Result<Vec<Violation>, Error> {
         self.check_len(x)?;
         let mut out = Vec::new();
@@ -528,7 +534,11 @@ impl Encoding {
         for (p, &v) in self.parameters.iter().zip(x) {
             add(&p.name, v, p.lower, p.upper);
         }
-        self.for_each_constraint(x, |c, v| add(&c.name, v, c.lower, c.upper));
+        self.for_each_constraint(x, |c, v| {
+            if v.is_finite() {
+                add(&c.name, v, c.lower, c.upper);
+            }
+        });
         Ok(out)
     }
 

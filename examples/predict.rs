@@ -1,0 +1,180 @@
+//! `predict`: where a throw configuration lands, by the paper's forward model (§3).
+//!
+//! ```text
+//! cargo run --release --example predict -- [CONFIG.json] [--json] [--out DIR]
+//!     [--urdf FILE --base LINK --tip LINK --tool X,Y,Z[,ROLL,PITCH,YAW]]
+//!     [--bin-height M] [--rate HZ]
+//! ```
+//!
+//! Loads the robot (default: the shipped `robots/throwbot.urdf`, chain `base_link` → `r_hand`,
+//! tool frame at the ball's centre `(0.045, 0, −0.07)` of `r_hand`, whose x axis is the aperture
+//! axis) and a throw configuration (default: `robots/throwbot_source.json`), prints the release
+//! state and the landing point at the bin height (default 0.34 m), and writes the hand trajectory
+//! (`predict_hand.csv`: `time,x,y,z,vx,vy,vz,ax,ay,az,speed_along_axis`) and the joint trajectory
+//! at the control rate (`predict_joints.csv`: `time,<joint>.q,<joint>.qd,<joint>.qdd`, default
+//! 100 Hz) to `DIR` (default `target/`).
+//!
+//! With `--json` it prints instead one JSON object and writes no files:
+//! `{"gravity": g, "bin_height": h, "release": {"time": t, "position": [x, y, z],
+//! "velocity": [vx, vy, vz]}, "flight_time": t, "landing": [x, y]}` (SI units, world frame).
+//! This interface is stable: scripts rely on it.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use ballistic_fwd::{ForwardModel, ForwardModelConfig, ThrowConfiguration};
+use kinematics::{Pose, Urdf};
+use serde::Serialize;
+
+/// The `--json` output, fields in the documented order.
+#[derive(Serialize)]
+struct JsonOut {
+    gravity: f64,
+    bin_height: f64,
+    release: JsonRelease,
+    flight_time: f64,
+    landing: [f64; 2],
+}
+
+#[derive(Serialize)]
+struct JsonRelease {
+    time: f64,
+    position: [f64; 3],
+    velocity: [f64; 3],
+}
+
+struct Args {
+    config: PathBuf,
+    json: bool,
+    out: PathBuf,
+    urdf: PathBuf,
+    base: String,
+    tip: String,
+    tool: Pose,
+    bin_height: f64,
+    rate: f64,
+}
+
+fn parse_args() -> anyhow::Result<Args> {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut a = Args {
+        config: root.join("robots/throwbot_source.json"),
+        json: false,
+        out: root.join("target"),
+        urdf: root.join("robots/throwbot.urdf"),
+        base: "base_link".into(),
+        tip: "r_hand".into(),
+        tool: Pose::from_xyz_rpy([0.045, 0.0, -0.07], [0.0; 3]),
+        bin_height: ForwardModelConfig::default().bin_height,
+        rate: 100.0,
+    };
+    let mut it = std::env::args().skip(1);
+    let value = |name: &str, it: &mut dyn Iterator<Item = String>| {
+        it.next().with_context(|| format!("{name} needs a value"))
+    };
+    while let Some(arg) = it.next() {
+        match arg.as_str() {
+            "--json" => a.json = true,
+            "--out" => a.out = value("--out", &mut it)?.into(),
+            "--urdf" => a.urdf = value("--urdf", &mut it)?.into(),
+            "--base" => a.base = value("--base", &mut it)?,
+            "--tip" => a.tip = value("--tip", &mut it)?,
+            "--tool" => {
+                let v: Vec<f64> = value("--tool", &mut it)?
+                    .split(',')
+                    .map(str::parse)
+                    .collect::<Result<_, _>>()
+                    .context("--tool takes X,Y,Z[,ROLL,PITCH,YAW] in m and rad")?;
+                let rpy = match v.len() {
+                    3 => [0.0; 3],
+                    6 => [v[3], v[4], v[5]],
+                    n => bail!("--tool takes 3 or 6 numbers, got {n}"),
+                };
+                a.tool = Pose::from_xyz_rpy([v[0], v[1], v[2]], rpy);
+            }
+            "--bin-height" => a.bin_height = value("--bin-height", &mut it)?.parse()?,
+            "--rate" => a.rate = value("--rate", &mut it)?.parse()?,
+            "-h" | "--help" => {
+                println!(
+                    "usage: predict [CONFIG.json] [--json] [--out DIR] [--urdf FILE --base LINK --tip LINK --tool X,Y,Z[,R,P,Y]] [--bin-height M] [--rate HZ]"
+                );
+                std::process::exit(0);
+            }
+            other if other.starts_with("--") => bail!("unknown option {other:?} (try --help)"),
+            path => a.config = path.into(),
+        }
+    }
+    Ok(a)
+}
+
+fn main() -> anyhow::Result<()> {
+    let a = parse_args()?;
+    let model = Urdf::from_file(&a.urdf)?
+        .chain(&a.base, &a.tip)?
+        .with_tool(a.tool)?;
+    let config = ForwardModelConfig {
+        bin_height: a.bin_height,
+        ..Default::default()
+    };
+    let g = ForwardModel::new(model, config)?;
+    let cfg = ThrowConfiguration::from_file(&a.config)?;
+    let p = g.predict(&cfg)?;
+    let r = &p.release;
+    if a.json {
+        let out = JsonOut {
+            gravity: g.config().gravity,
+            bin_height: g.config().bin_height,
+            release: JsonRelease {
+                time: r.time,
+                position: r.position,
+                velocity: r.velocity,
+            },
+            flight_time: p.flight.time,
+            landing: p.landing,
+        };
+        println!("{}", serde_json::to_string(&out)?);
+        return Ok(());
+    }
+    let v = |x: [f64; 3]| format!("({:+.3}, {:+.3}, {:+.3})", x[0], x[1], x[2]);
+    println!(
+        "{}: {} joints ({} → {}), throw of {:.3} s",
+        a.config.display(),
+        g.model().dof(),
+        a.base,
+        a.tip,
+        cfg.duration()
+    );
+    println!(
+        "release at t = {:.4} s: ball at {} m, velocity {} m/s ({:.3} m/s along the aperture axis {})",
+        r.time,
+        v(r.position),
+        v(r.velocity),
+        r.speed_along_axis,
+        v(r.aperture_axis)
+    );
+    println!(
+        "flight {:.3} s, apex {} m; lands at z = {} m at (x, y) = ({:.3}, {:.3}) m",
+        p.flight.time,
+        v(p.flight.apex),
+        g.config().bin_height,
+        p.landing[0],
+        p.landing[1]
+    );
+
+    std::fs::create_dir_all(&a.out)?;
+    let hand = a.out.join("predict_hand.csv");
+    let mut data = g.make_data();
+    let trace = g.hand_trace(&mut data, &cfg, a.rate)?;
+    trace.write_csv(std::io::BufWriter::new(std::fs::File::create(&hand)?))?;
+    let joints = a.out.join("predict_joints.csv");
+    let samples = cfg.trajectory()?.sample(a.rate)?;
+    samples.write_csv(std::io::BufWriter::new(std::fs::File::create(&joints)?))?;
+    println!(
+        "wrote {} and {} ({} ticks at {} Hz)",
+        hand.display(),
+        joints.display(),
+        samples.len(),
+        a.rate
+    );
+    Ok(())
+}
