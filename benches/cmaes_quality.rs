@@ -4,7 +4,9 @@
 //! ```text
 //! cargo bench --bench cmaes_quality
 //! ```
-//! (`tools/cmaes_pycma.py` runs pycma with the same protocol.)
+//! (`tools/cmaes_pycma.py` runs pycma with the same protocol.) With `CMAES_EIGEN_INTERVAL=k` in the
+//! environment, the non-restart rows decompose C every k generations (the quality cost of a lazier
+//! eigendecomposition).
 
 #![allow(clippy::expect_used)] // bench setup: a failure should stop the bench
 
@@ -43,7 +45,11 @@ fn rastrigin(x: &[f64]) -> f64 {
 /// Evaluations at the end of the generation that first reaches f < 1e-8 (None: not reached).
 fn evaluations_to_target(f: Objective, n: usize, seed: u64) -> Option<u64> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let config = CmaesConfig::default();
+    let mut config = CmaesConfig::default();
+    // CMAES_EIGEN_INTERVAL=k decomposes C every k generations instead of the tutorial's rule.
+    config.eigen_interval = std::env::var("CMAES_EIGEN_INTERVAL")
+        .ok()
+        .map(|v| v.parse().expect("CMAES_EIGEN_INTERVAL: a positive integer"));
     let mut es = Cmaes::new(&config, &vec![3.0; n], 2.0).ok()?;
     let mut fit = vec![0.0; es.population_size()];
     while es.evaluations() < 1_000_000 {
