@@ -7,6 +7,7 @@ mod fann_reference;
 mod fk_reference;
 mod kinematics_props;
 mod robots;
+mod rprop_torch;
 mod shipped_motion;
 
 /// Path of a file in the repository, independent of the working directory.
