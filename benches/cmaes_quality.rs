@@ -45,11 +45,13 @@ fn rastrigin(x: &[f64]) -> f64 {
 /// Evaluations at the end of the generation that first reaches f < 1e-8 (None: not reached).
 fn evaluations_to_target(f: Objective, n: usize, seed: u64) -> Option<u64> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut config = CmaesConfig::default();
     // CMAES_EIGEN_INTERVAL=k decomposes C every k generations instead of the tutorial's rule.
-    config.eigen_interval = std::env::var("CMAES_EIGEN_INTERVAL")
-        .ok()
-        .map(|v| v.parse().expect("CMAES_EIGEN_INTERVAL: a positive integer"));
+    let config = CmaesConfig {
+        eigen_interval: std::env::var("CMAES_EIGEN_INTERVAL")
+            .ok()
+            .map(|v| v.parse().expect("CMAES_EIGEN_INTERVAL: a positive integer")),
+        ..CmaesConfig::default()
+    };
     let mut es = Cmaes::new(&config, &vec![3.0; n], 2.0).ok()?;
     let mut fit = vec![0.0; es.population_size()];
     while es.evaluations() < 1_000_000 {

@@ -8,7 +8,7 @@
 
 #![allow(clippy::expect_used)] // bench setup: a failure should stop the bench
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use rand::SeedableRng;
 use rprop_mlp::{Dataset, FannRprop, FannRpropConfig, Mlp, OutputActivation, Rprop, RpropConfig};
 
@@ -33,15 +33,25 @@ fn bench(c: &mut Criterion) {
         let mut net = Mlp::new(&layers, OutputActivation::Tanh).expect("valid layers");
         net.init_uniform(0.1, &mut rand_chacha::ChaCha8Rng::seed_from_u64(1));
         let mut ws = net.make_workspace();
-        let mut irprop = Rprop::new(&RpropConfig::default(), &net).expect("valid config");
-        let mut a = net.clone();
+        let irprop = Rprop::new(&RpropConfig::default(), &net).expect("valid config");
+        let a = net.clone();
+        // Every iteration trains the same network from the same state (the epoch's cost depends
+        // on the weights: saturated units take libm's slow paths).
         g.bench_function(format!("{label}/irprop_minus"), |b| {
-            b.iter(|| irprop.step(&mut a, &mut ws, &d).expect("valid step"))
+            b.iter_batched(
+                || (a.clone(), irprop.clone()),
+                |(mut net, mut t)| t.step(&mut net, &mut ws, &d).expect("valid step"),
+                BatchSize::SmallInput,
+            )
         });
-        let mut fann = FannRprop::new(&FannRpropConfig::default(), &net).expect("tanh outputs");
-        let mut f = net.clone();
+        let fann = FannRprop::new(&FannRpropConfig::default(), &net).expect("tanh outputs");
+        let f = net.clone();
         g.bench_function(format!("{label}/fann_mode"), |b| {
-            b.iter(|| fann.step(&mut f, &mut ws, &d).expect("valid step"))
+            b.iter_batched(
+                || (f.clone(), fann.clone()),
+                |(mut net, mut t)| t.step(&mut net, &mut ws, &d).expect("valid step"),
+                BatchSize::SmallInput,
+            )
         });
     }
     g.finish();

@@ -186,4 +186,21 @@ fn rprop_epoch_does_not_allocate() {
         net.predict(&mut ws, &[0.1, 0.2], &mut out).unwrap();
     });
     assert_eq!(n, 0);
+    // The batched path (k ≥ BATCH_MIN) sizes its buffers on the first epoch, then allocates
+    // nothing (faer's products included).
+    let k = 3 * rprop_mlp::BATCH_MIN;
+    let inputs: Vec<f64> = (0..2 * k).map(|i| (i as f64 * 0.37).sin()).collect();
+    let targets: Vec<f64> = (0..2 * k).map(|i| 0.5 * (i as f64 * 0.11).cos()).collect();
+    let big = rprop_mlp::Dataset::new(2, 2, inputs, targets).unwrap();
+    let mut net = rprop_mlp::Mlp::new(&[2, 16, 8, 2], rprop_mlp::OutputActivation::Tanh).unwrap();
+    net.init_uniform(0.3, &mut rand_chacha::ChaCha8Rng::seed_from_u64(2));
+    let mut trainer = rprop_mlp::Rprop::new(&rprop_mlp::RpropConfig::default(), &net).unwrap();
+    let mut ws = net.make_workspace();
+    trainer.step(&mut net, &mut ws, &big).unwrap();
+    let n = allocations(|| {
+        for _ in 0..5 {
+            trainer.step(&mut net, &mut ws, &big).unwrap();
+        }
+    });
+    assert_eq!(n, 0);
 }

@@ -49,6 +49,7 @@ mod data;
 mod ensemble;
 mod error;
 mod fann;
+mod fast;
 mod mlp;
 mod rprop;
 
@@ -57,7 +58,7 @@ pub use data::Dataset;
 pub use ensemble::Ensemble;
 pub use error::Error;
 pub use fann::{FannEpoch, FannRprop, FannRpropConfig};
-pub use mlp::{Mlp, Normalisation, OutputActivation, Workspace};
+pub use mlp::{BATCH_MIN, Mlp, Normalisation, OutputActivation, Workspace};
 pub use rprop::{
     EarlyStopReport, EpochReport, Rprop, RpropConfig, TrainConfig, Variant, train,
     train_early_stopping,

@@ -58,6 +58,9 @@ impl Normalisation {
     }
 }
 
+/// From this many samples on, [`Mlp::mse_and_gradient`] takes the batched (matrix-product) path.
+pub const BATCH_MIN: usize = 64;
+
 /// How the output layer is activated.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -95,6 +98,12 @@ pub struct Workspace {
     /// Back-propagated error signals of every non-input layer, concatenated.
     pub(crate) delta: Vec<f64>,
     input: Vec<f64>,
+    /// Batched path: every layer's activations, neuron-major (`n_l × k`, samples contiguous).
+    batch_act: Vec<f64>,
+    /// Batched path: the error signals, same layout.
+    batch_delta: Vec<f64>,
+    /// Batched path: one layer's weight gradient, contiguous.
+    batch_grad: Vec<f64>,
 }
 
 impl Mlp {
@@ -236,6 +245,9 @@ impl Mlp {
             act: vec![0.0; total],
             delta: vec![0.0; total],
             input: vec![0.0; self.n_inputs()],
+            batch_act: Vec::new(),
+            batch_delta: Vec::new(),
+            batch_grad: Vec::new(),
         }
     }
 
@@ -344,6 +356,9 @@ impl Mlp {
             return Err(Error::EmptyData);
         }
         grad.fill(0.0);
+        if data.len() >= BATCH_MIN {
+            return Ok(self.mse_and_gradient_batched(ws, data, grad));
+        }
         let n_out = self.n_outputs();
         let norm = 1.0 / (data.len() * n_out) as f64;
         let mut sse = 0.0;
@@ -399,5 +414,128 @@ impl Mlp {
             }
         }
         Ok(sse * norm)
+    }
+
+    /// [`Self::mse_and_gradient`] for `k ≥ BATCH_MIN` samples: the whole batch layer by layer as
+    /// matrix products (faer), activations neuron-major so that `tanh` runs over contiguous rows
+    /// ([`crate::fast::tanh`], within 3 ulps of libm). Allocates the batch buffers on the first
+    /// call for a data set of a new size. `grad` is zeroed by the caller.
+    fn mse_and_gradient_batched(
+        &self,
+        ws: &mut Workspace,
+        data: &Dataset,
+        grad: &mut [f64],
+    ) -> f64 {
+        use faer::linalg::matmul::matmul;
+        use faer::{Accum, MatMut, MatRef, Par};
+        let k = data.len();
+        let layers = &self.layers;
+        let nl = layers.len();
+        let total: usize = layers.iter().sum();
+        if ws.batch_act.len() != total * k {
+            ws.batch_act = vec![0.0; total * k];
+            ws.batch_delta = vec![0.0; total * k];
+            let widest = layers.windows(2).map(|w| w[0] * w[1]).max().unwrap_or(0);
+            ws.batch_grad = vec![0.0; widest];
+        }
+        let n_out = self.n_outputs();
+        let norm = 1.0 / (k * n_out) as f64;
+        for (s, x) in data.inputs().enumerate() {
+            for (i, &v) in x.iter().enumerate() {
+                ws.batch_act[i * k + s] = v;
+            }
+        }
+        // Forward: Z = W·A + b, then tanh(s·Z) (not on a linear output layer).
+        let (mut a_off, mut w_off) = (0, 0);
+        for l in 0..nl - 1 {
+            let (m, h) = (layers[l], layers[l + 1]);
+            let (lo, hi) = ws.batch_act.split_at_mut(a_off + m * k);
+            let a = MatRef::from_row_major_slice(&lo[a_off..], m, k);
+            let z = &mut hi[..h * k];
+            let wl = &self.weights[w_off..w_off + h * (m + 1)];
+            for (j, row) in z.chunks_exact_mut(k).enumerate() {
+                row.fill(wl[j * (m + 1) + m]);
+            }
+            let w = MatRef::from_row_major_slice_with_stride(wl, h, m, m + 1);
+            matmul(
+                MatMut::from_row_major_slice_mut(z, h, k),
+                Accum::Add,
+                w,
+                a,
+                1.0,
+                Par::Seq,
+            );
+            if !(l == nl - 2 && self.output == OutputActivation::Linear) {
+                crate::fast::tanh_scaled_in_place(self.steepness, z);
+            }
+            a_off += m * k;
+            w_off += (m + 1) * h;
+        }
+        // Output error signals: dE/dnet = 2(y − t)·norm·f'(net).
+        let out_off = (total - n_out) * k;
+        let mut sse = 0.0;
+        for (s, t) in data.targets().enumerate() {
+            for (o, &target) in t.iter().enumerate() {
+                let y = ws.batch_act[out_off + o * k + s];
+                let e = y - target;
+                sse += e * e;
+                let d = match self.output {
+                    OutputActivation::Linear => 1.0,
+                    OutputActivation::Tanh => self.steepness * (1.0 - y * y),
+                };
+                ws.batch_delta[out_off + o * k + s] = 2.0 * e * norm * d;
+            }
+        }
+        // Backward: ∂E/∂W = D·Aᵀ, ∂E/∂b = Σ D, D_below = (Wᵀ·D) ⊙ s(1 − A²).
+        let mut a_hi = out_off;
+        let mut w_hi = self.weights.len();
+        for l in (0..nl - 1).rev() {
+            let (m, h) = (layers[l], layers[l + 1]);
+            let a_lo = a_hi - m * k;
+            let w_lo = w_hi - (m + 1) * h;
+            let (d_below, d_here) = ws.batch_delta.split_at_mut(a_hi);
+            let d = &d_here[..h * k];
+            let a = &ws.batch_act[a_lo..a_hi];
+            let g = &mut grad[w_lo..w_hi];
+            let gw = &mut ws.batch_grad[..h * m];
+            matmul(
+                MatMut::from_row_major_slice_mut(gw, h, m),
+                Accum::Replace,
+                MatRef::from_row_major_slice(d, h, k),
+                MatRef::from_row_major_slice(a, m, k).transpose(),
+                1.0,
+                Par::Seq,
+            );
+            for (j, row) in d.chunks_exact(k).enumerate() {
+                let gj = &mut g[j * (m + 1)..(j + 1) * (m + 1)];
+                for (t, &v) in gj[..m].iter_mut().zip(&gw[j * m..(j + 1) * m]) {
+                    *t += v;
+                }
+                gj[m] += row.iter().sum::<f64>();
+            }
+            if l > 0 {
+                let below = &mut d_below[a_lo..];
+                let w = MatRef::from_row_major_slice_with_stride(
+                    &self.weights[w_lo..w_hi],
+                    h,
+                    m,
+                    m + 1,
+                );
+                matmul(
+                    MatMut::from_row_major_slice_mut(below, m, k),
+                    Accum::Replace,
+                    w.transpose(),
+                    MatRef::from_row_major_slice(d, h, k),
+                    1.0,
+                    Par::Seq,
+                );
+                for (dv, &av) in below.iter_mut().zip(a) {
+                    *dv *= self.steepness * (1.0 - av * av);
+                }
+            }
+            a_hi = a_lo;
+            w_hi = w_lo;
+        }
+        sse * norm
     }
 }

@@ -58,6 +58,45 @@ proptest! {
     }
 
     #[test]
+    fn batched_gradient_matches_per_sample_sums_and_central_differences(
+        seed in 0u64..1000,
+        linear in any::<bool>(),
+        s in 0.3..1.5f64,
+    ) {
+        // k ≥ BATCH_MIN takes the batched (matrix-product) path. The full MSE is the
+        // size-weighted mean of the MSEs of chunks below BATCH_MIN (per-sample path), and so is
+        // its gradient.
+        let out = if linear { OutputActivation::Linear } else { OutputActivation::Tanh };
+        let k = 3 * BATCH_MIN + 17;
+        for layers in [&[2usize, 5, 2][..], &[2, 7, 4, 2][..]] {
+            let mut net = Mlp::new(layers, out).unwrap().with_steepness(s).unwrap();
+            net.init_uniform(0.8, &mut ChaCha8Rng::seed_from_u64(seed));
+            let data = data_2x2(k, seed + 1);
+            let mut ws = net.make_workspace();
+            let mut g = vec![0.0; net.weights().len()];
+            let e = net.mse_and_gradient(&mut ws, &data, &mut g).unwrap();
+            let (mut e_sum, mut g_sum) = (0.0, vec![0.0; g.len()]);
+            let mut gc = vec![0.0; g.len()];
+            for c in 0..k.div_ceil(50) {
+                let chunk = data.filter(|i| i / 50 == c);
+                let w = chunk.len() as f64 / k as f64;
+                e_sum += w * net.mse_and_gradient(&mut ws, &chunk, &mut gc).unwrap();
+                for (a, b) in g_sum.iter_mut().zip(&gc) {
+                    *a += w * b;
+                }
+            }
+            prop_assert!((e - e_sum).abs() < 1e-13 * e_sum, "{} vs {}", e, e_sum);
+            for (a, b) in g.iter().zip(&g_sum) {
+                prop_assert!((a - b).abs() < 1e-12 * (1e-3 + b.abs()), "{} vs {}", a, b);
+            }
+            let fd = fd_gradient(&net, &data);
+            for (a, b) in g.iter().zip(&fd) {
+                prop_assert!((a - b).abs() < 1e-7 * (1.0 + b.abs()), "{} vs {}", a, b);
+            }
+        }
+    }
+
+    #[test]
     fn steps_stay_within_bounds(seed in 0u64..1000, variant in 0usize..4) {
         let variant = [Variant::RpropPlus, Variant::RpropMinus, Variant::IRpropPlus, Variant::IRpropMinus][variant];
         let config = RpropConfig { variant, delta_max: 2.0, delta_min: 1e-4, ..Default::default() };
