@@ -50,11 +50,31 @@ pub(crate) fn tanh(x: f64) -> f64 {
     (e / (e + 2.0)).copysign(x)
 }
 
-/// `v ← tanh(s·v)` for every element (vectorises).
+/// `v ← tanh(s·v)` for every element. The loop vectorises; on x86-64 with AVX2 it runs a copy
+/// compiled for AVX2 (4 lanes instead of SSE2's 2). Both copies do the same IEEE operations in the
+/// same order (Rust never contracts `a * b + c` into an FMA), so the results are bit-identical
+/// whichever runs.
 pub(crate) fn tanh_scaled_in_place(s: f64, v: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        unsafe { tanh_scaled_avx2(s, v) };
+        return;
+    }
+    tanh_scaled_portable(s, v);
+}
+
+#[inline(always)]
+fn tanh_scaled_portable(s: f64, v: &mut [f64]) {
     for x in v.iter_mut() {
         *x = tanh(s * *x);
     }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn tanh_scaled_avx2(s: f64, v: &mut [f64]) {
+    tanh_scaled_portable(s, v);
 }
 
 #[cfg(test)]
@@ -66,6 +86,16 @@ mod tests {
             return 0;
         }
         (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs()
+    }
+
+    #[test]
+    fn the_dispatched_slice_kernel_equals_the_scalar_one_bit_for_bit() {
+        let xs: Vec<f64> = (0..1001).map(|i| -30.0 + 0.06 * i as f64).collect();
+        let mut v = xs.clone();
+        tanh_scaled_in_place(0.7, &mut v);
+        for (x, y) in xs.iter().zip(&v) {
+            assert_eq!(y.to_bits(), tanh(0.7 * x).to_bits(), "x = {x}");
+        }
     }
 
     #[test]

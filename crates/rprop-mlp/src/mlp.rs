@@ -59,7 +59,7 @@ impl Normalisation {
 }
 
 /// From this many samples on, [`Mlp::mse_and_gradient`] takes the batched (matrix-product) path.
-pub const BATCH_MIN: usize = 64;
+pub const BATCH_MIN: usize = 8;
 
 /// How the output layer is activated.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

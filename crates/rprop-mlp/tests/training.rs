@@ -77,8 +77,9 @@ proptest! {
             let e = net.mse_and_gradient(&mut ws, &data, &mut g).unwrap();
             let (mut e_sum, mut g_sum) = (0.0, vec![0.0; g.len()]);
             let mut gc = vec![0.0; g.len()];
-            for c in 0..k.div_ceil(50) {
-                let chunk = data.filter(|i| i / 50 == c);
+            let size = BATCH_MIN - 1;
+            for c in 0..k.div_ceil(size) {
+                let chunk = data.filter(|i| i / size == c);
                 let w = chunk.len() as f64 / k as f64;
                 e_sum += w * net.mse_and_gradient(&mut ws, &chunk, &mut gc).unwrap();
                 for (a, b) in g_sum.iter_mut().zip(&gc) {
