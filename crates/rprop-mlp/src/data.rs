@@ -3,26 +3,29 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, check_finite};
+use crate::float::Float;
 use crate::mlp::Normalisation;
 
-/// `k` samples of `n_inputs` inputs and `n_outputs` targets, row-major.
+/// `k` samples of `n_inputs` inputs and `n_outputs` targets, row-major, in the network's
+/// scalar type (`f64` by default, `f32` for single-precision networks).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Dataset {
+#[serde(bound = "")]
+pub struct Dataset<T: Float = f64> {
     n_inputs: usize,
     n_outputs: usize,
-    inputs: Vec<f64>,
-    targets: Vec<f64>,
+    inputs: Vec<T>,
+    targets: Vec<T>,
 }
 
-impl Dataset {
+impl<T: Float> Dataset<T> {
     /// From row-major inputs (`k × n_inputs`) and targets (`k × n_outputs`); rejects ragged
     /// lengths and non-finite values. An empty set is allowed here and refused by training.
     pub fn new(
         n_inputs: usize,
         n_outputs: usize,
-        inputs: Vec<f64>,
-        targets: Vec<f64>,
-    ) -> Result<Dataset, Error> {
+        inputs: Vec<T>,
+        targets: Vec<T>,
+    ) -> Result<Dataset<T>, Error> {
         if n_inputs == 0 || n_outputs == 0 {
             return Err(Error::InvalidLayers(vec![n_inputs, n_outputs]));
         }
@@ -68,16 +71,16 @@ impl Dataset {
         self.n_outputs
     }
     /// Input rows.
-    pub fn inputs(&self) -> std::slice::ChunksExact<'_, f64> {
+    pub fn inputs(&self) -> std::slice::ChunksExact<'_, T> {
         self.inputs.chunks_exact(self.n_inputs)
     }
     /// Target rows.
-    pub fn targets(&self) -> std::slice::ChunksExact<'_, f64> {
+    pub fn targets(&self) -> std::slice::ChunksExact<'_, T> {
         self.targets.chunks_exact(self.n_outputs)
     }
 
     /// The samples whose indices `keep` returns true for.
-    pub fn filter(&self, keep: impl Fn(usize) -> bool) -> Dataset {
+    pub fn filter(&self, keep: impl Fn(usize) -> bool) -> Dataset<T> {
         let mut out = Dataset {
             n_inputs: self.n_inputs,
             n_outputs: self.n_outputs,
@@ -93,7 +96,7 @@ impl Dataset {
         out
     }
 
-    pub(crate) fn map_in_place(&mut self, input: &Normalisation, output: &Normalisation) {
+    pub(crate) fn map_in_place(&mut self, input: &Normalisation<T>, output: &Normalisation<T>) {
         for x in self.inputs.chunks_exact_mut(self.n_inputs) {
             input.apply(x);
         }

@@ -38,7 +38,10 @@ pub enum Error {
     },
 }
 
-pub(crate) fn check_finite(what: &'static str, v: &[f64]) -> Result<(), Error> {
+pub(crate) fn check_finite<T: crate::float::Float>(
+    what: &'static str,
+    v: &[T],
+) -> Result<(), Error> {
     match v.iter().position(|x| !x.is_finite()) {
         Some(index) => Err(Error::NonFinite { what, index }),
         None => Ok(()),

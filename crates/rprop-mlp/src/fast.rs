@@ -77,6 +77,14 @@ fn tanh_scaled_avx2(s: f64, v: &mut [f64]) {
     tanh_scaled_portable(s, v);
 }
 
+/// `v ← tanh(s·v)` in single precision: evaluated by the double kernel and rounded, so within
+/// one ulp of the correctly rounded `f32` result.
+pub(crate) fn tanh_scaled_in_place_f32(s: f32, v: &mut [f32]) {
+    for x in v.iter_mut() {
+        *x = tanh(f64::from(s * *x)) as f32;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -50,6 +50,7 @@ mod ensemble;
 mod error;
 mod fann;
 mod fast;
+mod float;
 mod mlp;
 mod rprop;
 
@@ -58,6 +59,7 @@ pub use data::Dataset;
 pub use ensemble::Ensemble;
 pub use error::Error;
 pub use fann::{FannEpoch, FannRprop, FannRpropConfig};
+pub use float::Float;
 pub use mlp::{BATCH_MIN, Mlp, Normalisation, OutputActivation, Workspace};
 pub use rprop::{
     EarlyStopReport, EpochReport, Rprop, RpropConfig, TrainConfig, Variant, train,

@@ -5,55 +5,68 @@ use serde::{Deserialize, Serialize};
 
 use crate::data::Dataset;
 use crate::error::{Error, check_finite};
+use crate::float::Float;
 
 /// An affine map per coordinate, `x' = (x − offset) · scale`, stored with the model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Normalisation {
+#[serde(bound = "")]
+pub struct Normalisation<T: Float = f64> {
     /// Subtracted first, one per coordinate.
-    pub offset: Vec<f64>,
+    pub offset: Vec<T>,
     /// Multiplied after, one per coordinate.
-    pub scale: Vec<f64>,
+    pub scale: Vec<T>,
 }
 
-impl Normalisation {
+impl<T: Float> Normalisation<T> {
     /// The identity on `n` coordinates.
-    pub fn identity(n: usize) -> Normalisation {
+    pub fn identity(n: usize) -> Normalisation<T> {
         Normalisation {
-            offset: vec![0.0; n],
-            scale: vec![1.0; n],
+            offset: vec![T::ZERO; n],
+            scale: vec![T::ONE; n],
         }
     }
 
     /// Maps every coordinate's range over the `rows` (each of length `n`) onto `[-r, r]`; a
     /// constant coordinate is only centred.
-    pub fn min_max<'a>(n: usize, rows: impl Iterator<Item = &'a [f64]>, r: f64) -> Normalisation {
-        let (mut lo, mut hi) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
+    pub fn min_max<'a>(n: usize, rows: impl Iterator<Item = &'a [T]>, r: T) -> Normalisation<T> {
+        let inf = T::from_f64(f64::INFINITY);
+        let (mut lo, mut hi) = (vec![inf; n], vec![-inf; n]);
         for r in rows {
             for i in 0..n {
                 lo[i] = lo[i].min(r[i]);
                 hi[i] = hi[i].max(r[i]);
             }
         }
-        let offset = lo.iter().zip(&hi).map(|(a, b)| 0.5 * (a + b)).collect();
+        let offset = lo
+            .iter()
+            .zip(&hi)
+            .map(|(&a, &b)| T::from_f64(0.5) * (a + b))
+            .collect();
         let scale = lo
             .iter()
             .zip(&hi)
-            .map(|(a, b)| if b > a { 2.0 * r / (b - a) } else { 1.0 })
+            .map(|(&a, &b)| {
+                if b > a {
+                    T::from_f64(2.0) * r / (b - a)
+                } else {
+                    T::ONE
+                }
+            })
             .collect();
         Normalisation { offset, scale }
     }
 
     /// `x' = (x − offset)·scale` in place.
-    pub fn apply(&self, x: &mut [f64]) {
+    pub fn apply(&self, x: &mut [T]) {
         for ((v, o), s) in x.iter_mut().zip(&self.offset).zip(&self.scale) {
-            *v = (*v - o) * s;
+            *v = (*v - *o) * *s;
         }
     }
 
     /// The inverse, `x = x'/scale + offset`, in place.
-    pub fn invert(&self, x: &mut [f64]) {
+    pub fn invert(&self, x: &mut [T]) {
         for ((v, o), s) in x.iter_mut().zip(&self.offset).zip(&self.scale) {
-            *v = *v / s + o;
+            *v = *v / *s + *o;
         }
     }
 }
@@ -80,44 +93,53 @@ pub enum OutputActivation {
 /// pass through the stored [`Normalisation`]s in [`Mlp::predict`]; the training functions work in
 /// normalised units (the [`Dataset`] is normalised once by [`Mlp::normalise`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Mlp {
+#[serde(bound = "")]
+pub struct Mlp<T: Float = f64> {
     layers: Vec<usize>,
-    weights: Vec<f64>,
+    weights: Vec<T>,
     /// Steepness `s` of `tanh(s·net)`. Default 0.5 (FANN's).
-    steepness: f64,
+    steepness: T,
     output: OutputActivation,
-    input_norm: Normalisation,
-    output_norm: Normalisation,
+    input_norm: Normalisation<T>,
+    output_norm: Normalisation<T>,
 }
 
 /// Scratch for forward and backward passes; make one with [`Mlp::make_workspace`].
 #[derive(Clone, Debug)]
-pub struct Workspace {
+pub struct Workspace<T: Float = f64> {
     /// Activations of every layer, concatenated.
-    pub(crate) act: Vec<f64>,
+    pub(crate) act: Vec<T>,
     /// Back-propagated error signals of every non-input layer, concatenated.
-    pub(crate) delta: Vec<f64>,
-    input: Vec<f64>,
+    pub(crate) delta: Vec<T>,
+    input: Vec<T>,
     /// Batched path: every layer's activations, neuron-major (`n_l × k`, samples contiguous).
-    batch_act: Vec<f64>,
+    batch_act: Vec<T>,
     /// Batched path: the error signals, same layout.
-    batch_delta: Vec<f64>,
+    batch_delta: Vec<T>,
     /// Batched path: one layer's weight gradient, contiguous.
-    batch_grad: Vec<f64>,
+    batch_grad: Vec<T>,
 }
 
 impl Mlp {
-    /// A network with the given layer sizes (input, hidden…, output) and all weights zero; set
-    /// them with [`Self::init_uniform`], [`Self::init_widrow_nguyen`] or [`Self::set_weights`].
+    /// A double-precision network with the given layer sizes (input, hidden…, output) and all
+    /// weights zero; set them with [`Self::init_uniform`], [`Self::init_widrow_nguyen`] or
+    /// [`Self::set_weights`]. For single precision: `Mlp::<f32>::with_scalar`.
     pub fn new(layers: &[usize], output: OutputActivation) -> Result<Mlp, Error> {
+        Mlp::with_scalar(layers, output)
+    }
+}
+
+impl<T: Float> Mlp<T> {
+    /// [`Mlp::new`] for either scalar: `Mlp::<f32>::with_scalar(&[2, 5, 2], OutputActivation::Tanh)`.
+    pub fn with_scalar(layers: &[usize], output: OutputActivation) -> Result<Mlp<T>, Error> {
         if layers.len() < 2 || layers.contains(&0) {
             return Err(Error::InvalidLayers(layers.to_vec()));
         }
         let n_weights = layers.windows(2).map(|w| (w[0] + 1) * w[1]).sum();
         Ok(Mlp {
             layers: layers.to_vec(),
-            weights: vec![0.0; n_weights],
-            steepness: 0.5,
+            weights: vec![T::ZERO; n_weights],
+            steepness: T::from_f64(0.5),
             output,
             input_norm: Normalisation::identity(layers[0]),
             output_norm: Normalisation::identity(layers[layers.len() - 1]),
@@ -125,8 +147,8 @@ impl Mlp {
     }
 
     /// The same network with steepness `s` (> 0, finite).
-    pub fn with_steepness(mut self, s: f64) -> Result<Mlp, Error> {
-        if !(s.is_finite() && s > 0.0) {
+    pub fn with_steepness(mut self, s: T) -> Result<Mlp<T>, Error> {
+        if !(s.is_finite() && s > T::ZERO) {
             return Err(Error::InvalidConfig {
                 field: "steepness",
                 reason: "must be finite and > 0",
@@ -149,20 +171,20 @@ impl Mlp {
         self.layers[self.layers.len() - 1]
     }
     /// Weights in FANN's order.
-    pub fn weights(&self) -> &[f64] {
+    pub fn weights(&self) -> &[T] {
         &self.weights
     }
     /// Mutable weights in FANN's order (for optimisers).
-    pub fn weights_mut(&mut self) -> &mut [f64] {
+    pub fn weights_mut(&mut self) -> &mut [T] {
         &mut self.weights
     }
     /// Steepness `s`.
-    pub fn steepness(&self) -> f64 {
+    pub fn steepness(&self) -> T {
         self.steepness
     }
 
     /// Sets every weight, in FANN's order (so a FANN network's weights can be loaded).
-    pub fn set_weights(&mut self, w: &[f64]) -> Result<(), Error> {
+    pub fn set_weights(&mut self, w: &[T]) -> Result<(), Error> {
         if w.len() != self.weights.len() {
             return Err(Error::DimensionMismatch {
                 what: "weights",
@@ -175,39 +197,41 @@ impl Mlp {
         Ok(())
     }
 
-    /// Every weight uniform in `[-a, a]` (FANN's `fann_randomize_weights`, default `a = 0.1`).
+    /// Every weight uniform in `[-a, a]` (FANN's `fann_randomize_weights`, default `a = 0.1`),
+    /// drawn in double precision and rounded to the network's scalar.
     pub fn init_uniform<R: Rng + ?Sized>(&mut self, a: f64, rng: &mut R) {
         for w in &mut self.weights {
-            *w = rng.random_range(-a..=a);
+            *w = T::from_f64(rng.random_range(-a..=a));
         }
     }
 
     /// Widrow-Nguyen initialisation: per hidden layer, weights uniform in `[-1, 1]` rescaled so
     /// that each neuron's weight vector has norm `β = 0.7·h^(1/m)` (h neurons, m inputs), biases
-    /// uniform in `[-β, β]`; the output layer uniform in `[-0.5, 0.5]`.
+    /// uniform in `[-β, β]`; the output layer uniform in `[-0.5, 0.5]` (drawn in double
+    /// precision).
     pub fn init_widrow_nguyen<R: Rng + ?Sized>(&mut self, rng: &mut R) {
         let mut off = 0;
         let last = self.layers.len() - 2;
+        let mut neuron = Vec::new();
         for (l, w) in self.layers.windows(2).enumerate() {
             let (m, h) = (w[0], w[1]);
             let beta = 0.7 * (h as f64).powf(1.0 / m as f64);
             for _ in 0..h {
-                let neuron = &mut self.weights[off..off + m + 1];
+                neuron.clear();
                 if l == last {
-                    for v in neuron.iter_mut() {
-                        *v = rng.random_range(-0.5..=0.5);
-                    }
+                    neuron.extend((0..=m).map(|_| rng.random_range(-0.5..=0.5)));
                 } else {
-                    for v in neuron[..m].iter_mut() {
-                        *v = rng.random_range(-1.0..=1.0);
-                    }
-                    let norm = neuron[..m].iter().map(|v| v * v).sum::<f64>().sqrt();
+                    neuron.extend((0..m).map(|_| rng.random_range(-1.0..=1.0)));
+                    let norm = neuron.iter().map(|v| v * v).sum::<f64>().sqrt();
                     if norm > 0.0 {
-                        for v in neuron[..m].iter_mut() {
+                        for v in neuron.iter_mut() {
                             *v *= beta / norm;
                         }
                     }
-                    neuron[m] = rng.random_range(-beta..=beta);
+                    neuron.push(rng.random_range(-beta..=beta));
+                }
+                for (dst, &v) in self.weights[off..off + m + 1].iter_mut().zip(&neuron) {
+                    *dst = T::from_f64(v);
                 }
                 off += m + 1;
             }
@@ -217,16 +241,16 @@ impl Mlp {
     /// Stores input and output normalisations fitted to `data` in raw units, and returns the
     /// data normalised with them: inputs min-max onto `[-1, 1]`; targets onto `[-0.9, 0.9]` for a
     /// tanh output layer (which reaches ±1 only asymptotically) and `[-1, 1]` for a linear one.
-    pub fn normalise(&mut self, data: &Dataset) -> Result<Dataset, Error> {
+    pub fn normalise(&mut self, data: &Dataset<T>) -> Result<Dataset<T>, Error> {
         self.check_data(data)?;
         if data.is_empty() {
             return Err(Error::EmptyData);
         }
         let r = match self.output {
-            OutputActivation::Tanh => 0.9,
-            OutputActivation::Linear => 1.0,
+            OutputActivation::Tanh => T::from_f64(0.9),
+            OutputActivation::Linear => T::ONE,
         };
-        self.input_norm = Normalisation::min_max(data.n_inputs(), data.inputs(), 1.0);
+        self.input_norm = Normalisation::min_max(data.n_inputs(), data.inputs(), T::ONE);
         self.output_norm = Normalisation::min_max(data.n_outputs(), data.targets(), r);
         let mut out = data.clone();
         out.map_in_place(&self.input_norm, &self.output_norm);
@@ -234,17 +258,17 @@ impl Mlp {
     }
 
     /// The stored normalisations (input, output).
-    pub fn normalisations(&self) -> (&Normalisation, &Normalisation) {
+    pub fn normalisations(&self) -> (&Normalisation<T>, &Normalisation<T>) {
         (&self.input_norm, &self.output_norm)
     }
 
     /// A workspace sized for this network.
-    pub fn make_workspace(&self) -> Workspace {
+    pub fn make_workspace(&self) -> Workspace<T> {
         let total: usize = self.layers.iter().sum();
         Workspace {
-            act: vec![0.0; total],
-            delta: vec![0.0; total],
-            input: vec![0.0; self.n_inputs()],
+            act: vec![T::ZERO; total],
+            delta: vec![T::ZERO; total],
+            input: vec![T::ZERO; self.n_inputs()],
             batch_act: Vec::new(),
             batch_delta: Vec::new(),
             batch_grad: Vec::new(),
@@ -256,7 +280,7 @@ impl Mlp {
         self.output
     }
 
-    pub(crate) fn check_data(&self, data: &Dataset) -> Result<(), Error> {
+    pub(crate) fn check_data(&self, data: &Dataset<T>) -> Result<(), Error> {
         if data.n_inputs() != self.n_inputs() {
             return Err(Error::DimensionMismatch {
                 what: "data inputs",
@@ -275,7 +299,7 @@ impl Mlp {
     }
 
     /// Forward pass on a normalised input; returns the normalised output (a borrow of `ws`).
-    pub fn forward<'w>(&self, ws: &'w mut Workspace, x: &[f64]) -> &'w [f64] {
+    pub fn forward<'w>(&self, ws: &'w mut Workspace<T>, x: &[T]) -> &'w [T] {
         let n0 = self.layers[0];
         ws.act[..n0].copy_from_slice(&x[..n0]);
         let (mut a_off, mut w_off) = (0, 0);
@@ -286,7 +310,7 @@ impl Mlp {
             let prev = &prev[a_off..];
             for (j, out) in next[..h].iter_mut().enumerate() {
                 let wn = &self.weights[w_off + j * (m + 1)..w_off + (j + 1) * (m + 1)];
-                let net = wn[..m].iter().zip(prev).map(|(a, b)| a * b).sum::<f64>() + wn[m];
+                let net = wn[..m].iter().zip(prev).map(|(&a, &b)| a * b).sum::<T>() + wn[m];
                 *out = if l == last && self.output == OutputActivation::Linear {
                     net
                 } else {
@@ -301,7 +325,7 @@ impl Mlp {
     }
 
     /// Prediction in raw units: normalise `x`, forward, de-normalise into `out`.
-    pub fn predict(&self, ws: &mut Workspace, x: &[f64], out: &mut [f64]) -> Result<(), Error> {
+    pub fn predict(&self, ws: &mut Workspace<T>, x: &[T], out: &mut [T]) -> Result<(), Error> {
         if x.len() != self.n_inputs() || out.len() != self.n_outputs() {
             return Err(Error::DimensionMismatch {
                 what: "predict input/output",
@@ -321,17 +345,17 @@ impl Mlp {
 
     /// Plain mean squared error over all samples and outputs (normalised units), forward passes
     /// only.
-    pub fn mse(&self, ws: &mut Workspace, data: &Dataset) -> Result<f64, Error> {
+    pub fn mse(&self, ws: &mut Workspace<T>, data: &Dataset<T>) -> Result<T, Error> {
         self.check_data(data)?;
         if data.is_empty() {
             return Err(Error::EmptyData);
         }
-        let mut sse = 0.0;
+        let mut sse = T::ZERO;
         for (x, t) in data.inputs().zip(data.targets()) {
             let y = self.forward(ws, x);
-            sse += y.iter().zip(t).map(|(a, b)| (a - b) * (a - b)).sum::<f64>();
+            sse += y.iter().zip(t).map(|(&a, &b)| (a - b) * (a - b)).sum::<T>();
         }
-        Ok(sse / (data.len() * self.n_outputs()) as f64)
+        Ok(sse / T::from_f64((data.len() * self.n_outputs()) as f64))
     }
 
     /// Plain mean squared error over all samples and outputs, and its gradient with respect to
@@ -340,10 +364,10 @@ impl Mlp {
     /// Allocation-free.
     pub fn mse_and_gradient(
         &self,
-        ws: &mut Workspace,
-        data: &Dataset,
-        grad: &mut [f64],
-    ) -> Result<f64, Error> {
+        ws: &mut Workspace<T>,
+        data: &Dataset<T>,
+        grad: &mut [T],
+    ) -> Result<T, Error> {
         self.check_data(data)?;
         if grad.len() != self.weights.len() {
             return Err(Error::DimensionMismatch {
@@ -355,13 +379,13 @@ impl Mlp {
         if data.is_empty() {
             return Err(Error::EmptyData);
         }
-        grad.fill(0.0);
+        grad.fill(T::ZERO);
         if data.len() >= BATCH_MIN {
             return Ok(self.mse_and_gradient_batched(ws, data, grad));
         }
         let n_out = self.n_outputs();
-        let norm = 1.0 / (data.len() * n_out) as f64;
-        let mut sse = 0.0;
+        let norm = T::ONE / T::from_f64((data.len() * n_out) as f64);
+        let mut sse = T::ZERO;
         let layers = &self.layers;
         let nl = layers.len();
         for (x, t) in data.inputs().zip(data.targets()) {
@@ -374,10 +398,10 @@ impl Mlp {
                 let e = y - target;
                 sse += e * e;
                 let d = match self.output {
-                    OutputActivation::Linear => 1.0,
-                    OutputActivation::Tanh => self.steepness * (1.0 - y * y),
+                    OutputActivation::Linear => T::ONE,
+                    OutputActivation::Tanh => self.steepness * (T::ONE - y * y),
                 };
-                ws.delta[out_off + o] = 2.0 * e * norm * d;
+                ws.delta[out_off + o] = T::from_f64(2.0) * e * norm * d;
             }
             // Backward over layers: weights of layer l connect layer l (size m) to l+1 (size h).
             let mut a_hi = total - n_out; // start of layer l+1 activations
@@ -398,7 +422,7 @@ impl Mlp {
                     // δᵢ = f'(aᵢ)·Σⱼ δⱼ wⱼᵢ, accumulated neuron by neuron (contiguous weights).
                     let (lower, upper) = ws.delta.split_at_mut(a_hi);
                     let d_lo = &mut lower[a_lo..];
-                    d_lo.fill(0.0);
+                    d_lo.fill(T::ZERO);
                     for (j, &dj) in upper[..h].iter().enumerate() {
                         let wn = &self.weights[w_lo + j * (m + 1)..w_lo + j * (m + 1) + m];
                         for (d, &w) in d_lo.iter_mut().zip(wn) {
@@ -406,7 +430,7 @@ impl Mlp {
                         }
                     }
                     for (d, &a) in d_lo.iter_mut().zip(&ws.act[a_lo..a_hi]) {
-                        *d *= self.steepness * (1.0 - a * a);
+                        *d *= self.steepness * (T::ONE - a * a);
                     }
                 }
                 a_hi = a_lo;
@@ -422,10 +446,10 @@ impl Mlp {
     /// call for a data set of a new size. `grad` is zeroed by the caller.
     fn mse_and_gradient_batched(
         &self,
-        ws: &mut Workspace,
-        data: &Dataset,
-        grad: &mut [f64],
-    ) -> f64 {
+        ws: &mut Workspace<T>,
+        data: &Dataset<T>,
+        grad: &mut [T],
+    ) -> T {
         use faer::linalg::matmul::matmul;
         use faer::{Accum, MatMut, MatRef, Par};
         let k = data.len();
@@ -433,13 +457,13 @@ impl Mlp {
         let nl = layers.len();
         let total: usize = layers.iter().sum();
         if ws.batch_act.len() != total * k {
-            ws.batch_act = vec![0.0; total * k];
-            ws.batch_delta = vec![0.0; total * k];
+            ws.batch_act = vec![T::ZERO; total * k];
+            ws.batch_delta = vec![T::ZERO; total * k];
             let widest = layers.windows(2).map(|w| w[0] * w[1]).max().unwrap_or(0);
-            ws.batch_grad = vec![0.0; widest];
+            ws.batch_grad = vec![T::ZERO; widest];
         }
         let n_out = self.n_outputs();
-        let norm = 1.0 / (k * n_out) as f64;
+        let norm = T::ONE / T::from_f64((k * n_out) as f64);
         for (s, x) in data.inputs().enumerate() {
             for (i, &v) in x.iter().enumerate() {
                 ws.batch_act[i * k + s] = v;
@@ -462,28 +486,28 @@ impl Mlp {
                 Accum::Add,
                 w,
                 a,
-                1.0,
+                T::ONE,
                 Par::Seq,
             );
             if !(l == nl - 2 && self.output == OutputActivation::Linear) {
-                crate::fast::tanh_scaled_in_place(self.steepness, z);
+                T::tanh_scaled_in_place(self.steepness, z);
             }
             a_off += m * k;
             w_off += (m + 1) * h;
         }
         // Output error signals: dE/dnet = 2(y − t)·norm·f'(net).
         let out_off = (total - n_out) * k;
-        let mut sse = 0.0;
+        let mut sse = T::ZERO;
         for (s, t) in data.targets().enumerate() {
             for (o, &target) in t.iter().enumerate() {
                 let y = ws.batch_act[out_off + o * k + s];
                 let e = y - target;
                 sse += e * e;
                 let d = match self.output {
-                    OutputActivation::Linear => 1.0,
-                    OutputActivation::Tanh => self.steepness * (1.0 - y * y),
+                    OutputActivation::Linear => T::ONE,
+                    OutputActivation::Tanh => self.steepness * (T::ONE - y * y),
                 };
-                ws.batch_delta[out_off + o * k + s] = 2.0 * e * norm * d;
+                ws.batch_delta[out_off + o * k + s] = T::from_f64(2.0) * e * norm * d;
             }
         }
         // Backward: ∂E/∂W = D·Aᵀ, ∂E/∂b = Σ D, D_below = (Wᵀ·D) ⊙ s(1 − A²).
@@ -503,7 +527,7 @@ impl Mlp {
                 Accum::Replace,
                 MatRef::from_row_major_slice(d, h, k),
                 MatRef::from_row_major_slice(a, m, k).transpose(),
-                1.0,
+                T::ONE,
                 Par::Seq,
             );
             for (j, row) in d.chunks_exact(k).enumerate() {
@@ -511,7 +535,7 @@ impl Mlp {
                 for (t, &v) in gj[..m].iter_mut().zip(&gw[j * m..(j + 1) * m]) {
                     *t += v;
                 }
-                gj[m] += row.iter().sum::<f64>();
+                gj[m] += row.iter().copied().sum::<T>();
             }
             if l > 0 {
                 let below = &mut d_below[a_lo..];
@@ -526,11 +550,11 @@ impl Mlp {
                     Accum::Replace,
                     w.transpose(),
                     MatRef::from_row_major_slice(d, h, k),
-                    1.0,
+                    T::ONE,
                     Par::Seq,
                 );
                 for (dv, &av) in below.iter_mut().zip(a) {
-                    *dv *= self.steepness * (1.0 - av * av);
+                    *dv *= self.steepness * (T::ONE - av * av);
                 }
             }
             a_hi = a_lo;

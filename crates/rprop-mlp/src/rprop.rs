@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::data::Dataset;
 use crate::error::Error;
+use crate::float::Float;
 use crate::mlp::{Mlp, Workspace};
 
 /// Which RPROP.
@@ -93,35 +94,36 @@ pub struct EpochReport {
 /// RPROP trainer state: per-weight steps, previous slopes and updates. Serialisable; drive it
 /// with [`Rprop::step`] or [`train`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Rprop {
+#[serde(bound = "")]
+pub struct Rprop<T: Float = f64> {
     config: RpropConfig,
-    steps: Vec<f64>,
-    prev_grad: Vec<f64>,
-    prev_update: Vec<f64>,
-    prev_mse: f64,
+    steps: Vec<T>,
+    prev_grad: Vec<T>,
+    prev_update: Vec<T>,
+    prev_mse: T,
     epoch: u64,
     #[serde(skip)]
-    grad: Vec<f64>,
+    grad: Vec<T>,
 }
 
-impl Rprop {
-    /// A trainer for `net`.
-    pub fn new(config: &RpropConfig, net: &Mlp) -> Result<Rprop, Error> {
+impl<T: Float> Rprop<T> {
+    /// A trainer for `net` (its settings, given in `f64`, are rounded to the network's scalar).
+    pub fn new(config: &RpropConfig, net: &Mlp<T>) -> Result<Rprop<T>, Error> {
         config.validate()?;
         let n = net.weights().len();
         Ok(Rprop {
             config: config.clone(),
-            steps: vec![config.delta0; n],
-            prev_grad: vec![0.0; n],
-            prev_update: vec![0.0; n],
-            prev_mse: f64::INFINITY,
+            steps: vec![T::from_f64(config.delta0); n],
+            prev_grad: vec![T::ZERO; n],
+            prev_update: vec![T::ZERO; n],
+            prev_mse: T::from_f64(f64::INFINITY),
             epoch: 0,
-            grad: vec![0.0; n],
+            grad: vec![T::ZERO; n],
         })
     }
 
     /// Current per-weight step sizes Δᵢ.
-    pub fn steps(&self) -> &[f64] {
+    pub fn steps(&self) -> &[T] {
         &self.steps
     }
 
@@ -129,9 +131,9 @@ impl Rprop {
     /// update of every weight. Allocation-free.
     pub fn step(
         &mut self,
-        net: &mut Mlp,
-        ws: &mut Workspace,
-        data: &Dataset,
+        net: &mut Mlp<T>,
+        ws: &mut Workspace<T>,
+        data: &Dataset<T>,
     ) -> Result<EpochReport, Error> {
         let n = net.weights().len();
         if self.steps.len() != n {
@@ -142,15 +144,18 @@ impl Rprop {
             });
         }
         if self.grad.len() != n {
-            self.grad = vec![0.0; n];
+            self.grad = vec![T::ZERO; n];
         }
         let mse = net.mse_and_gradient(ws, data, &mut self.grad)?;
         let c = &self.config;
         if c.weight_decay > 0.0 {
-            for (g, w) in self.grad.iter_mut().zip(net.weights()) {
-                *g += c.weight_decay * w;
+            let decay = T::from_f64(c.weight_decay);
+            for (g, &w) in self.grad.iter_mut().zip(net.weights()) {
+                *g += decay * w;
             }
         }
+        let (eta_plus, eta_minus) = (T::from_f64(c.eta_plus), T::from_f64(c.eta_minus));
+        let (delta_max, delta_min) = (T::from_f64(c.delta_max), T::from_f64(c.delta_min));
         let error_grew = mse > self.prev_mse;
         let w = net.weights_mut();
         // Parallel per-weight arrays, indexed together.
@@ -158,45 +163,45 @@ impl Rprop {
         for i in 0..n {
             let g = self.grad[i];
             let prod = g * self.prev_grad[i];
-            if prod > 0.0 {
-                self.steps[i] = (self.steps[i] * c.eta_plus).min(c.delta_max);
-            } else if prod < 0.0 {
-                self.steps[i] = (self.steps[i] * c.eta_minus).max(c.delta_min);
+            if prod > T::ZERO {
+                self.steps[i] = (self.steps[i] * eta_plus).min(delta_max);
+            } else if prod < T::ZERO {
+                self.steps[i] = (self.steps[i] * eta_minus).max(delta_min);
             }
             let update = match c.variant {
                 Variant::RpropPlus => {
-                    if prod < 0.0 {
+                    if prod < T::ZERO {
                         // Revert the previous update and forget this slope.
                         let u = -self.prev_update[i];
-                        self.prev_grad[i] = 0.0;
-                        self.prev_update[i] = 0.0;
+                        self.prev_grad[i] = T::ZERO;
+                        self.prev_update[i] = T::ZERO;
                         w[i] += u;
                         continue;
                     }
-                    -g.signum() * self.steps[i] * (g != 0.0) as u8 as f64
+                    Self::move_against(g, self.steps[i])
                 }
-                Variant::RpropMinus => -g.signum() * self.steps[i] * (g != 0.0) as u8 as f64,
+                Variant::RpropMinus => Self::move_against(g, self.steps[i]),
                 Variant::IRpropPlus => {
-                    if prod < 0.0 {
+                    if prod < T::ZERO {
                         let u = if error_grew {
                             -self.prev_update[i]
                         } else {
-                            0.0
+                            T::ZERO
                         };
-                        self.prev_grad[i] = 0.0;
-                        self.prev_update[i] = 0.0;
+                        self.prev_grad[i] = T::ZERO;
+                        self.prev_update[i] = T::ZERO;
                         w[i] += u;
                         continue;
                     }
-                    -g.signum() * self.steps[i] * (g != 0.0) as u8 as f64
+                    Self::move_against(g, self.steps[i])
                 }
                 Variant::IRpropMinus => {
-                    if prod < 0.0 {
-                        self.prev_grad[i] = 0.0;
-                        self.prev_update[i] = 0.0;
+                    if prod < T::ZERO {
+                        self.prev_grad[i] = T::ZERO;
+                        self.prev_update[i] = T::ZERO;
                         continue;
                     }
-                    -g.signum() * self.steps[i] * (g != 0.0) as u8 as f64
+                    Self::move_against(g, self.steps[i])
                 }
             };
             w[i] += update;
@@ -207,8 +212,20 @@ impl Rprop {
         self.epoch += 1;
         Ok(EpochReport {
             epoch: self.epoch,
-            mse,
+            mse: mse.to_f64(),
         })
+    }
+
+    /// The step `−sign(g)·Δ` (no move when `g = 0`).
+    #[inline]
+    fn move_against(g: T, step: T) -> T {
+        if g > T::ZERO {
+            -step
+        } else if g < T::ZERO {
+            step
+        } else {
+            T::ZERO
+        }
     }
 }
 
@@ -233,10 +250,10 @@ impl Default for TrainConfig {
 
 /// Trains until the epoch budget or the target MSE, calling `observer` after every epoch;
 /// returns the last epoch's report.
-pub fn train(
-    trainer: &mut Rprop,
-    net: &mut Mlp,
-    data: &Dataset,
+pub fn train<T: Float>(
+    trainer: &mut Rprop<T>,
+    net: &mut Mlp<T>,
+    data: &Dataset<T>,
     config: &TrainConfig,
     mut observer: impl FnMut(&EpochReport),
 ) -> Result<EpochReport, Error> {
@@ -272,11 +289,11 @@ pub struct EarlyStopReport {
 /// Trains on `data` while watching the plain MSE on `validation` (both normalised with the
 /// network's stored normalisation); stops after `patience` epochs without a new best, or at
 /// `config.max_epochs` / `config.target_mse`, and leaves the best epoch's weights in `net`.
-pub fn train_early_stopping(
-    trainer: &mut Rprop,
-    net: &mut Mlp,
-    data: &Dataset,
-    validation: &Dataset,
+pub fn train_early_stopping<T: Float>(
+    trainer: &mut Rprop<T>,
+    net: &mut Mlp<T>,
+    data: &Dataset<T>,
+    validation: &Dataset<T>,
     config: &TrainConfig,
     patience: u64,
     mut observer: impl FnMut(&EpochReport, f64),
@@ -288,12 +305,12 @@ pub fn train_early_stopping(
     let mut best_w = net.weights().to_vec();
     let mut best = EarlyStopReport {
         best_epoch: 0,
-        best_validation_mse: net.mse(&mut ws, validation)?,
+        best_validation_mse: net.mse(&mut ws, validation)?.to_f64(),
         epochs: 0,
     };
     for e in 1..=config.max_epochs {
         let r = trainer.step(net, &mut ws, data)?;
-        let v = net.mse(&mut ws, validation)?;
+        let v = net.mse(&mut ws, validation)?.to_f64();
         observer(&r, v);
         best.epochs = e;
         if v < best.best_validation_mse {
