@@ -1,7 +1,8 @@
-//! rprop-mlp's FANN-compatible RPROP against real FANN 2.2 (double precision): the fixture written
+//! rprop-mlp's FANN-compatible RPROP against real FANN 2.2, in double precision (libdoublefann)
+//! and in single precision (libfann, `fann_type = float`, on `f32` networks): the fixtures written
 //! by `tools/fann_reference.py`.
 
-use rprop_mlp::{Dataset, FannRprop, FannRpropConfig, Mlp, OutputActivation};
+use rprop_mlp::{Dataset, FannRprop, FannRpropConfig, Float, Mlp, OutputActivation};
 use serde::Deserialize;
 
 use crate::repo;
@@ -24,20 +25,85 @@ struct Case {
     final_weights: Vec<f64>,
 }
 
-fn replay(case: &Case) -> (Vec<f32>, Vec<f64>) {
+/// Trains a network of scalar `T` on the case's data and initial weights (rounded to `T` as
+/// FANN's reader casts them) and returns the per-epoch FANN MSE and the final weights.
+fn replay_in<T: Float>(case: &Case) -> (Vec<f32>, Vec<T>) {
     let (n_in, n_out) = (case.layers[0], case.layers[case.layers.len() - 1]);
-    let data = Dataset::new(n_in, n_out, case.inputs.concat(), case.targets.concat()).unwrap();
-    let mut net = Mlp::new(&case.layers, OutputActivation::Tanh)
+    let cast = |v: &[f64]| v.iter().map(|&x| T::from_f64(x)).collect::<Vec<T>>();
+    let data = Dataset::new(
+        n_in,
+        n_out,
+        cast(&case.inputs.concat()),
+        cast(&case.targets.concat()),
+    )
+    .unwrap();
+    let mut net = Mlp::<T>::with_scalar(&case.layers, OutputActivation::Tanh)
         .unwrap()
-        .with_steepness(case.steepness)
+        .with_steepness(T::from_f64(case.steepness))
         .unwrap();
-    net.set_weights(&case.initial_weights).unwrap();
+    net.set_weights(&cast(&case.initial_weights)).unwrap();
     let mut trainer = FannRprop::new(&FannRpropConfig::default(), &net).unwrap();
     let mut ws = net.make_workspace();
     let mse = (0..case.epochs)
         .map(|_| trainer.step(&mut net, &mut ws, &data).unwrap().fann_mse)
         .collect();
     (mse, net.weights().to_vec())
+}
+
+fn replay(case: &Case) -> (Vec<f32>, Vec<f64>) {
+    replay_in::<f64>(case)
+}
+
+fn load(name: &str) -> Fixture {
+    let text = std::fs::read_to_string(repo(name)).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+#[test]
+fn single_precision_fann_mode_matches_floatfann_epoch_for_epoch() {
+    let fixture = load("tests/fixtures/fann_rprop_f32.json");
+    assert_eq!(fixture.cases.len(), 13);
+    for case in &fixture.cases {
+        let (mse, weights) = replay_in::<f32>(case);
+        for (e, (ours, fann)) in mse.iter().zip(&case.fann_mse).enumerate() {
+            assert_eq!(*ours, *fann as f32, "{}: epoch {}", case.name, e + 1);
+        }
+        for (i, (ours, fann)) in weights.iter().zip(&case.final_weights).enumerate() {
+            // FANN printed its float weights exactly (%.17g of the widened value).
+            assert_eq!(
+                ours.to_bits(),
+                (*fann as f32).to_bits(),
+                "{}: weight {i}",
+                case.name
+            );
+        }
+    }
+    // Single and double precision really differ (the comparison above is not vacuous).
+    let double = load("tests/fixtures/fann_rprop.json");
+    assert_ne!(
+        fixture.cases[0].final_weights,
+        double.cases[0].final_weights
+    );
+}
+
+#[test]
+fn single_precision_epochs_to_target_match_floatfann_for_11_seeds() {
+    let fixture = load("tests/fixtures/fann_rprop_f32.json");
+    let target = 1e-4;
+    let mut seeds = 0;
+    for case in fixture
+        .cases
+        .iter()
+        .filter(|c| c.name.starts_with("paper_2_5_2"))
+    {
+        let (mse, _) = replay_in::<f32>(case);
+        let ours = mse.iter().position(|&m| f64::from(m) < target);
+        let fann = case.fann_mse.iter().position(|&m| m < target);
+        assert!(fann.is_some(), "{} never reaches the target", case.name);
+        assert_eq!(ours, fann, "{}", case.name);
+        seeds += 1;
+    }
+    assert_eq!(seeds, 11);
 }
 
 #[test]

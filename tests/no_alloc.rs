@@ -179,11 +179,21 @@ fn rprop_epoch_does_not_allocate() {
     let mut trainer = rprop_mlp::Rprop::new(&rprop_mlp::RpropConfig::default(), &net).unwrap();
     let mut ws = net.make_workspace();
     let mut out = [0.0; 2];
+    // Fewer than BATCH_MIN samples: the per-sample path, allocation-free from the first epoch.
+    let small = data.filter(|i| i < rprop_mlp::BATCH_MIN - 1);
+    let n = allocations(|| {
+        for _ in 0..20 {
+            trainer.step(&mut net, &mut ws, &small).unwrap();
+        }
+        net.predict(&mut ws, &[0.1, 0.2], &mut out).unwrap();
+    });
+    assert_eq!(n, 0);
+    // 17 samples: the batched path sizes its buffers on the first epoch, then allocates nothing.
+    trainer.step(&mut net, &mut ws, &data).unwrap();
     let n = allocations(|| {
         for _ in 0..20 {
             trainer.step(&mut net, &mut ws, &data).unwrap();
         }
-        net.predict(&mut ws, &[0.1, 0.2], &mut out).unwrap();
     });
     assert_eq!(n, 0);
     // The batched path (k ≥ BATCH_MIN) sizes its buffers on the first epoch, then allocates

@@ -1,12 +1,17 @@
-/* FANN 2.2 time per RPROP epoch (double precision), for comparison with benches/rprop_mlp.rs:
+/* FANN 2.2 time per RPROP epoch, for comparison with benches/rprop_mlp.rs:
  * (a) 2-5-2 on 17 samples, (b) 2-32-32-2 on 2000 samples; sigmoid-symmetric units.
- *   gcc -O2 -o /tmp/fann_bench tools/fann_bench.c -ldoublefann -lm && /tmp/fann_bench
+ *   double: gcc -O2 -o /tmp/fann_bench tools/fann_bench.c -ldoublefann -lm && /tmp/fann_bench
+ *   single: gcc -O2 -DFANN_SINGLE -o /tmp/fann_bench_f32 tools/fann_bench.c -lfann -lm && /tmp/fann_bench_f32
  */
 #include <stdio.h>
 #include <stdlib.h>
 #include <math.h>
 #include <time.h>
+#ifdef FANN_SINGLE
+#include "floatfann.h"
+#else
 #include "doublefann.h"
+#endif
 
 static double now(void) {
     struct timespec t;

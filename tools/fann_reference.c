@@ -4,11 +4,24 @@
  * "weights W", W weights (FANN order), "epochs E". Trains with FANN_TRAIN_RPROP (FANN's defaults:
  * sigmoid-symmetric activations with the given steepness, tanh error function) and prints one line per
  * epoch "mse <value>" (the value fann_train_epoch returns) and finally "weights <W values>", all
- * with %.17g. Build and run with tools/fann_reference.sh.
+ * with %.17g. Built and run by tools/fann_reference.py, once per precision.
  */
 #include <stdio.h>
 #include <stdlib.h>
+/* -DFANN_SINGLE builds against floatfann (fann_type = float, link -lfann), else doublefann. */
+#ifdef FANN_SINGLE
+#include "floatfann.h"
+#else
 #include "doublefann.h"
+#endif
+
+/* Reads one number as double and stores it as fann_type (a C cast: round to nearest). */
+static int read_value(fann_type *out) {
+    double v;
+    if (scanf("%lf", &v) != 1) return 0;
+    *out = (fann_type) v;
+    return 1;
+}
 
 int main(void) {
     unsigned int L, layers[16], K, W, E, i, j, k;
@@ -20,20 +33,20 @@ int main(void) {
     fann_set_training_algorithm(ann, FANN_TRAIN_RPROP);
     double steepness;
     if (scanf(" steepness %lf", &steepness) != 1) return 2;
-    fann_set_activation_steepness_hidden(ann, steepness);
-    fann_set_activation_steepness_output(ann, steepness);
+    fann_set_activation_steepness_hidden(ann, (fann_type) steepness);
+    fann_set_activation_steepness_output(ann, (fann_type) steepness);
     if (scanf(" samples %u", &K) != 1) return 2;
     struct fann_train_data *data = fann_create_train(K, layers[0], layers[L - 1]);
     for (k = 0; k < K; k++) {
-        for (j = 0; j < layers[0]; j++) if (scanf("%lf", &data->input[k][j]) != 1) return 2;
-        for (j = 0; j < layers[L - 1]; j++) if (scanf("%lf", &data->output[k][j]) != 1) return 2;
+        for (j = 0; j < layers[0]; j++) if (!read_value(&data->input[k][j])) return 2;
+        for (j = 0; j < layers[L - 1]; j++) if (!read_value(&data->output[k][j])) return 2;
     }
     if (scanf(" weights %u", &W) != 1 || W != fann_get_total_connections(ann)) return 3;
-    for (i = 0; i < W; i++) if (scanf("%lf", &ann->weights[i]) != 1) return 2;
+    for (i = 0; i < W; i++) if (!read_value(&ann->weights[i])) return 2;
     if (scanf(" epochs %u", &E) != 1) return 2;
     for (i = 0; i < E; i++) printf("mse %.17g\n", fann_train_epoch(ann, data));
     printf("weights");
-    for (i = 0; i < W; i++) printf(" %.17g", ann->weights[i]);
+    for (i = 0; i < W; i++) printf(" %.17g", (double) ann->weights[i]);
     printf("\n");
     fann_destroy_train(data);
     fann_destroy(ann);

@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """Golden traces from real FANN 2.2 for rprop-mlp's FANN-compatible mode.
 
-Builds tools/fann_reference.c against Debian's libfann-dev (double precision, libdoublefann),
-runs FANN_TRAIN_RPROP on stored data and stored initial weights, and writes the per-epoch MSE
-(what fann_train_epoch returns) and the final weights to tests/fixtures/fann_rprop.json.
-`cargo test` reads the fixture and needs no FANN.
+Builds tools/fann_reference.c twice against Debian's libfann-dev, in double precision
+(libdoublefann) and in single precision (libfann, fann_type = float), runs FANN_TRAIN_RPROP on
+stored data and stored initial weights, and writes the per-epoch MSE (what fann_train_epoch
+returns) and the final weights to tests/fixtures/fann_rprop.json (double) and
+tests/fixtures/fann_rprop_f32.json (single). `cargo test` reads the fixtures and needs no FANN.
 
     apt-get install libfann-dev gcc
     python3 tools/fann_reference.py
@@ -19,10 +20,11 @@ import tempfile
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
 
-def build():
-    exe = pathlib.Path(tempfile.gettempdir()) / "throwkit_fann_reference"
-    subprocess.run(["gcc", "-O2", "-o", str(exe), str(ROOT / "tools/fann_reference.c"),
-                    "-ldoublefann", "-lm"], check=True)
+def build(single=False):
+    exe = pathlib.Path(tempfile.gettempdir()) / ("throwkit_fann_reference" + ("_f32" if single else ""))
+    flags = ["-DFANN_SINGLE", "-lfann"] if single else ["-ldoublefann"]
+    subprocess.run(["gcc", "-O2", "-o", str(exe), str(ROOT / "tools/fann_reference.c")] + flags + ["-lm"],
+                   check=True)
     return exe
 
 
@@ -45,8 +47,7 @@ def n_weights(layers):
     return sum((a + 1) * b for a, b in zip(layers, layers[1:]))
 
 
-def main():
-    exe = build()
+def cases_for(exe):
     cases = []
     # The paper's network: 2-5-2 on 17 samples, 500 epochs, 11 seeds of initial weights.
     rnd = random.Random(2024)
@@ -71,10 +72,16 @@ def main():
     case = run(exe, [2, 3, 1], xor, w, 300, steepness=1.0)
     case["name"] = "xor_2_3_1_steepness1"
     cases.append(case)
-    out = {"source": "tools/fann_reference.py with libdoublefann 2.2.0 (Debian libfann-dev)", "cases": cases}
-    path = ROOT / "tests/fixtures/fann_rprop.json"
-    path.write_text(json.dumps(out, separators=(",", ":")) + "\n")
-    print(f"wrote {path.relative_to(ROOT)}: {len(cases)} cases")
+    return cases
+
+
+def main():
+    for single, lib, name in [(False, "libdoublefann", "fann_rprop.json"), (True, "libfann (float)", "fann_rprop_f32.json")]:
+        cases = cases_for(build(single))
+        out = {"source": f"tools/fann_reference.py with {lib} 2.2.0 (Debian libfann-dev)", "cases": cases}
+        path = ROOT / "tests/fixtures" / name
+        path.write_text(json.dumps(out, separators=(",", ":")) + "\n")
+        print(f"wrote {path.relative_to(ROOT)}: {len(cases)} cases")
 
 
 if __name__ == "__main__":

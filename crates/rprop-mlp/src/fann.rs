@@ -1,7 +1,9 @@
-//! FANN 2.2's `FANN_TRAIN_RPROP`, reproduced (double-precision FANN, `libdoublefann`).
+//! FANN 2.2's `FANN_TRAIN_RPROP`, reproduced: `libdoublefann` on `f64` networks, `libfann`
+//! (`fann_type = float`) on `f32` networks.
 //!
 //! What FANN does, and this module with it. `tests/fann_reference.rs` replays the traces of real
-//! libdoublefann 2.2.0 stored in `tests/fixtures/fann_rprop.json` (written by
+//! libdoublefann 2.2.0 stored in `tests/fixtures/fann_rprop.json` and of libfann (float) in
+//! `tests/fixtures/fann_rprop_f32.json` (written by
 //! `tools/fann_reference.py`: 11 seeds of the paper's 2-5-2 network on 17 samples for 500 epochs,
 //! and XOR 2-3-1): every epoch's MSE matches bit for bit (as f32) and so do the final weights.
 //! Changing the `>=` test or the ±0.98 clip breaks the match; the summation order of the net
@@ -25,6 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::data::Dataset;
 use crate::error::Error;
+use crate::float::Float;
 use crate::mlp::{Mlp, OutputActivation, Workspace};
 
 /// FANN's RPROP parameters (its defaults), stored as FANN stores them: `f32`.
@@ -69,18 +72,19 @@ pub struct FannEpoch {
 
 /// FANN-compatible RPROP trainer (see the module docs).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct FannRprop {
+#[serde(bound = "")]
+pub struct FannRprop<T: Float = f64> {
     config: FannRpropConfig,
-    prev_steps: Vec<f64>,
-    prev_slopes: Vec<f64>,
+    prev_steps: Vec<T>,
+    prev_slopes: Vec<T>,
     #[serde(skip)]
-    slopes: Vec<f64>,
+    slopes: Vec<T>,
     epoch: u64,
 }
 
-impl FannRprop {
+impl<T: Float> FannRprop<T> {
     /// A trainer for `net`, which must have tanh (sigmoid-symmetric) outputs like FANN's.
-    pub fn new(config: &FannRpropConfig, net: &Mlp) -> Result<FannRprop, Error> {
+    pub fn new(config: &FannRpropConfig, net: &Mlp<T>) -> Result<FannRprop<T>, Error> {
         if net.output_activation() != OutputActivation::Tanh {
             return Err(Error::InvalidConfig {
                 field: "output activation",
@@ -90,9 +94,9 @@ impl FannRprop {
         let n = net.weights().len();
         Ok(FannRprop {
             config: config.clone(),
-            prev_steps: vec![config.delta_zero as f64; n],
-            prev_slopes: vec![0.0; n],
-            slopes: vec![0.0; n],
+            prev_steps: vec![T::from_f64(f64::from(config.delta_zero)); n],
+            prev_slopes: vec![T::ZERO; n],
+            slopes: vec![T::ZERO; n],
             epoch: 0,
         })
     }
@@ -100,9 +104,9 @@ impl FannRprop {
     /// One epoch of `fann_train_epoch` with `FANN_TRAIN_RPROP` on `data` (normalised units).
     pub fn step(
         &mut self,
-        net: &mut Mlp,
-        ws: &mut Workspace,
-        data: &Dataset,
+        net: &mut Mlp<T>,
+        ws: &mut Workspace<T>,
+        data: &Dataset<T>,
     ) -> Result<FannEpoch, Error> {
         net.check_data(data)?;
         if data.is_empty() {
@@ -117,10 +121,10 @@ impl FannRprop {
             });
         }
         if self.slopes.len() != n {
-            self.slopes = vec![0.0; n];
+            self.slopes = vec![T::ZERO; n];
         }
         let total: usize = net.layers().iter().sum();
-        self.slopes.fill(0.0);
+        self.slopes.fill(T::ZERO);
         let s = net.steepness();
         let n_out = net.n_outputs();
         let (mut mse_f32, mut sse) = (0.0_f32, 0.0_f64);
@@ -130,16 +134,20 @@ impl FannRprop {
             let out_off = total - n_out;
             for (o, &target) in t.iter().enumerate() {
                 let y = ws.act[out_off + o];
-                let mut diff = (target - y) / 2.0;
-                mse_f32 += (diff * diff) as f32;
-                sse += (target - y) * (target - y);
+                // In the network's precision, as FANN's `fann_type`; the error function's
+                // comparisons and logarithm in double, as C promotes them.
+                let mut diff = (target - y) / T::from_f64(2.0);
+                mse_f32 += (diff * diff).to_f64() as f32;
+                let e = (target - y).to_f64();
+                sse += e * e;
                 count += 1;
-                diff = if diff < -0.9999999 {
-                    -17.0
-                } else if diff > 0.9999999 {
-                    17.0
+                let d = diff.to_f64();
+                diff = if d < -0.9999999 {
+                    T::from_f64(-17.0)
+                } else if d > 0.9999999 {
+                    T::from_f64(17.0)
                 } else {
-                    ((1.0 + diff) / (1.0 - diff)).ln()
+                    T::from_f64(((1.0 + d) / (1.0 - d)).ln())
                 };
                 ws.delta[out_off + o] = derived(s, y) * diff;
             }
@@ -152,7 +160,7 @@ impl FannRprop {
                 let (m, h) = (layers[l], layers[l + 1]);
                 let a_lo = a_hi - m;
                 let w_lo = w_hi - (m + 1) * h;
-                ws.delta[a_lo..a_hi].fill(0.0);
+                ws.delta[a_lo..a_hi].fill(T::ZERO);
                 for j in 0..h {
                     let e = ws.delta[a_hi + j];
                     let wn = &w[w_lo + j * (m + 1)..w_lo + j * (m + 1) + m];
@@ -192,51 +200,59 @@ impl FannRprop {
     }
 
     /// `fann_update_weights_irpropm`.
-    fn update_weights(&mut self, w: &mut [f64]) {
+    fn update_weights(&mut self, w: &mut [T]) {
         let c = &self.config;
-        let (inc, dec) = (c.increase_factor as f64, c.decrease_factor as f64);
-        let (dmin, dmax) = (c.delta_min as f64, c.delta_max as f64);
+        let f = |v: f32| T::from_f64(f64::from(v));
+        let (inc, dec) = (f(c.increase_factor), f(c.decrease_factor));
+        let (dmin, dmax) = (f(c.delta_min), f(c.delta_max));
+        let (floor, limit) = (T::from_f64(0.0001), T::from_f64(1500.0));
         for ((wi, slope), (prev_step, prev_slope)) in w
             .iter_mut()
             .zip(self.slopes.iter_mut())
             .zip(self.prev_steps.iter_mut().zip(self.prev_slopes.iter_mut()))
         {
-            let step = prev_step.max(0.0001);
+            let step = prev_step.max(floor);
             let mut sl = *slope;
-            let next = if *prev_slope * sl >= 0.0 {
+            let next = if *prev_slope * sl >= T::ZERO {
                 (step * inc).min(dmax)
             } else {
-                sl = 0.0;
+                sl = T::ZERO;
                 (step * dec).max(dmin)
             };
-            if sl < 0.0 {
+            if sl < T::ZERO {
                 *wi -= next;
-                if *wi < -1500.0 {
-                    *wi = -1500.0;
+                if *wi < -limit {
+                    *wi = -limit;
                 }
             } else {
                 *wi += next;
-                if *wi > 1500.0 {
-                    *wi = 1500.0;
+                if *wi > limit {
+                    *wi = limit;
                 }
             }
             *prev_step = next;
             *prev_slope = sl;
-            *slope = 0.0;
+            *slope = T::ZERO;
         }
     }
 }
 
 /// FANN's derivative of the symmetric sigmoid at output `v` (clipped to ±0.98f).
 #[inline]
-fn derived(s: f64, v: f64) -> f64 {
-    let lim = 0.98_f32 as f64;
-    let v = v.clamp(-lim, lim);
-    s * (1.0 - v * v)
+fn derived<T: Float>(s: T, v: T) -> T {
+    let lim = T::from_f64(f64::from(0.98_f32));
+    let v = if v < -lim {
+        -lim
+    } else if v > lim {
+        lim
+    } else {
+        v
+    };
+    s * (T::ONE - v * v)
 }
 
 /// `fann_run`: FANN's summation order, steepness, clipping and activation formula.
-pub(crate) fn fann_forward(net: &Mlp, ws: &mut Workspace, x: &[f64]) {
+pub(crate) fn fann_forward<T: Float>(net: &Mlp<T>, ws: &mut Workspace<T>, x: &[T]) {
     let layers = net.layers();
     let w = net.weights();
     let s = net.steepness();
@@ -248,11 +264,11 @@ pub(crate) fn fann_forward(net: &Mlp, ws: &mut Workspace, x: &[f64]) {
         let (prev, next) = ws.act.split_at_mut(a_off + m);
         let prev = &prev[a_off..];
         // Neuron values of the previous layer with the bias neuron (value 1) last.
-        let value = |i: usize| if i < m { prev[i] } else { 1.0 };
+        let value = |i: usize| if i < m { prev[i] } else { T::ONE };
         for j in 0..h {
             let wn = &w[w_off + j * (m + 1)..w_off + (j + 1) * (m + 1)];
             let num = m + 1;
-            let mut sum = 0.0_f64;
+            let mut sum = T::ZERO;
             let rem = num & 3;
             // The switch falls through from the highest remainder index down to 0.
             for i in (0..rem).rev() {
@@ -267,13 +283,16 @@ pub(crate) fn fann_forward(net: &Mlp, ws: &mut Workspace, x: &[f64]) {
                 i += 4;
             }
             let mut ns = s * sum;
-            let max_sum = 150.0 / s;
+            let max_sum = T::from_f64(150.0) / s;
             if ns > max_sum {
                 ns = max_sum;
             } else if ns < -max_sum {
                 ns = -max_sum;
             }
-            next[j] = 2.0 / (1.0 + (-2.0 * ns).exp()) - 1.0;
+            // `2.0f/(1.0f + exp(-2.0f * sum)) - 1.0f`: the product in the network's precision,
+            // `exp` and the rest in double (C promotes to `exp`'s double), then rounded back.
+            let x = (T::from_f64(-2.0) * ns).to_f64();
+            next[j] = T::from_f64(2.0 / (1.0 + x.exp()) - 1.0);
         }
         a_off += m;
         w_off += (m + 1) * h;

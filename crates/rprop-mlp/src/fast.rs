@@ -77,12 +77,43 @@ fn tanh_scaled_avx2(s: f64, v: &mut [f64]) {
     tanh_scaled_portable(s, v);
 }
 
+/// Clears the upper halves of the vector registers (`vzeroupper`) after faer's products, whose
+/// SIMD kernels can leave them dirty: legacy-SSE code that runs afterwards (this crate is compiled
+/// for baseline x86-64, and so is most of the caller's code) then carries a false dependency on
+/// every vector instruction. Measured here: FANN-compatible epochs 7.5× slower after one batched
+/// epoch, back to normal after this call.
+pub(crate) fn clear_upper_simd_state() {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU supports AVX (checked just above); `vzeroupper` only zeroes the upper
+        // halves of the vector registers, which hold no live value in baseline-compiled code.
+        unsafe { std::arch::x86_64::_mm256_zeroupper() };
+    }
+}
+
 /// `v ← tanh(s·v)` in single precision: evaluated by the double kernel and rounded, so within
 /// one ulp of the correctly rounded `f32` result.
 pub(crate) fn tanh_scaled_in_place_f32(s: f32, v: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        unsafe { tanh_scaled_f32_avx2(s, v) };
+        return;
+    }
+    tanh_scaled_f32_portable(s, v);
+}
+
+#[inline(always)]
+fn tanh_scaled_f32_portable(s: f32, v: &mut [f32]) {
     for x in v.iter_mut() {
         *x = tanh(f64::from(s * *x)) as f32;
     }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn tanh_scaled_f32_avx2(s: f32, v: &mut [f32]) {
+    tanh_scaled_f32_portable(s, v);
 }
 
 #[cfg(test)]

@@ -11,13 +11,16 @@
 //! [`cross_validate`] runs k-fold or leave-one-out validation and reports RMS errors in raw
 //! units ([`rms_error`]).
 //!
-//! [`FannRprop`] reproduces FANN 2.2's `FANN_TRAIN_RPROP` (double precision) bit for bit.
+//! [`FannRprop`] reproduces FANN 2.2's `FANN_TRAIN_RPROP` bit for bit, in double precision
+//! (`libdoublefann`) on `f64` networks and in single precision (`libfann`) on `f32` ones.
+//!
+//! Networks, data sets and trainers are generic over the sealed [`Float`] (`f64` by default,
+//! `f32`): `Mlp::<f32>::with_scalar(&[2, 5, 2], OutputActivation::Tanh)`. From [`BATCH_MIN`]
+//! samples on, the gradient is computed for the whole batch by matrix products.
 //!
 //! [`train_early_stopping`] keeps the best weights on a validation set, [`RpropConfig`] has an
 //! optional L2 weight decay, and an [`Ensemble`] of seeds reports the spread of its members'
 //! outputs as an uncertainty estimate.
-//!
-//! Not yet here (see the crate README): f32 networks.
 //!
 //! ```
 //! use rprop_mlp::{Dataset, Mlp, OutputActivation, Rprop, RpropConfig, TrainConfig, train};

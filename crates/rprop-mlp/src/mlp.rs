@@ -560,6 +560,7 @@ impl<T: Float> Mlp<T> {
             a_hi = a_lo;
             w_hi = w_lo;
         }
+        crate::fast::clear_upper_simd_state();
         sse * norm
     }
 }

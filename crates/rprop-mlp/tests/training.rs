@@ -460,3 +460,56 @@ fn ensemble_spread_grows_away_from_the_data() {
     );
     assert!(matches!(Ensemble::new(vec![]), Err(Error::EmptyData)));
 }
+
+#[test]
+fn single_precision_networks_train_and_agree_with_double_precision() {
+    // The same weights and data in f32 and f64: the f32 gradient agrees to single-precision
+    // rounding, and iRprop− trains an f32 network as far as f32 allows.
+    let data = data_2x2(40, 7);
+    let cast = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
+    let inputs: Vec<f64> = data.inputs().flatten().copied().collect();
+    let targets: Vec<f64> = data.targets().flatten().copied().collect();
+    let data32 = Dataset::new(2, 2, cast(&inputs), cast(&targets)).unwrap();
+    for (k, d64, d32) in [
+        (40, data.clone(), data32.clone()),
+        (5, data.filter(|i| i < 5), data32.filter(|i| i < 5)),
+    ] {
+        let mut net = Mlp::new(&[2, 6, 2], OutputActivation::Tanh).unwrap();
+        net.init_uniform(0.7, &mut ChaCha8Rng::seed_from_u64(11));
+        let mut net32 = Mlp::<f32>::with_scalar(&[2, 6, 2], OutputActivation::Tanh).unwrap();
+        net32.set_weights(&cast(net.weights())).unwrap();
+        // Round the f64 weights to what the f32 network holds, for a like-for-like gradient.
+        let held: Vec<f64> = net32.weights().iter().map(|&w| f64::from(w)).collect();
+        net.set_weights(&held).unwrap();
+        let (mut g64, mut g32) = (vec![0.0; held.len()], vec![0.0f32; held.len()]);
+        let e64 = net
+            .mse_and_gradient(&mut net.make_workspace(), &d64, &mut g64)
+            .unwrap();
+        let e32 = net32
+            .mse_and_gradient(&mut net32.make_workspace(), &d32, &mut g32)
+            .unwrap();
+        assert!(
+            (f64::from(e32) - e64).abs() < 1e-6 * e64,
+            "k {k}: {e32} vs {e64}"
+        );
+        let scale = g64.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (a, b) in g32.iter().zip(&g64) {
+            assert!(
+                (f64::from(*a) - b).abs() < 1e-5 * scale,
+                "k {k}: {a} vs {b}"
+            );
+        }
+    }
+    let mut net32 = Mlp::<f32>::with_scalar(&[2, 8, 2], OutputActivation::Tanh).unwrap();
+    net32.init_uniform(0.5, &mut ChaCha8Rng::seed_from_u64(3));
+    let mut t = Rprop::new(&RpropConfig::default(), &net32).unwrap();
+    let config = TrainConfig {
+        max_epochs: 2000,
+        target_mse: Some(1e-4),
+    };
+    let last = train(&mut t, &mut net32, &data32, &config, |_| {}).unwrap();
+    assert!(last.mse <= 1e-4, "{last:?}");
+    // serde round trip keeps an f32 network bit for bit.
+    let text = serde_json::to_string(&net32).unwrap();
+    assert_eq!(serde_json::from_str::<Mlp<f32>>(&text).unwrap(), net32);
+}
