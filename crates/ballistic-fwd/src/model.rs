@@ -332,6 +332,8 @@ impl ForwardModel {
     fn load(&self, data: &mut ForwardData, config: &ThrowConfiguration) -> Result<(), Error> {
         self.check_data(data)?;
         config.check_chain(&self.model)?;
+        // Cold starts of the time inversion: results never depend on earlier calls.
+        data.phases.fill((0.0, f64::NAN));
         for (m, j) in data.motions.iter_mut().zip(config.joints()) {
             *m = j.role.motion().map_err(|source| Error::Curve {
                 joint: j.name.clone(),
@@ -397,10 +399,9 @@ impl ForwardModel {
         })
     }
 
-    /// The hand at `time`: tracking stage, then kinematics (with the acceleration when `slope`).
-    fn hand_at(&self, data: &mut ForwardData, time: f64, slope: bool) -> Result<HandSample, Error> {
+    /// The tracking stage: executed joint states at `time` into `data.q`, `qd`, `qdd`.
+    fn track(&self, data: &mut ForwardData, time: f64) {
         let ForwardData {
-            kin,
             motions,
             phases,
             q,
@@ -411,6 +412,14 @@ impl ForwardModel {
         self.config
             .tracking
             .joint_states(motions, phases, time, (q, qd, qdd));
+    }
+
+    /// The hand at `time`: tracking stage, then kinematics (with the acceleration when `slope`).
+    fn hand_at(&self, data: &mut ForwardData, time: f64, slope: bool) -> Result<HandSample, Error> {
+        self.track(data, time);
+        let ForwardData {
+            kin, q, qd, qdd, ..
+        } = data;
         let origin = Point3::origin();
         let (pv, s_dot) = if slope {
             let pa = point_acceleration(&self.model, kin, q, qd, qdd, &origin)?;
@@ -529,22 +538,10 @@ impl ForwardModel {
             Differentiation::Differencing => {
                 data.points.clear();
                 for k in 0..n {
-                    let time = k as f64 / rate;
-                    let ForwardData {
-                        kin,
-                        motions,
-                        phases,
-                        q,
-                        qd,
-                        qdd,
-                        points,
-                        ..
-                    } = data;
-                    self.config
-                        .tracking
-                        .joint_states(motions, phases, time, (q, qd, qdd));
-                    let pose = forward(&self.model, kin, q)?;
-                    points.push((pose.translation, pose.rotation * self.axis));
+                    self.track(data, k as f64 / rate);
+                    let pose = forward(&self.model, &mut data.kin, &data.q)?;
+                    let sample = (pose.translation, pose.rotation * self.axis);
+                    data.points.push(sample);
                 }
                 let mut best: Option<HandSample> = None;
                 let p = &data.points;

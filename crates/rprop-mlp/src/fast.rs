@@ -50,31 +50,42 @@ pub(crate) fn tanh(x: f64) -> f64 {
     (e / (e + 2.0)).copysign(x)
 }
 
-/// `v ← tanh(s·v)` for every element. The loop vectorises; on x86-64 with AVX2 it runs a copy
-/// compiled for AVX2 (4 lanes instead of SSE2's 2). Both copies do the same IEEE operations in the
-/// same order (Rust never contracts `a * b + c` into an FMA), so the results are bit-identical
-/// whichever runs.
+/// `v ← tanh(s·v)` for every element (see [`map_in_place`]).
 pub(crate) fn tanh_scaled_in_place(s: f64, v: &mut [f64]) {
+    map_in_place(v, |x| tanh(s * x));
+}
+
+/// `v ← tanh(s·v)` in single precision: evaluated by the double kernel and rounded, so within
+/// one ulp of the correctly rounded `f32` result.
+pub(crate) fn tanh_scaled_in_place_f32(s: f32, v: &mut [f32]) {
+    map_in_place(v, |x| tanh(f64::from(s * x)) as f32);
+}
+
+/// `v[i] ← f(v[i])`. The loop vectorises; on x86-64 with AVX2 it runs a copy compiled for AVX2
+/// (4 lanes of f64 instead of SSE2's 2). Both copies do the same IEEE operations in the same order
+/// (Rust never contracts `a * b + c` into an FMA), so the results are bit-identical whichever runs.
+#[inline(always)]
+fn map_in_place<T: Copy>(v: &mut [T], f: impl Fn(T) -> T) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, checked just above.
-        unsafe { tanh_scaled_avx2(s, v) };
+        unsafe { map_avx2(v, f) };
         return;
     }
-    tanh_scaled_portable(s, v);
+    map_portable(v, f);
 }
 
 #[inline(always)]
-fn tanh_scaled_portable(s: f64, v: &mut [f64]) {
+fn map_portable<T: Copy>(v: &mut [T], f: impl Fn(T) -> T) {
     for x in v.iter_mut() {
-        *x = tanh(s * *x);
+        *x = f(*x);
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn tanh_scaled_avx2(s: f64, v: &mut [f64]) {
-    tanh_scaled_portable(s, v);
+fn map_avx2<T: Copy>(v: &mut [T], f: impl Fn(T) -> T) {
+    map_portable(v, f);
 }
 
 /// Clears the upper halves of the vector registers (`vzeroupper`) after faer's products, whose
@@ -89,31 +100,6 @@ pub(crate) fn clear_upper_simd_state() {
         // halves of the vector registers, which hold no live value in baseline-compiled code.
         unsafe { std::arch::x86_64::_mm256_zeroupper() };
     }
-}
-
-/// `v ← tanh(s·v)` in single precision: evaluated by the double kernel and rounded, so within
-/// one ulp of the correctly rounded `f32` result.
-pub(crate) fn tanh_scaled_in_place_f32(s: f32, v: &mut [f32]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
-        unsafe { tanh_scaled_f32_avx2(s, v) };
-        return;
-    }
-    tanh_scaled_f32_portable(s, v);
-}
-
-#[inline(always)]
-fn tanh_scaled_f32_portable(s: f32, v: &mut [f32]) {
-    for x in v.iter_mut() {
-        *x = tanh(f64::from(s * *x)) as f32;
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn tanh_scaled_f32_avx2(s: f32, v: &mut [f32]) {
-    tanh_scaled_f32_portable(s, v);
 }
 
 #[cfg(test)]
