@@ -1,5 +1,6 @@
 //! CMA-ES quality against pycma's figures: median evaluations to reach f < 1e-8 from
-//! x0 = 3·1, σ0 = 2, default λ, active weights, over 21 seeds; and Rastrigin 10-D with IPOP.
+//! x0 = 3·1, σ0 = 2, default λ, active weights, over 21 seeds (`CMAES_SEEDS=k` for k); and Rastrigin
+//! 10-D with IPOP.
 //!
 //! ```text
 //! cargo bench --bench cmaes_quality
@@ -76,13 +77,17 @@ fn median(mut v: Vec<u64>) -> u64 {
 }
 
 fn main() {
-    const SEEDS: u64 = 21;
+    // The protocol's 21 seeds; CMAES_SEEDS=k for more (the medians of Rosenbrock, whose runs
+    // sometimes end in its local optimum, move by several per cent between seed sets).
+    let seeds: u64 = std::env::var("CMAES_SEEDS")
+        .ok()
+        .map_or(21, |v| v.parse().expect("CMAES_SEEDS: a positive integer"));
     let anchors: [(&str, Objective, [u64; 3]); 3] = [
         ("sphere", sphere, [1430, 2832, 5280]),
         ("ellipsoid", ellipsoid, [4270, 13032, 48555]),
         ("rosenbrock", rosenbrock, [5420, 17736, 63915]),
     ];
-    println!("median evaluations to f < 1e-8 over {SEEDS} seeds (pycma 4.6 over 11 seeds)");
+    println!("median evaluations to f < 1e-8 over {seeds} seeds (pycma 4.6 over 11 seeds)");
     println!(
         "{:<12} {:>4} {:>9} {:>9} {:>8} {:>6}",
         "f", "n", "throwkit", "pycma", "ratio", "fails"
@@ -90,7 +95,7 @@ fn main() {
     for (name, f, pycma) in anchors {
         for (k, n) in [10usize, 20, 40].into_iter().enumerate() {
             let runs: Vec<Option<u64>> =
-                (0..SEEDS).map(|s| evaluations_to_target(f, n, s)).collect();
+                (0..seeds).map(|s| evaluations_to_target(f, n, s)).collect();
             let fails = runs.iter().filter(|r| r.is_none()).count();
             let ok: Vec<u64> = runs.into_iter().flatten().collect();
             if ok.is_empty() {
@@ -111,7 +116,7 @@ fn main() {
     // Rastrigin 10-D with IPOP (pycma: 11/11 successes, median about 58k evaluations).
     let mut evals = Vec::new();
     let mut successes = 0;
-    for seed in 0..SEEDS {
+    for seed in 0..seeds {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut config = CmaesConfig::default();
         config.stop.target_f = Some(1e-8);
@@ -135,6 +140,6 @@ fn main() {
     }
     let m = if evals.is_empty() { 0 } else { median(evals) };
     println!(
-        "rastrigin-10 IPOP: {successes}/{SEEDS} successes, median {m} evaluations (pycma: 11/11, ~58k)"
+        "rastrigin-10 IPOP: {successes}/{seeds} successes, median {m} evaluations (pycma: 11/11, ~58k)"
     );
 }
