@@ -2,8 +2,8 @@
 //! `g(c)` in every parameter, and finiteness over the whole parameter box.
 
 use ballistic_fwd::{
-    Differentiation, Encoding, EncodingConfig, Error, ForwardModel, ForwardModelConfig, JointRole,
-    PeakSearch, PenaltyWeights, ThrowConfiguration,
+    ConstraintKind, Differentiation, Encoding, EncodingConfig, Error, ForwardModel,
+    ForwardModelConfig, JointRole, PeakSearch, PenaltyWeights, ThrowConfiguration,
 };
 use kinematics::{Pose, Urdf};
 use proptest::prelude::*;
@@ -184,6 +184,49 @@ proptest! {
             }
             Err(Error::Curve { .. } | Error::NoRelease { .. } | Error::NoLanding { .. }) => {}
             Err(e) => prop_assert!(false, "unexpected error {e}"),
+        }
+    }
+
+    /// The refined search never misses a higher peak than dense sampling finds (4 kHz, the
+    /// best sample) on plausible throws (control times ordered, joint speeds at most 1.5× their
+    /// limits): its grid brackets every local maximum of the aperture speed, including one next
+    /// to a joint's end, where s' jumps. (Far beyond the limits, a spike of the speed narrower
+    /// than the grid can be missed; such configurations are heavily penalised anyway.)
+    #[test]
+    fn refined_release_is_at_least_the_densely_sampled_peak(
+        w in prop::collection::vec(0.0..=1.0f64, 38),
+    ) {
+        let refined = model(PeakSearch::default());
+        let dense = model(PeakSearch::Sampled {
+            control_rate_hz: 1000.0,
+            oversampling: 4,
+            velocity: Differentiation::Jacobian,
+        });
+        let cfg = source();
+        let enc = Encoding::new(refined.model(), &cfg, &EncodingConfig::default()).unwrap();
+        let x0 = enc.encode(&cfg).unwrap();
+        let x: Vec<f64> = enc
+            .parameters()
+            .iter()
+            .zip(&w)
+            .zip(&x0)
+            .map(|((p, w), x)| (x + 0.2 * (w - 0.5) * (p.upper - p.lower)).clamp(p.lower, p.upper))
+            .collect();
+        let mut values = vec![0.0; enc.constraints().len()];
+        enc.constraint_values_into(&x, &mut values).unwrap();
+        let plausible = enc.constraints().iter().zip(&values).all(|(c, &v)| match c.kind {
+            ConstraintKind::Velocity => v <= 1.5 * c.upper,
+            ConstraintKind::TimeOrder => v >= c.lower,
+            _ => true,
+        });
+        prop_assume!(plausible);
+        let (mut a, mut b) = (refined.make_data(), dense.make_data());
+        if let (Ok(r), Ok(d)) = (refined.predict_encoded(&mut a, &enc, &x), dense.predict_encoded(&mut b, &enc, &x)) {
+            prop_assert!(
+                r.release.speed_along_axis >= d.release.speed_along_axis - 1e-9,
+                "refined {} at {} s < sampled {} at {} s",
+                r.release.speed_along_axis, r.release.time, d.release.speed_along_axis, d.release.time
+            );
         }
     }
 }

@@ -32,7 +32,8 @@ pub enum PeakSearch {
     ///
     /// The speed along the aperture axis `s(t) = v·a` and its analytic time derivative
     /// `s' = a_p·a + v·(ω × a)` (point acceleration `a_p`, angular velocity `ω`) are evaluated
-    /// on an equally spaced grid over the throw. Every grid interval where `s'`
+    /// on an equally spaced grid over the throw, plus both sides of every active joint's end time
+    /// (where its acceleration, and so `s'`, jumps). Every grid interval where `s'`
     /// changes sign from `+` to `−` brackets a local maximum; Brent's method finds the root of
     /// `s'` in it to 1e-12 s, and the highest of these maxima is the release. Because the
     /// brackets come from the sign of `s'` rather than from the best sample, a coarse grid finds
@@ -185,6 +186,8 @@ pub struct ForwardData {
     qdd: Vec<f64>,
     /// Refined search: `(t, s, s')` on the grid.
     grid: Vec<(f64, f64, f64)>,
+    /// Refined search: the grid's times.
+    grid_times: Vec<f64>,
     /// Differencing search: positions and axes at the samples.
     points: Vec<(Vector3<f64>, Vector3<f64>)>,
 }
@@ -239,6 +242,7 @@ impl ForwardModel {
             qd: vec![0.0; n],
             qdd: vec![0.0; n],
             grid: Vec::new(),
+            grid_times: Vec::new(),
             points: Vec::new(),
         }
     }
@@ -460,17 +464,34 @@ impl ForwardModel {
             .fold(duration, f64::min);
         let n =
             ((per_motion as f64 * duration / shortest).ceil() as usize).clamp(per_motion, 100_000);
-        data.grid.clear();
-        let mut best = self.hand_at(data, 0.0, true)?;
-        data.grid.push((0.0, best.speed, best.slope));
-        for j in 1..=n {
-            let h = self.hand_at(data, duration * j as f64 / n as f64, true)?;
-            data.grid.push((h.time, h.speed, h.slope));
-            if h.speed > best.speed {
-                best = h;
+        // Grid times: the uniform grid, plus both sides of every active joint's end, where its
+        // acceleration (and so s') jumps: a kink inside an interval could hide a maximum next to
+        // a minimum from the sign test.
+        let times = &mut data.grid_times;
+        times.clear();
+        times.extend((0..=n).map(|j| duration * j as f64 / n as f64));
+        for m in &data.motions {
+            if let JointMotion::Curve(c) = m {
+                let e = c.end_time();
+                if e > 0.0 && e < duration * (1.0 - 1e-12) {
+                    times.extend([e, e + KINK_SIDE]);
+                }
             }
         }
-        for j in 0..n {
+        times.sort_unstable_by(f64::total_cmp);
+        data.grid.clear();
+        let mut best: Option<HandSample> = None;
+        for k in 0..data.grid_times.len() {
+            let h = self.hand_at(data, data.grid_times[k], true)?;
+            data.grid.push((h.time, h.speed, h.slope));
+            if best.is_none_or(|b| h.speed > b.speed) {
+                best = Some(h);
+            }
+        }
+        let Some(mut best) = best else {
+            return Err(Error::NoRelease { peak_speed: 0.0 });
+        };
+        for j in 0..data.grid.len() - 1 {
             let ((ta, sa, da), (tb, sb, db)) = (data.grid[j], data.grid[j + 1]);
             if !(da > 0.0 && db <= 0.0) {
                 continue;
@@ -584,6 +605,9 @@ fn hermite_peak(s0: f64, s1: f64, m0: f64, m1: f64) -> f64 {
         .unwrap_or(0.5);
     tau.clamp(1e-3, 1.0 - 1e-3)
 }
+
+/// Offset of the grid node just after a joint's end time \[s\]: the right side of its kink.
+const KINK_SIDE: f64 = 1e-9;
 
 /// Samples `k / rate` for `k = 0 ..= ceil(T·rate)` (the last at or just past the end).
 fn tick_count(duration: f64, rate: f64) -> usize {
