@@ -11,37 +11,13 @@
 
 #![allow(clippy::expect_used)] // bench setup: a failure should stop the bench
 
+use cmaes::test_functions::{ellipsoid, rastrigin, rosenbrock, sphere};
 use cmaes::{Cmaes, CmaesConfig, Restarts, minimize_with_restarts};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 /// An objective.
 type Objective = fn(&[f64]) -> f64;
-
-fn sphere(x: &[f64]) -> f64 {
-    x.iter().map(|v| v * v).sum()
-}
-
-fn ellipsoid(x: &[f64]) -> f64 {
-    let n = x.len();
-    x.iter()
-        .enumerate()
-        .map(|(i, v)| 1e6f64.powf(i as f64 / (n as f64 - 1.0)) * v * v)
-        .sum()
-}
-
-fn rosenbrock(x: &[f64]) -> f64 {
-    x.windows(2)
-        .map(|w| 100.0 * (w[1] - w[0] * w[0]).powi(2) + (1.0 - w[0]).powi(2))
-        .sum()
-}
-
-fn rastrigin(x: &[f64]) -> f64 {
-    10.0 * x.len() as f64
-        + x.iter()
-            .map(|v| v * v - 10.0 * (2.0 * std::f64::consts::PI * v).cos())
-            .sum::<f64>()
-}
 
 /// Evaluations at the end of the generation that first reaches f < 1e-8 (None: not reached).
 fn evaluations_to_target(f: Objective, n: usize, seed: u64) -> Option<u64> {

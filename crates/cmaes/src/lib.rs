@@ -46,6 +46,7 @@ mod error;
 mod es;
 mod params;
 mod serde_f64;
+pub mod test_functions;
 
 pub use config::{BoundHandling, Bounds, CmaesConfig, StopConfig};
 #[cfg(feature = "rayon")]

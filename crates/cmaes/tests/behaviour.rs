@@ -2,6 +2,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test code: a failed unwrap is a failed test
 
+use cmaes::test_functions::{ellipsoid, rastrigin, rosenbrock, sphere};
 use cmaes::{
     BoundHandling, Bounds, Cmaes, CmaesConfig, Error, Restarts, Termination, minimize,
     minimize_with_restarts,
@@ -11,24 +12,6 @@ use rand_chacha::ChaCha8Rng;
 
 /// An objective.
 type Objective = fn(&[f64]) -> f64;
-
-fn sphere(x: &[f64]) -> f64 {
-    x.iter().map(|v| v * v).sum()
-}
-
-fn ellipsoid(x: &[f64]) -> f64 {
-    let n = x.len();
-    x.iter()
-        .enumerate()
-        .map(|(i, v)| 1e6f64.powf(i as f64 / (n as f64 - 1.0)) * v * v)
-        .sum()
-}
-
-fn rosenbrock(x: &[f64]) -> f64 {
-    x.windows(2)
-        .map(|w| 100.0 * (w[1] - w[0] * w[0]).powi(2) + (1.0 - w[0]).powi(2))
-        .sum()
-}
 
 fn target(t: f64, budget: u64) -> CmaesConfig {
     let mut c = CmaesConfig::default();
@@ -242,12 +225,6 @@ fn non_finite_fitness_ranks_worst_and_is_counted() {
 
 #[test]
 fn ipop_solves_rastrigin_10d_in_most_seeds() {
-    let rastrigin = |x: &[f64]| {
-        10.0 * x.len() as f64
-            + x.iter()
-                .map(|v| v * v - 10.0 * (2.0 * std::f64::consts::PI * v).cos())
-                .sum::<f64>()
-    };
     let mut ok = 0;
     for seed in 0..5 {
         let r = minimize_with_restarts(
