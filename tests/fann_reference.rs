@@ -59,36 +59,35 @@ fn load(name: &str) -> Fixture {
     serde_json::from_str(&text).unwrap()
 }
 
-#[test]
-fn single_precision_fann_mode_matches_floatfann_epoch_for_epoch() {
-    let fixture = load("tests/fixtures/fann_rprop_f32.json");
+const DOUBLE: &str = "tests/fixtures/fann_rprop.json";
+const SINGLE: &str = "tests/fixtures/fann_rprop_f32.json";
+
+/// Every case of `fixture` replayed in precision `T`: FANN's per-epoch MSE (accumulated in
+/// single precision by FANN in both builds: compared as f32) and the final weights (printed
+/// exactly by FANN, as `%.17g` of the widened value), bit for bit.
+fn assert_matches_fann_epoch_for_epoch<T: Float>(fixture: &str) {
+    let fixture = load(fixture);
     assert_eq!(fixture.cases.len(), 13);
     for case in &fixture.cases {
-        let (mse, weights) = replay_in::<f32>(case);
+        let (mse, weights) = replay_in::<T>(case);
         for (e, (ours, fann)) in mse.iter().zip(&case.fann_mse).enumerate() {
             assert_eq!(*ours, *fann as f32, "{}: epoch {}", case.name, e + 1);
         }
         for (i, (ours, fann)) in weights.iter().zip(&case.final_weights).enumerate() {
-            // FANN printed its float weights exactly (%.17g of the widened value).
             assert_eq!(
-                ours.to_bits(),
-                (*fann as f32).to_bits(),
-                "{}: weight {i}",
+                ours.to_f64().to_bits(),
+                T::from_f64(*fann).to_f64().to_bits(),
+                "{}: weight {i}: {ours:?} vs {fann}",
                 case.name
             );
         }
     }
-    // Single and double precision really differ (the comparison above is not vacuous).
-    let double = load("tests/fixtures/fann_rprop.json");
-    assert_ne!(
-        fixture.cases[0].final_weights,
-        double.cases[0].final_weights
-    );
 }
 
-#[test]
-fn single_precision_epochs_to_target_match_floatfann_for_11_seeds() {
-    let fixture = load("tests/fixtures/fann_rprop_f32.json");
+/// The epoch at which FANN's MSE first drops below 1e-4 matches for all 11 seeds of the paper's
+/// network, replayed in precision `T`.
+fn assert_epochs_to_target_match_fann<T: Float>(fixture: &str) {
+    let fixture = load(fixture);
     let target = 1e-4;
     let mut seeds = 0;
     for case in fixture
@@ -96,7 +95,7 @@ fn single_precision_epochs_to_target_match_floatfann_for_11_seeds() {
         .iter()
         .filter(|c| c.name.starts_with("paper_2_5_2"))
     {
-        let (mse, _) = replay_in::<f32>(case);
+        let (mse, _) = replay_in::<T>(case);
         let ours = mse.iter().position(|&m| f64::from(m) < target);
         let fann = case.fann_mse.iter().position(|&m| m < target);
         assert!(fann.is_some(), "{} never reaches the target", case.name);
@@ -108,55 +107,32 @@ fn single_precision_epochs_to_target_match_floatfann_for_11_seeds() {
 
 #[test]
 fn fann_mode_matches_fann_epoch_for_epoch() {
-    let text = std::fs::read_to_string(repo("tests/fixtures/fann_rprop.json")).unwrap();
-    let fixture: Fixture = serde_json::from_str(&text).unwrap();
-    assert_eq!(fixture.cases.len(), 13);
-    for case in &fixture.cases {
-        let (mse, weights) = replay(case);
-        for (e, (ours, fann)) in mse.iter().zip(&case.fann_mse).enumerate() {
-            // FANN accumulates its MSE in single precision: compare as f32, bit for bit.
-            assert_eq!(*ours, *fann as f32, "{}: epoch {}", case.name, e + 1);
-        }
-        for (i, (ours, fann)) in weights.iter().zip(&case.final_weights).enumerate() {
-            assert_eq!(
-                ours.to_bits(),
-                fann.to_bits(),
-                "{}: weight {i}: {ours} vs {fann}",
-                case.name
-            );
-        }
-    }
+    assert_matches_fann_epoch_for_epoch::<f64>(DOUBLE);
+}
+
+#[test]
+fn single_precision_fann_mode_matches_floatfann_epoch_for_epoch() {
+    assert_matches_fann_epoch_for_epoch::<f32>(SINGLE);
+    // Single and double precision really differ (the comparison is not vacuous).
+    assert_ne!(
+        load(SINGLE).cases[0].final_weights,
+        load(DOUBLE).cases[0].final_weights
+    );
 }
 
 #[test]
 fn epochs_to_target_match_fann_for_11_seeds() {
-    let text = std::fs::read_to_string(repo("tests/fixtures/fann_rprop.json")).unwrap();
-    let fixture: Fixture = serde_json::from_str(&text).unwrap();
-    let target = 1e-4;
-    let first = |mse: &[f64]| mse.iter().position(|&m| m < target);
-    let mut seeds = 0;
-    for case in fixture
-        .cases
-        .iter()
-        .filter(|c| c.name.starts_with("paper_2_5_2"))
-    {
-        let (mse, _) = replay(case);
-        let ours: Vec<f64> = mse.iter().map(|&m| m as f64).collect();
-        assert_eq!(first(&ours), first(&case.fann_mse), "{}", case.name);
-        assert!(
-            first(&case.fann_mse).is_some(),
-            "{} never reaches the target",
-            case.name
-        );
-        seeds += 1;
-    }
-    assert_eq!(seeds, 11);
+    assert_epochs_to_target_match_fann::<f64>(DOUBLE);
+}
+
+#[test]
+fn single_precision_epochs_to_target_match_floatfann_for_11_seeds() {
+    assert_epochs_to_target_match_fann::<f32>(SINGLE);
 }
 
 #[test]
 fn xor_converges_in_fann_mode_as_in_fann() {
-    let text = std::fs::read_to_string(repo("tests/fixtures/fann_rprop.json")).unwrap();
-    let fixture: Fixture = serde_json::from_str(&text).unwrap();
+    let fixture = load(DOUBLE);
     let case = fixture
         .cases
         .iter()
