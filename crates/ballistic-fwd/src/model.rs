@@ -277,6 +277,8 @@ impl ForwardModel {
             encoding.joint_names().iter().map(String::as_str),
         )?;
         let duration = encoding.motions_into(x, &mut data.motions)?;
+        // Cold starts of the time inversion, as in `load`.
+        data.phases.fill((0.0, f64::NAN));
         self.run(data, duration, encoding.release())
     }
 
@@ -347,14 +349,13 @@ impl ForwardModel {
         Ok(())
     }
 
-    /// The pipeline after the joint motions are loaded.
+    /// The pipeline after the joint motions are loaded (and the phases reset).
     fn run(
         &self,
         data: &mut ForwardData,
         duration: f64,
         rule: &ReleaseRule,
     ) -> Result<Prediction, Error> {
-        data.phases.fill((0.0, f64::NAN));
         let peak = match self.config.search {
             PeakSearch::Refined { grid_points } => {
                 self.refined_peak(data, duration, grid_points)?
