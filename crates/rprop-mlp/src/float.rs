@@ -49,12 +49,6 @@ pub trait Float:
     fn to_f64(self) -> f64;
     /// Hyperbolic tangent (libm).
     fn tanh(self) -> Self;
-    /// Square root.
-    fn sqrt(self) -> Self;
-    /// Absolute value.
-    fn abs(self) -> Self;
-    /// `+1`, `−1` (or NaN), as the std method.
-    fn signum(self) -> Self;
     /// Neither NaN nor infinite.
     fn is_finite(self) -> bool;
     /// The larger (NaN-ignoring, as the std method).
@@ -81,18 +75,6 @@ macro_rules! float_impl {
             #[inline(always)]
             fn tanh(self) -> Self {
                 <$t>::tanh(self)
-            }
-            #[inline(always)]
-            fn sqrt(self) -> Self {
-                <$t>::sqrt(self)
-            }
-            #[inline(always)]
-            fn abs(self) -> Self {
-                <$t>::abs(self)
-            }
-            #[inline(always)]
-            fn signum(self) -> Self {
-                <$t>::signum(self)
             }
             #[inline(always)]
             fn is_finite(self) -> bool {
