@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::bounds::transform;
 use crate::config::{BoundHandling, CmaesConfig};
+use crate::eigen;
 use crate::error::Error;
 use crate::params::Params;
 
@@ -94,9 +95,12 @@ struct Work {
     hist: Vec<f64>,
     tmp: Vec<f64>,
     tmp2: Vec<f64>,
+    tmp3: Vec<f64>,
+    /// Scratch of the small-n eigensolver (n×n and n).
+    eig_work: Vec<f64>,
+    eig_off: Vec<f64>,
     evd_u: Option<Mat<f64>>,
     evd_s: Option<Diag<f64>>,
-    evd_scaled: Option<Mat<f64>>,
     evd_buf: Option<MemBuffer>,
 }
 
@@ -141,8 +145,8 @@ pub struct Cmaes {
     d: Vec<f64>,
     /// B·diag(D), column-major.
     bd: Vec<f64>,
-    /// C^{-1/2} = B·diag(1/D)·Bᵀ, column-major.
-    inv_sqrt_c: Vec<f64>,
+    /// B: C's orthonormal eigenvectors as columns, column-major.
+    b: Vec<f64>,
     p_sigma: Vec<f64>,
     p_c: Vec<f64>,
     generation: u64,
@@ -267,7 +271,7 @@ impl Cmaes {
             cov: c,
             d: vec![1.0; n],
             bd: vec![0.0; n * n],
-            inv_sqrt_c: vec![0.0; n * n],
+            b: vec![0.0; n * n],
             p_sigma: vec![0.0; n],
             p_c: vec![0.0; n],
             generation: 0,
@@ -368,6 +372,7 @@ impl Cmaes {
             }
             self.work.tmp = vec![0.0; n];
             self.work.tmp2 = vec![0.0; n];
+            self.work.tmp3 = vec![0.0; n];
         }
     }
 
@@ -478,9 +483,19 @@ impl Cmaes {
         for (m, &y) in self.mean.iter_mut().zip(yw.iter()) {
             *m += p.c_m * self.sigma * y;
         }
-        // p_σ ← (1 − c_σ) p_σ + √(c_σ(2 − c_σ)μ_eff) C^{-1/2} ⟨y⟩_w, eq. (43).
+        // p_σ ← (1 − c_σ) p_σ + √(c_σ(2 − c_σ)μ_eff) C^{-1/2} ⟨y⟩_w, eq. (43). Every yₖ was
+        // drawn as B·D·zₖ from the decomposition C^{-1/2} = B·D⁻¹·Bᵀ comes from, so
+        // C^{-1/2} ⟨y⟩_w = B·Σ wᵢ z_{i:λ}: one matrix-vector product, no C^{-1/2} matrix.
+        let z_mean = &mut self.work.tmp3;
+        z_mean.fill(0.0);
+        for (&k, &w) in order.iter().zip(&p.weights).take(p.mu) {
+            let z = &self.work.z[k * n..(k + 1) * n];
+            for (a, &b) in z_mean.iter_mut().zip(z) {
+                *a += w * b;
+            }
+        }
         let zw = &mut self.work.tmp2;
-        mat_vec(&self.inv_sqrt_c, n, yw, zw);
+        mat_vec(&self.b, n, z_mean, zw);
         let cs = (p.c_sigma * (2.0 - p.c_sigma) * p.mu_eff).sqrt();
         for (ps, &z) in self.p_sigma.iter_mut().zip(zw.iter()) {
             *ps = (1.0 - p.c_sigma) * *ps + cs * z;
@@ -558,7 +573,8 @@ impl Cmaes {
             .unwrap_or((100.0 + 100.0 * n.powf(1.5) / self.params.lambda as f64) as u64)
     }
 
-    /// Eigendecomposition of C (symmetrised first): B, D, B·D and C^{-1/2}.
+    /// Eigendecomposition of C (symmetrised first): B, D and B·D. Small C (n ≤
+    /// [`eigen::SMALL_MAX`]) goes to this crate's tridiagonal QL solver, larger to faer's.
     /// Returns the smallest eigenvalue before flooring.
     fn decompose(&mut self) -> Result<f64, Error> {
         let n = self.params.n;
@@ -570,6 +586,43 @@ impl Cmaes {
                 self.cov[j * n + i] = v;
             }
         }
+        // Eigenvalues go to `d` first, their square roots replace them below.
+        if n <= eigen::SMALL_MAX {
+            let w = &mut self.work;
+            if w.eig_work.len() != n * n {
+                w.eig_work = vec![0.0; n * n];
+                w.eig_off = vec![0.0; n];
+            }
+            if !eigen::decompose(
+                &self.cov,
+                n,
+                &mut self.b,
+                &mut self.d,
+                &mut w.eig_work,
+                &mut w.eig_off,
+            ) {
+                return Err(Error::Eigen);
+            }
+        } else {
+            self.faer_decompose()?;
+        }
+        let max_ev = self.d.iter().copied().fold(0.0_f64, f64::max);
+        let min_ev = self.d.iter().copied().fold(f64::INFINITY, f64::min);
+        for i in 0..n {
+            // Eigenvalues below rounding of the largest are floored: C stays positive definite.
+            let ev = self.d[i].max(max_ev * 1e-300).max(f64::MIN_POSITIVE);
+            self.d[i] = ev.sqrt();
+            for r in 0..n {
+                self.bd[i * n + r] = self.b[i * n + r] * self.d[i];
+            }
+        }
+        self.eigen_generation = self.generation;
+        Ok(min_ev)
+    }
+
+    /// faer's self-adjoint eigendecomposition of `cov` into `b` (vectors) and `d` (values).
+    fn faer_decompose(&mut self) -> Result<(), Error> {
+        let n = self.params.n;
         let params: Spec<SelfAdjointEvdParams, f64> = Default::default();
         let w = &mut self.work;
         if w.evd_buf.is_none() {
@@ -598,35 +651,13 @@ impl Cmaes {
         )
         .map_err(|_| Error::Eigen)?;
         let s = s.as_ref().column_vector();
-        let max_ev = (0..n).map(|i| s[i]).fold(0.0_f64, f64::max);
-        let min_ev = (0..n).map(|i| s[i]).fold(f64::INFINITY, f64::min);
         for i in 0..n {
-            // Eigenvalues below rounding of the largest are floored: C stays positive definite.
-            let ev = s[i].max(max_ev * 1e-300).max(f64::MIN_POSITIVE);
-            self.d[i] = ev.sqrt();
+            self.d[i] = s[i];
             for r in 0..n {
-                self.bd[i * n + r] = u[(r, i)] * self.d[i];
+                self.b[i * n + r] = u[(r, i)];
             }
         }
-        // C^{-1/2} = (B·D⁻¹)·Bᵀ with faer's blocked product (`u` holds B).
-        let scaled = w.evd_scaled.get_or_insert_with(|| Mat::zeros(n, n));
-        for i in 0..n {
-            let inv = 1.0 / self.d[i];
-            for r in 0..n {
-                scaled[(r, i)] = u[(r, i)] * inv;
-            }
-        }
-        let out = faer::MatMut::from_column_major_slice_mut(&mut self.inv_sqrt_c, n, n);
-        faer::linalg::matmul::matmul(
-            out,
-            faer::Accum::Replace,
-            scaled.as_ref(),
-            u.as_ref().transpose(),
-            1.0,
-            Par::Seq,
-        );
-        self.eigen_generation = self.generation;
-        Ok(min_ev)
+        Ok(())
     }
 
     fn check_termination(&mut self, fitness: &[f64]) -> Option<Termination> {
@@ -764,6 +795,45 @@ fn gemm(
         );
         return;
     }
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        unsafe { small_gemm_avx2(out, a, b, m, k, p, transpose_b, add) };
+        return;
+    }
+    small_gemm(out, a, b, m, k, p, transpose_b, add);
+}
+
+/// [`small_gemm`] compiled for AVX2: the same operations in the same order, so bit-identical.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+fn small_gemm_avx2(
+    out: &mut [f64],
+    a: &[f64],
+    b: &[f64],
+    m: usize,
+    k: usize,
+    p: usize,
+    transpose_b: bool,
+    add: bool,
+) {
+    small_gemm(out, a, b, m, k, p, transpose_b, add);
+}
+
+/// [`gemm`] by plain loops (column `j` of `out` accumulates `A[:, l]·B[l, j]`).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn small_gemm(
+    out: &mut [f64],
+    a: &[f64],
+    b: &[f64],
+    m: usize,
+    k: usize,
+    p: usize,
+    transpose_b: bool,
+    add: bool,
+) {
     if !add {
         out.fill(0.0);
     }

@@ -42,6 +42,7 @@
 mod bounds;
 mod config;
 mod driver;
+mod eigen;
 mod error;
 mod es;
 mod params;
