@@ -257,6 +257,15 @@ impl<T: Float> Mlp<T> {
         Ok(out)
     }
 
+    /// `data` mapped through the stored normalisations, without refitting them (for a validation
+    /// set of a network fitted by [`Self::normalise`]).
+    pub fn apply_normalisation(&self, data: &Dataset<T>) -> Result<Dataset<T>, Error> {
+        self.check_data(data)?;
+        let mut out = data.clone();
+        out.map_in_place(&self.input_norm, &self.output_norm);
+        Ok(out)
+    }
+
     /// The stored normalisations (input, output).
     pub fn normalisations(&self) -> (&Normalisation<T>, &Normalisation<T>) {
         (&self.input_norm, &self.output_norm)
