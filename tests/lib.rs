@@ -6,6 +6,7 @@ mod ballistic;
 mod fann_reference;
 mod fk_reference;
 mod kinematics_props;
+mod planner;
 mod robots;
 mod rprop_torch;
 mod shipped_motion;

@@ -1,0 +1,222 @@
+//! Planner settings, all serde (JSON) with defaults from the paper's set-up (§7).
+
+use ballistic_fwd::{EncodingConfig, PenaltyWeights};
+use serde::{Deserialize, Serialize};
+
+use crate::error::PlanError;
+
+/// The region of the floor targets may lie in (world frame: x forward, y left) \[m\].
+/// Default: the paper's 1-2.5 m ahead and ±1 m to the sides (§7.1).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OperatingRange {
+    /// `[min, max]` forward distance \[m\].
+    pub x: [f64; 2],
+    /// `[min, max]` lateral offset \[m\].
+    pub y: [f64; 2],
+}
+
+impl Default for OperatingRange {
+    fn default() -> Self {
+        OperatingRange {
+            x: [1.0, 2.5],
+            y: [-1.0, 1.0],
+        }
+    }
+}
+
+impl OperatingRange {
+    /// True when `(x, y)` lies inside (bounds included).
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        (self.x[0]..=self.x[1]).contains(&x) && (self.y[0]..=self.y[1]).contains(&y)
+    }
+}
+
+/// How CMA-ES searches (§4).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SearchConfig {
+    /// Initial step size from the source configuration, as a fraction of each parameter's valid
+    /// range (per-coordinate scaling). Default: 0.05.
+    pub sigma: f64,
+    /// Initial step size from a template (closer to the answer). Default: 0.01.
+    pub template_sigma: f64,
+    /// Population size λ (`None`: the tutorial's `4 + ⌊3 ln n⌋`).
+    pub population_size: Option<usize>,
+    /// Evaluation budget per plan, restarts included. Default: 12 000.
+    pub max_evaluations: u64,
+    /// Restarts (with fresh random draws from the same start) after a run stalls. Default: 3.
+    pub restarts: u32,
+    /// Generations between eigendecompositions (`None`: the tutorial's rule).
+    pub eigen_interval: Option<u64>,
+    /// The parameters CMA-ES varies, by name (`"<joint>.<field>"`, see
+    /// `ballistic_fwd::Encoding::parameters`), or a pattern: `"*.duration"` (every name ending in
+    /// `.duration`), `"torso_yaw.*"` (every name starting with `torso_yaw.`). The others keep the
+    /// start configuration's values; `"*"` (or an empty list) frees every parameter, the paper's
+    /// choice (§4). Default: the aiming angles, end positions and durations
+    /// (`["*.angle", "*.end", "*.duration"]`), which reach every target of the default range in
+    /// about a quarter of the evaluations (crate README).
+    pub free: Vec<String>,
+    /// The parameters varied when starting from a template (patterns as in [`Self::free`]): a
+    /// template is already close, so fewer parameters converge faster. Default: the aiming
+    /// angles and durations (`["*.angle", "*.duration"]`).
+    pub template_free: Vec<String>,
+    /// Restarts search every parameter (not only [`Self::free`]). Default: true.
+    pub widen_on_restart: bool,
+    /// Evaluate each generation's candidates in parallel (needs the `rayon` feature; plans are
+    /// bit-identical to serial ones). Default: false.
+    pub parallel: bool,
+}
+
+impl Default for SearchConfig {
+    fn default() -> Self {
+        SearchConfig {
+            sigma: 0.05,
+            template_sigma: 0.01,
+            population_size: None,
+            max_evaluations: 12_000,
+            restarts: 3,
+            eigen_interval: None,
+            free: vec!["*.angle".into(), "*.end".into(), "*.duration".into()],
+            template_free: vec!["*.angle".into(), "*.duration".into()],
+            widen_on_restart: true,
+            parallel: false,
+        }
+    }
+}
+
+/// True when parameter `name` matches `pattern` (see [`SearchConfig::free`]).
+pub(crate) fn matches(pattern: &str, name: &str) -> bool {
+    if let Some(suffix) = pattern.strip_prefix('*') {
+        name.ends_with(suffix)
+    } else if let Some(prefix) = pattern.strip_suffix('*') {
+        name.starts_with(prefix)
+    } else {
+        pattern == name
+    }
+}
+
+/// Everything the planner needs besides the robot and the forward model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerConfig {
+    /// Height of the bin's rim above the floor \[m\]: the forward model predicts where the ball
+    /// crosses it. Overrides the forward model's own setting. Default: 0.34 (§7).
+    pub bin_height: f64,
+    /// Where targets may be.
+    pub range: OperatingRange,
+    /// Penalty weights `α` of Eq. 10.
+    pub penalty: PenaltyWeights,
+    /// Valid ranges of the throw parameters.
+    pub encoding: EncodingConfig,
+    /// CMA-ES settings.
+    pub search: SearchConfig,
+    /// A plan is done when its (corrected) landing is within this distance of the target \[m\]
+    /// and it is feasible. Default: 0.001.
+    pub tolerance: f64,
+    /// Seed of the planner's random numbers: the same seed gives the same plan, bit for bit.
+    pub seed: u64,
+    /// Rate at which the plan's trajectory is sampled for the controller \[Hz\]. Default: 500.
+    pub control_rate_hz: f64,
+}
+
+impl Default for PlannerConfig {
+    fn default() -> Self {
+        PlannerConfig {
+            bin_height: 0.34,
+            range: OperatingRange::default(),
+            penalty: PenaltyWeights::default(),
+            encoding: EncodingConfig::default(),
+            search: SearchConfig::default(),
+            tolerance: 1e-3,
+            seed: 0,
+            control_rate_hz: 500.0,
+        }
+    }
+}
+
+fn invalid(what: &'static str, reason: impl Into<String>) -> PlanError {
+    PlanError::InvalidConfig {
+        what,
+        reason: reason.into(),
+    }
+}
+
+fn positive(what: &'static str, v: f64) -> Result<(), PlanError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(what, format!("{v} must be finite and > 0")))
+    }
+}
+
+impl PlannerConfig {
+    /// Reads a configuration from JSON (unknown fields are errors; missing ones take defaults).
+    pub fn from_json(text: &str) -> Result<PlannerConfig, PlanError> {
+        let c: PlannerConfig = serde_json::from_str(text)
+            .map_err(|e| invalid("planner configuration", e.to_string()))?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Checks every setting and that they agree with one another.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if !self.bin_height.is_finite() || self.bin_height < 0.0 {
+            return Err(invalid(
+                "bin_height",
+                format!("{} must be finite and ≥ 0", self.bin_height),
+            ));
+        }
+        for (what, [lo, hi]) in [("range.x", self.range.x), ("range.y", self.range.y)] {
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                return Err(invalid(
+                    what,
+                    format!("[{lo}, {hi}] must be finite with min ≤ max"),
+                ));
+            }
+        }
+        if self.range.x[0] <= 0.0 {
+            return Err(invalid(
+                "range.x",
+                format!(
+                    "starts at {} m: targets must be in front of the robot (x > 0)",
+                    self.range.x[0]
+                ),
+            ));
+        }
+        let w = &self.penalty;
+        for (what, v) in [
+            ("penalty.position", w.position),
+            ("penalty.inner_time", w.inner_time),
+            ("penalty.duration", w.duration),
+            ("penalty.aim_angle", w.aim_angle),
+            ("penalty.velocity", w.velocity),
+            ("penalty.time_order", w.time_order),
+            ("penalty.shape", w.shape),
+        ] {
+            positive(what, v)?;
+        }
+        self.encoding.validate()?;
+        let s = &self.search;
+        positive("search.sigma", s.sigma)?;
+        positive("search.template_sigma", s.template_sigma)?;
+        if s.sigma > 1.0 || s.template_sigma > 1.0 {
+            return Err(invalid(
+                "search.sigma",
+                "step sizes are fractions of the parameter ranges: at most 1",
+            ));
+        }
+        if s.population_size.is_some_and(|l| l < 2) {
+            return Err(invalid("search.population_size", "need at least 2"));
+        }
+        if s.max_evaluations == 0 {
+            return Err(invalid("search.max_evaluations", "must be > 0"));
+        }
+        if s.eigen_interval == Some(0) {
+            return Err(invalid("search.eigen_interval", "must be ≥ 1"));
+        }
+        positive("tolerance", self.tolerance)?;
+        positive("control_rate_hz", self.control_rate_hz)?;
+        Ok(())
+    }
+}

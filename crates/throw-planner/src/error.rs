@@ -1,0 +1,147 @@
+//! Errors of planning ([`PlanError`]) and of reading, training and storing data ([`DataError`]).
+
+use thiserror::Error;
+
+/// Why a plan could not be made.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum PlanError {
+    /// The target has a NaN or infinite coordinate.
+    #[error("target ({x}, {y}) is not finite")]
+    NonFiniteTarget {
+        /// Forward coordinate \[m\].
+        x: f64,
+        /// Lateral coordinate \[m\].
+        y: f64,
+    },
+    /// The target is not in front of the robot (`x ≤ 0`).
+    #[error("target ({x:.3}, {y:.3}) m is behind the robot (x must be > 0)")]
+    BehindRobot {
+        /// Forward coordinate \[m\].
+        x: f64,
+        /// Lateral coordinate \[m\].
+        y: f64,
+    },
+    /// The target is in front of the robot but outside the configured operating range.
+    #[error(
+        "target ({x:.3}, {y:.3}) m is outside the operating range x ∈ [{x_min}, {x_max}], y ∈ [{y_min}, {y_max}] m"
+    )]
+    OutOfRange {
+        /// Forward coordinate \[m\].
+        x: f64,
+        /// Lateral coordinate \[m\].
+        y: f64,
+        /// Range bounds \[m\].
+        x_min: f64,
+        /// Range bounds \[m\].
+        x_max: f64,
+        /// Range bounds \[m\].
+        y_min: f64,
+        /// Range bounds \[m\].
+        y_max: f64,
+    },
+    /// No feasible throw within the tolerance was found within the evaluation budget: the target
+    /// is out of the robot's reach (or the budget too small). Carries the closest feasible landing
+    /// found (`None` if no candidate was feasible at all).
+    #[error("target ({:.3}, {:.3}) m not reached within {evaluations} evaluations; {}", target[0], target[1], closest_text(closest, *distance))]
+    Unreachable {
+        /// The target \[m\].
+        target: [f64; 2],
+        /// The closest (corrected) landing of a feasible throw \[m\], if any.
+        closest: Option<[f64; 2]>,
+        /// Its distance to the target \[m\] (∞ if none).
+        distance: f64,
+        /// Evaluations spent.
+        evaluations: u64,
+    },
+    /// A planner setting is out of range or contradicts another.
+    #[error("invalid planner setting {what}: {reason}")]
+    InvalidConfig {
+        /// Which setting.
+        what: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// The forward model, the encoding or a configuration refused an input.
+    #[error(transparent)]
+    Model(#[from] ballistic_fwd::Error),
+    /// The optimiser refused its set-up.
+    #[error(transparent)]
+    Optimiser(#[from] cmaes::Error),
+    /// Sampling the planned trajectory failed.
+    #[error(transparent)]
+    Trajectory(#[from] bezier_traj::Error),
+    /// The correction network refused an input.
+    #[error("correction: {0}")]
+    Correction(#[from] rprop_mlp::Error),
+}
+
+fn closest_text(closest: &Option<[f64; 2]>, distance: f64) -> String {
+    match closest {
+        Some(c) => format!(
+            "closest feasible landing ({:.3}, {:.3}) m, {:.3} m away",
+            c[0], c[1], distance
+        ),
+        None => "no feasible throw was found".to_string(),
+    }
+}
+
+/// Why a throw log, template library or correction could not be read, trained or written.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum DataError {
+    /// A line of a throw log is not a valid record (1-based line number).
+    #[error("throw log line {line}: {reason}")]
+    BrokenLine {
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A record's format version is not one this crate reads.
+    #[error(
+        "throw log line {line}: unsupported version {version} (this crate reads version {supported})"
+    )]
+    UnsupportedVersion {
+        /// 1-based line number.
+        line: usize,
+        /// The version found.
+        version: u32,
+        /// The version supported.
+        supported: u32,
+    },
+    /// Training a correction on no (or too few) throws.
+    #[error("not enough training data: {got} throws, need at least {need}")]
+    NotEnoughData {
+        /// Throws given.
+        got: usize,
+        /// Throws needed.
+        need: usize,
+    },
+    /// A value that must be finite is not.
+    #[error("{what} is not finite")]
+    NonFinite {
+        /// Which value.
+        what: String,
+    },
+    /// A correction setting is out of range.
+    #[error("invalid correction setting {what}: {reason}")]
+    InvalidConfig {
+        /// Which setting.
+        what: &'static str,
+        /// Why.
+        reason: &'static str,
+    },
+    /// The network or its training refused an input.
+    #[error(transparent)]
+    Network(#[from] rprop_mlp::Error),
+    /// A stored configuration is invalid.
+    #[error(transparent)]
+    Configuration(#[from] ballistic_fwd::Error),
+    /// Reading or writing a file failed.
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+    /// A JSON document (library, correction) is malformed.
+    #[error(transparent)]
+    Json(#[from] serde_json::Error),
+}

@@ -1,0 +1,58 @@
+//! Target → feasible robot throw: the paper's planning method (§4-6) behind one typed API.
+//!
+//! A [`Planner`] is built from a robot chain (`kinematics::Model`, tool frame at the ball), a
+//! forward-model configuration (`ballistic_fwd`), a source throw configuration and a
+//! [`PlannerConfig`]. [`Planner::plan`] takes a target on the bin's plane and returns a
+//! [`ThrowPlan`]: the configuration, where the forward model says it lands (`g`), where the
+//! learned correction says it lands (`n(g)`), the release state, exact margins to every joint
+//! limit, and the trajectory sampled at the control rate, ready to export as CSV or JSON.
+//!
+//! - **Planning (§4, Eq. 8-10).** CMA-ES (`cmaes`) minimises `|n(g(c)) − d|² + penalty(c)` over
+//!   the flat encoding of the source configuration's family (`ballistic_fwd::Encoding`), from the
+//!   nearest template or the source, until the landing is within the tolerance (1 mm by default)
+//!   and the throw is feasible.
+//! - **Learned correction (§5, Eq. 11-12).** A [`ThrowLog`] records real throws as JSON Lines
+//!   (`docs/throw-log.md`); [`Correction::train`] fits the paper's 2-5-2 tanh network by RPROP on
+//!   them (`rprop_mlp`) and reports training and leave-one-out RMS in metres; a planner
+//!   [`with_correction`](Planner::with_correction) solves `n(g(c)) = d`.
+//! - **Templates (§6).** A [`TemplateLibrary`] of earlier throws, searched by landing point,
+//!   persisted as JSON and grown from logs.
+//!
+//! ```no_run
+//! use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
+//! use kinematics::{Pose, Urdf};
+//! use throw_planner::{Planner, PlannerConfig};
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let model = Urdf::from_file("robots/throwbot.urdf")?
+//!     .chain("base_link", "r_hand")?
+//!     .with_tool(Pose::from_xyz_rpy([0.045, 0.0, -0.07], [0.0; 3]))?;
+//! let source = ThrowConfiguration::from_file("robots/throwbot_source.json")?;
+//! let planner = Planner::new(model, ForwardModelConfig::default(), source, PlannerConfig::default())?;
+//! let plan = planner.plan([1.8, 0.4])?;
+//! println!("lands {:.4} m from the target", plan.landing_error());
+//! plan.write_trajectory_csv(std::fs::File::create("throw.csv")?)?;
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! # Features
+//! - `rayon`: [`SearchConfig::parallel`] evaluates each generation's candidates on rayon's
+//!   thread pool; plans are bit-identical to serial ones.
+
+mod config;
+mod correction;
+mod error;
+mod log;
+mod plan;
+mod planner;
+mod templates;
+
+pub use config::{OperatingRange, PlannerConfig, SearchConfig};
+pub use correction::{
+    CORRECTION_VERSION, Correction, CorrectionConfig, CorrectionReport, EarlyStopping,
+};
+pub use error::{DataError, PlanError};
+pub use log::{LOG_VERSION, LogEntry, ThrowLog};
+pub use plan::{Feasibility, JointMargins, Start, ThrowPlan};
+pub use planner::Planner;
+pub use templates::{LIBRARY_VERSION, Template, TemplateLibrary};

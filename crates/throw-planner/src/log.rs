@@ -1,0 +1,245 @@
+//! The throw log: what a real run records, one JSON object per line (JSON Lines). The format is
+//! written down in `docs/throw-log.md`.
+
+use std::io::{BufRead, Write};
+use std::path::Path;
+
+use ballistic_fwd::ThrowConfiguration;
+use serde::{Deserialize, Serialize};
+
+use crate::error::DataError;
+
+/// The log format version this crate writes and reads.
+pub const LOG_VERSION: u32 = 1;
+
+/// One real throw.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LogEntry {
+    /// Format version ([`LOG_VERSION`]).
+    pub version: u32,
+    /// Where the bin was (world frame, floor) \[m\].
+    pub target: [f64; 2],
+    /// The configuration that was thrown.
+    pub configuration: ThrowConfiguration,
+    /// Where the forward model `g` said the ball would cross the bin's height \[m\].
+    pub predicted_landing: [f64; 2],
+    /// Where the ball was measured to cross it \[m\].
+    pub measured_landing: [f64; 2],
+    /// Free text (e.g. "hit", "bounced off the rim").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub notes: Option<String>,
+}
+
+impl LogEntry {
+    /// An entry of the current version, without notes.
+    pub fn new(
+        target: [f64; 2],
+        configuration: ThrowConfiguration,
+        predicted_landing: [f64; 2],
+        measured_landing: [f64; 2],
+    ) -> LogEntry {
+        LogEntry {
+            version: LOG_VERSION,
+            target,
+            configuration,
+            predicted_landing,
+            measured_landing,
+            notes: None,
+        }
+    }
+
+    /// The same entry with notes.
+    pub fn with_notes(mut self, notes: impl Into<String>) -> LogEntry {
+        self.notes = Some(notes.into());
+        self
+    }
+
+    /// Checks the version and that every coordinate is finite.
+    pub fn validate(&self) -> Result<(), DataError> {
+        if self.version != LOG_VERSION {
+            return Err(DataError::UnsupportedVersion {
+                line: 0,
+                version: self.version,
+                supported: LOG_VERSION,
+            });
+        }
+        for (what, v) in [
+            ("target", self.target),
+            ("predicted_landing", self.predicted_landing),
+            ("measured_landing", self.measured_landing),
+        ] {
+            if !v.iter().all(|c| c.is_finite()) {
+                return Err(DataError::NonFinite {
+                    what: what.to_string(),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A throw log: entries in the order thrown.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ThrowLog {
+    entries: Vec<LogEntry>,
+}
+
+impl ThrowLog {
+    /// An empty log.
+    pub fn new() -> ThrowLog {
+        ThrowLog::default()
+    }
+
+    /// The entries.
+    pub fn entries(&self) -> &[LogEntry] {
+        &self.entries
+    }
+
+    /// Number of entries.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// True when there are no entries.
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    /// Appends an entry (checked with [`LogEntry::validate`]).
+    pub fn push(&mut self, entry: LogEntry) -> Result<(), DataError> {
+        entry.validate()?;
+        self.entries.push(entry);
+        Ok(())
+    }
+
+    /// Parses JSON Lines: one entry per line; blank lines are skipped. A line that is not a valid
+    /// entry fails the whole read with its 1-based number ([`DataError::BrokenLine`] or
+    /// [`DataError::UnsupportedVersion`]); nothing half-read is returned.
+    pub fn parse(text: &str) -> Result<ThrowLog, DataError> {
+        ThrowLog::from_reader(text.as_bytes())
+    }
+
+    /// [`Self::parse`] from a reader.
+    pub fn from_reader<R: BufRead>(reader: R) -> Result<ThrowLog, DataError> {
+        let mut entries = Vec::new();
+        for (i, line) in reader.lines().enumerate() {
+            let number = i + 1;
+            let line = line.map_err(|e| DataError::BrokenLine {
+                line: number,
+                reason: e.to_string(),
+            })?;
+            if line.trim().is_empty() {
+                continue;
+            }
+            entries.push(parse_line(&line, number)?);
+        }
+        Ok(ThrowLog { entries })
+    }
+
+    /// Reads a log file.
+    pub fn read(path: impl AsRef<Path>) -> Result<ThrowLog, DataError> {
+        let file = std::fs::File::open(path)?;
+        ThrowLog::from_reader(std::io::BufReader::new(file))
+    }
+
+    /// Writes every entry as one line of JSON.
+    pub fn write_to<W: Write>(&self, mut w: W) -> Result<(), DataError> {
+        for e in &self.entries {
+            write_entry(&mut w, e)?;
+        }
+        Ok(())
+    }
+
+    /// Writes the log to a file (replacing it).
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<(), DataError> {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+        self.write_to(&mut f)?;
+        f.flush()?;
+        Ok(())
+    }
+
+    /// Appends one entry to a log file (created if missing): what a robot run does after each
+    /// throw.
+    pub fn append_to_file(path: impl AsRef<Path>, entry: &LogEntry) -> Result<(), DataError> {
+        entry.validate()?;
+        let mut f = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)?;
+        write_entry(&mut f, entry)?;
+        Ok(())
+    }
+}
+
+fn write_entry<W: Write>(w: &mut W, e: &LogEntry) -> Result<(), DataError> {
+    serde_json::to_writer(&mut *w, e)?;
+    writeln!(w)?;
+    Ok(())
+}
+
+/// The fields of a record, in the order written.
+const FIELDS: [&str; 6] = [
+    "version",
+    "target",
+    "configuration",
+    "predicted_landing",
+    "measured_landing",
+    "notes",
+];
+
+fn parse_line(line: &str, number: usize) -> Result<LogEntry, DataError> {
+    let broken = |reason: String| DataError::BrokenLine {
+        line: number,
+        reason,
+    };
+    // The version first, so that a record of another version is reported as such rather than
+    // by whichever of its fields this version does not know.
+    let value: serde_json::Value =
+        serde_json::from_str(line).map_err(|e| broken(format!("not JSON: {e}")))?;
+    let version = value
+        .get("version")
+        .ok_or_else(|| broken("no \"version\" field".to_string()))?
+        .as_u64()
+        .ok_or_else(|| broken("\"version\" is not a non-negative integer".to_string()))?;
+    if version != u64::from(LOG_VERSION) {
+        return Err(DataError::UnsupportedVersion {
+            line: number,
+            version: u32::try_from(version).unwrap_or(u32::MAX),
+            supported: LOG_VERSION,
+        });
+    }
+    // Field by field, so that an error names the field it is in.
+    let obj = value
+        .as_object()
+        .ok_or_else(|| broken("not a JSON object".to_string()))?;
+    if let Some(k) = obj.keys().find(|k| !FIELDS.contains(&k.as_str())) {
+        return Err(broken(format!(
+            "unknown field {k:?} (the fields are {})",
+            FIELDS.join(", ")
+        )));
+    }
+    fn field<T: serde::de::DeserializeOwned>(
+        obj: &serde_json::Map<String, serde_json::Value>,
+        name: &str,
+    ) -> Result<T, String> {
+        let v = obj
+            .get(name)
+            .ok_or_else(|| format!("missing field {name:?}"))?;
+        serde_json::from_value(v.clone()).map_err(|e| format!("field {name:?}: {e}"))
+    }
+    let notes = match obj.get("notes") {
+        None | Some(serde_json::Value::Null) => None,
+        Some(_) => Some(field::<String>(obj, "notes").map_err(broken)?),
+    };
+    let entry = LogEntry {
+        version: LOG_VERSION,
+        target: field(obj, "target").map_err(broken)?,
+        configuration: field(obj, "configuration").map_err(broken)?,
+        predicted_landing: field(obj, "predicted_landing").map_err(broken)?,
+        measured_landing: field(obj, "measured_landing").map_err(broken)?,
+        notes,
+    };
+    entry.validate().map_err(|e| broken(e.to_string()))?;
+    Ok(entry)
+}

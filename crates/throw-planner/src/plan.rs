@@ -1,0 +1,126 @@
+//! What a plan is: the configuration, its predicted and corrected landing, the release, a
+//! feasibility report and the trajectory at the control rate.
+
+use std::io::Write;
+
+use ballistic_fwd::{Prediction, ThrowConfiguration};
+use bezier_traj::Samples;
+use serde::{Deserialize, Serialize};
+
+use crate::error::PlanError;
+
+/// Where the search started.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Start {
+    /// The planner's source configuration.
+    Source,
+    /// A template of the library.
+    Template {
+        /// Its index in the library.
+        index: usize,
+        /// Its landing \[m\].
+        landing: [f64; 2],
+    },
+}
+
+/// One joint's extremes over the whole throw against its URDF limits, computed exactly (roots
+/// of the curve's derivative polynomials, not samples).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JointMargins {
+    /// The joint.
+    pub name: String,
+    /// Smallest and largest position reached [rad or m].
+    pub position_range: [f64; 2],
+    /// The joint's position limits [rad or m].
+    pub position_limits: [f64; 2],
+    /// Distance to the nearer position limit (negative: violated) [rad or m].
+    pub position_margin: f64,
+    /// Largest `|q'|` reached [rad/s or m/s].
+    pub peak_velocity: f64,
+    /// The joint's velocity limit [rad/s or m/s].
+    pub velocity_limit: f64,
+    /// `velocity_limit − peak_velocity` (negative: violated) [rad/s or m/s].
+    pub velocity_margin: f64,
+    /// The smaller of the two margins as a fraction of the limit (position margin over the
+    /// joint's range, velocity margin over the velocity limit).
+    pub relative_margin: f64,
+}
+
+/// Margins of a throw to every position and velocity limit.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Feasibility {
+    /// Per joint, in chain order.
+    pub joints: Vec<JointMargins>,
+    /// The smallest [`JointMargins::relative_margin`] (negative: a limit is violated).
+    pub min_relative_margin: f64,
+    /// The Eq. 10 penalty of the throw in the planner's encoding (0: every parameter in range and
+    /// every constraint met).
+    pub penalty: f64,
+}
+
+impl Feasibility {
+    /// True when every limit holds and the penalty is zero.
+    pub fn is_feasible(&self) -> bool {
+        self.min_relative_margin >= 0.0 && self.penalty == 0.0
+    }
+}
+
+/// A planned throw. Serialises (JSON) without the sampled trajectory, which has its own
+/// exports.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ThrowPlan {
+    /// The target \[m\].
+    pub target: [f64; 2],
+    /// The configuration to throw.
+    pub configuration: ThrowConfiguration,
+    /// The forward model's landing `g(c)` \[m\].
+    pub predicted_landing: [f64; 2],
+    /// The corrected landing `n(g(c))` (equal to the prediction without a correction) \[m\].
+    pub corrected_landing: [f64; 2],
+    /// Everything the forward model predicted (release state, flight).
+    pub prediction: Prediction,
+    /// Margins to the limits.
+    pub feasibility: Feasibility,
+    /// Where the search started.
+    pub start: Start,
+    /// Forward-model evaluations spent.
+    pub evaluations: u64,
+    /// CMA-ES generations spent.
+    pub generations: u64,
+    /// Restarts needed.
+    pub restarts: u32,
+    /// The joint trajectory at the planner's control rate (`t, q, q', q''` per joint).
+    #[serde(skip)]
+    pub trajectory: Samples,
+}
+
+impl ThrowPlan {
+    /// Distance from the corrected landing to the target \[m\].
+    pub fn landing_error(&self) -> f64 {
+        let [x, y] = self.corrected_landing;
+        (x - self.target[0]).hypot(y - self.target[1])
+    }
+
+    /// Release speed \[m/s\].
+    pub fn release_speed(&self) -> f64 {
+        let v = self.prediction.release.velocity;
+        (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+    }
+
+    /// Release elevation angle above the horizontal \[rad\].
+    pub fn release_elevation(&self) -> f64 {
+        let v = self.prediction.release.velocity;
+        v[2].atan2(v[0].hypot(v[1]))
+    }
+
+    /// Writes the trajectory as CSV (`time,<joint>.q,<joint>.qd,<joint>.qdd,…`).
+    pub fn write_trajectory_csv<W: Write>(&self, w: W) -> Result<(), PlanError> {
+        Ok(self.trajectory.write_csv(w)?)
+    }
+
+    /// Writes the trajectory as JSON in the shape of a ROS `JointTrajectory`.
+    pub fn write_trajectory_json<W: Write>(&self, w: W) -> Result<(), PlanError> {
+        Ok(self.trajectory.write_json(w)?)
+    }
+}

@@ -1,0 +1,551 @@
+//! The planner: target → throw configuration by CMA-ES over the flat encoding (§4, Eq. 8-10),
+//! through the learned correction when there is one (Eq. 12), from the nearest template (§6).
+
+use ballistic_fwd::{
+    Encoding, ForwardData, ForwardModel, ForwardModelConfig, Prediction, ThrowConfiguration,
+};
+use bezier_traj::JointMotion;
+use cmaes::{BoundHandling, Bounds, Cmaes, CmaesConfig, StopConfig};
+use kinematics::Model;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rprop_mlp::Workspace;
+
+use crate::config::{PlannerConfig, matches};
+use crate::correction::{Correction, distance2};
+use crate::error::PlanError;
+use crate::plan::{Feasibility, JointMargins, Start, ThrowPlan};
+use crate::templates::TemplateLibrary;
+
+/// Objective value of a candidate whose throw cannot be predicted (the hand never moves forward,
+/// the ball never comes down, a curve cannot be built): larger than any squared miss on a floor
+/// \[m²\], plus the candidate's penalty so that CMA-ES is still led back to valid throws.
+const FAILED_THROW: f64 = 1e4;
+
+/// Step-size scale for a parameter whose valid range is unbounded (a continuous joint) \[rad\].
+const UNBOUNDED_WIDTH: f64 = std::f64::consts::TAU;
+
+/// Plans throws for one robot, one forward model and one family of throw configurations (that of
+/// the source configuration: which joints are active, aiming or fixed).
+///
+/// Immutable once built: [`Self::plan`] takes `&self`, so one planner serves many targets (and
+/// threads). A plan depends only on the target, the planner's settings (its seed included), the
+/// correction and the template library, never on earlier plans.
+#[derive(Clone, Debug)]
+pub struct Planner {
+    forward: ForwardModel,
+    encoding: Encoding,
+    source: ThrowConfiguration,
+    source_x: Vec<f64>,
+    config: PlannerConfig,
+    correction: Option<Correction>,
+    templates: TemplateLibrary,
+    /// The encoding's box, and each coordinate's step-size scale.
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    scale: Vec<f64>,
+    /// Which coordinates CMA-ES varies from the source and from a template.
+    free: Vec<bool>,
+    template_free: Vec<bool>,
+}
+
+/// Per-evaluation scratch: one per thread.
+#[derive(Clone, Debug)]
+struct Scratch {
+    data: ForwardData,
+    ws: Option<Workspace>,
+}
+
+/// What one candidate scored.
+#[derive(Clone, Copy, Debug)]
+struct Score {
+    /// Eq. 10 objective.
+    f: f64,
+    /// Squared distance of the corrected landing to the target (∞ when not predicted).
+    miss2: f64,
+    /// Eq. 10 penalty.
+    penalty: f64,
+    /// Corrected landing (NaN when not predicted).
+    landing: [f64; 2],
+}
+
+/// The coordinates matched by `patterns` (all when empty); every pattern must match one.
+fn free_mask(
+    what: &'static str,
+    patterns: &[String],
+    names: &[&str],
+) -> Result<Vec<bool>, PlanError> {
+    if patterns.is_empty() {
+        return Ok(vec![true; names.len()]);
+    }
+    for pattern in patterns {
+        if !names.iter().any(|n| matches(pattern, n)) {
+            return Err(PlanError::InvalidConfig {
+                what,
+                reason: format!("{pattern:?} matches no parameter of the encoding"),
+            });
+        }
+    }
+    Ok(names
+        .iter()
+        .map(|n| patterns.iter().any(|p| matches(p, n)))
+        .collect())
+}
+
+impl Planner {
+    /// A planner for the chain `model` (tool frame at the ball's centre), with the forward model
+    /// settings `forward` (its bin height is replaced by `config.bin_height`), the source
+    /// configuration `source` (the start when no template is nearer) and `config`.
+    pub fn new(
+        model: Model,
+        forward: ForwardModelConfig,
+        source: ThrowConfiguration,
+        config: PlannerConfig,
+    ) -> Result<Planner, PlanError> {
+        config.validate()?;
+        let forward = ForwardModel::new(
+            model,
+            ForwardModelConfig {
+                bin_height: config.bin_height,
+                ..forward
+            },
+        )?;
+        let encoding = Encoding::new(forward.model(), &source, &config.encoding)?;
+        let source_x = encoding.encode(&source)?;
+        let (lower, upper) = (encoding.lower_bounds(), encoding.upper_bounds());
+        let scale = lower
+            .iter()
+            .zip(&upper)
+            .map(|(&lo, &hi)| {
+                let w = hi - lo;
+                if w.is_finite() && w > 0.0 {
+                    w
+                } else {
+                    UNBOUNDED_WIDTH
+                }
+            })
+            .collect();
+        let names: Vec<&str> = encoding
+            .parameters()
+            .iter()
+            .map(|p| p.name.as_str())
+            .collect();
+        let free = free_mask("search.free", &config.search.free, &names)?;
+        let template_free =
+            free_mask("search.template_free", &config.search.template_free, &names)?;
+        Ok(Planner {
+            forward,
+            encoding,
+            source,
+            source_x,
+            config,
+            correction: None,
+            templates: TemplateLibrary::new(),
+            lower,
+            upper,
+            scale,
+            free,
+            template_free,
+        })
+    }
+
+    /// Plans through a learned correction from now on: the planner solves `n(g(c)) = d`.
+    pub fn with_correction(mut self, correction: Correction) -> Planner {
+        self.correction = Some(correction);
+        self
+    }
+
+    /// Replaces (or with `None` removes) the correction.
+    pub fn set_correction(&mut self, correction: Option<Correction>) {
+        self.correction = correction;
+    }
+
+    /// Starts plans from the nearest template of `templates` (checked: every template must be of
+    /// the source configuration's family, so that it encodes).
+    pub fn with_templates(mut self, templates: TemplateLibrary) -> Result<Planner, PlanError> {
+        self.set_templates(templates)?;
+        Ok(self)
+    }
+
+    /// Replaces the template library (checked as in [`Self::with_templates`]).
+    pub fn set_templates(&mut self, templates: TemplateLibrary) -> Result<(), PlanError> {
+        for t in templates.templates() {
+            self.encoding.encode(&t.configuration)?;
+        }
+        self.templates = templates;
+        Ok(())
+    }
+
+    /// The forward model `g`.
+    pub fn forward_model(&self) -> &ForwardModel {
+        &self.forward
+    }
+
+    /// The flat encoding the search runs over.
+    pub fn encoding(&self) -> &Encoding {
+        &self.encoding
+    }
+
+    /// The source configuration.
+    pub fn source(&self) -> &ThrowConfiguration {
+        &self.source
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &PlannerConfig {
+        &self.config
+    }
+
+    /// The correction in use, if any.
+    pub fn correction(&self) -> Option<&Correction> {
+        self.correction.as_ref()
+    }
+
+    /// The template library.
+    pub fn templates(&self) -> &TemplateLibrary {
+        &self.templates
+    }
+
+    /// Checks a target: finite, in front of the robot, inside the operating range.
+    pub fn check_target(&self, target: [f64; 2]) -> Result<(), PlanError> {
+        let [x, y] = target;
+        if !(x.is_finite() && y.is_finite()) {
+            return Err(PlanError::NonFiniteTarget { x, y });
+        }
+        if x <= 0.0 {
+            return Err(PlanError::BehindRobot { x, y });
+        }
+        let r = &self.config.range;
+        if !r.contains(x, y) {
+            return Err(PlanError::OutOfRange {
+                x,
+                y,
+                x_min: r.x[0],
+                x_max: r.x[1],
+                y_min: r.y[0],
+                y_max: r.y[1],
+            });
+        }
+        Ok(())
+    }
+
+    /// Plans a throw to `target = (x, y)` on the bin's plane, with random numbers seeded from
+    /// [`PlannerConfig::seed`]: the same settings and target give the same plan, bit for bit.
+    pub fn plan(&self, target: [f64; 2]) -> Result<ThrowPlan, PlanError> {
+        self.plan_with_rng(target, &mut ChaCha8Rng::seed_from_u64(self.config.seed))
+    }
+
+    /// [`Self::plan`] with the caller's random numbers.
+    ///
+    /// Minimises Eq. 10, `|n(g(c)) − d|² + penalty(c)`, by CMA-ES over the encoding's box
+    /// (bounds by transformation, so candidates always have valid ranges; the other constraints
+    /// through the penalty), starting from the template nearest to the target or the source
+    /// configuration. Stops at the first generation with a feasible candidate (zero penalty)
+    /// whose corrected landing is within [`PlannerConfig::tolerance`] of the target; restarts
+    /// from the same start when a run stalls; gives up with [`PlanError::Unreachable`] when the
+    /// evaluation budget is spent.
+    pub fn plan_with_rng<R: Rng + ?Sized>(
+        &self,
+        target: [f64; 2],
+        rng: &mut R,
+    ) -> Result<ThrowPlan, PlanError> {
+        self.check_target(target)?;
+        let s = &self.config.search;
+        if s.parallel && !cfg!(feature = "rayon") {
+            return Err(PlanError::InvalidConfig {
+                what: "search.parallel",
+                reason: "this build of throw-planner has no `rayon` feature".to_string(),
+            });
+        }
+        let (start, x0, sigma) = match self.templates.nearest(target) {
+            Some((index, t)) => (
+                Start::Template {
+                    index,
+                    landing: t.landing,
+                },
+                self.encoding.encode(&t.configuration)?,
+                s.template_sigma,
+            ),
+            None => (Start::Source, self.source_x.clone(), s.sigma),
+        };
+        let tol2 = self.config.tolerance * self.config.tolerance;
+        let mut evaluations = 0;
+        let mut generations = 0;
+        let mut closest: Option<([f64; 2], f64)> = None;
+        let mut scratch = vec![self.make_scratch()];
+        let mut scores = Vec::new();
+        for restart in 0..=s.restarts {
+            let budget = s.max_evaluations.saturating_sub(evaluations);
+            if budget == 0 {
+                break;
+            }
+            let widen = restart > 0 && s.widen_on_restart;
+            let mask = match (widen, start) {
+                (true, _) => None,
+                (false, Start::Source) => Some(&self.free),
+                (false, Start::Template { .. }) => Some(&self.template_free),
+            };
+            let mut es = Cmaes::new(&self.cmaes_config(budget, &x0, mask), &x0, sigma)?;
+            let lambda = es.population_size();
+            if s.parallel {
+                scratch.resize_with(lambda, || self.make_scratch());
+            }
+            scores.resize(
+                lambda,
+                Score {
+                    f: 0.0,
+                    miss2: 0.0,
+                    penalty: 0.0,
+                    landing: [0.0; 2],
+                },
+            );
+            let mut fitness = vec![0.0; lambda];
+            loop {
+                let token = es.ask(rng);
+                self.score_generation(&es, target, &mut scratch, &mut scores)?;
+                for (f, sc) in fitness.iter_mut().zip(&scores) {
+                    *f = sc.f;
+                }
+                evaluations += lambda as u64;
+                generations += 1;
+                // The best feasible candidate within the tolerance ends the plan.
+                let mut hit: Option<usize> = None;
+                for (k, sc) in scores.iter().enumerate() {
+                    if sc.penalty == 0.0 && sc.miss2.is_finite() {
+                        if closest.is_none_or(|(_, d)| sc.miss2 < d) {
+                            closest = Some((sc.landing, sc.miss2));
+                        }
+                        if sc.miss2 <= tol2 && hit.is_none_or(|h| sc.f < scores[h].f) {
+                            hit = Some(k);
+                        }
+                    }
+                }
+                if let Some(k) = hit {
+                    let x = es.candidate(k).to_vec();
+                    return self.finish(target, &x, start, evaluations, generations, restart);
+                }
+                es.tell(token, &fitness)?;
+                if es.should_stop().is_some() {
+                    break;
+                }
+            }
+        }
+        Err(PlanError::Unreachable {
+            target,
+            closest: closest.map(|(c, _)| c),
+            distance: closest.map_or(f64::INFINITY, |(_, d)| d.sqrt()),
+            evaluations,
+        })
+    }
+
+    /// The forward model's and the corrected landing of a configuration: `(g(c), n(g(c)))`
+    /// with the full prediction.
+    pub fn predict(
+        &self,
+        configuration: &ThrowConfiguration,
+    ) -> Result<(Prediction, [f64; 2]), PlanError> {
+        let p = self.forward.predict(configuration)?;
+        let corrected = self.correct(&mut None, p.landing)?;
+        Ok((p, corrected))
+    }
+
+    /// Exact margins of `configuration` to every joint's position and velocity limit over the
+    /// whole throw, and its Eq. 10 penalty in this planner's encoding.
+    pub fn feasibility(
+        &self,
+        configuration: &ThrowConfiguration,
+    ) -> Result<Feasibility, PlanError> {
+        let x = self.encoding.encode(configuration)?;
+        let penalty = self.encoding.penalty(&x, &self.config.penalty)?;
+        let mut joints = Vec::with_capacity(configuration.joints().len());
+        for (joint, c) in self
+            .forward
+            .model()
+            .joints()
+            .iter()
+            .zip(configuration.joints())
+        {
+            let lim = joint.limits();
+            let (range, peak) = match c.role.motion()? {
+                JointMotion::Curve(curve) => {
+                    let (lo, hi) = curve.position_range();
+                    ([lo, hi], curve.max_abs_velocity().value)
+                }
+                JointMotion::Constant(q) => ([q, q], 0.0),
+            };
+            let position_margin = (range[0] - lim.lower).min(lim.upper - range[1]);
+            let velocity_margin = lim.velocity - peak;
+            let relative = |margin: f64, size: f64| {
+                if size.is_finite() && size > 0.0 {
+                    margin / size
+                } else if margin < 0.0 {
+                    -1.0
+                } else {
+                    f64::INFINITY
+                }
+            };
+            let relative_margin = relative(position_margin, lim.upper - lim.lower)
+                .min(relative(velocity_margin, lim.velocity));
+            joints.push(JointMargins {
+                name: c.name.clone(),
+                position_range: range,
+                position_limits: [lim.lower, lim.upper],
+                position_margin,
+                peak_velocity: peak,
+                velocity_limit: lim.velocity,
+                velocity_margin,
+                relative_margin,
+            });
+        }
+        let min_relative_margin = joints
+            .iter()
+            .map(|j| j.relative_margin)
+            .fold(f64::INFINITY, f64::min);
+        Ok(Feasibility {
+            joints,
+            min_relative_margin,
+            penalty,
+        })
+    }
+
+    fn make_scratch(&self) -> Scratch {
+        Scratch {
+            data: self.forward.make_data(),
+            ws: self.correction.as_ref().map(Correction::make_workspace),
+        }
+    }
+
+    /// CMA-ES settings for a run with `budget` evaluations from `x0`, varying the coordinates of
+    /// `free` (`None`: all).
+    fn cmaes_config(&self, budget: u64, x0: &[f64], free: Option<&Vec<bool>>) -> CmaesConfig {
+        let s = &self.config.search;
+        let fixed = (0..x0.len())
+            .filter(|&i| free.is_some_and(|f| !f[i]))
+            .map(|i| (i, x0[i]))
+            .collect();
+        CmaesConfig {
+            fixed,
+            population_size: s.population_size,
+            sigma_scaling: Some(self.scale.clone()),
+            bounds: Some(Bounds {
+                lower: self.lower.clone(),
+                upper: self.upper.clone(),
+            }),
+            bound_handling: BoundHandling::Transform,
+            eigen_interval: s.eigen_interval,
+            stop: StopConfig {
+                max_evaluations: Some(budget),
+                ..StopConfig::default()
+            },
+            ..CmaesConfig::default()
+        }
+    }
+
+    /// `n(g)`, or `g` without a correction.
+    fn correct(&self, ws: &mut Option<Workspace>, g: [f64; 2]) -> Result<[f64; 2], PlanError> {
+        let Some(c) = &self.correction else {
+            return Ok(g);
+        };
+        let ws = ws.get_or_insert_with(|| c.make_workspace());
+        Ok(c.apply_with(ws, g)?)
+    }
+
+    /// Scores candidate `x`: Eq. 10 with the corrected landing.
+    fn score(
+        &self,
+        scratch: &mut Scratch,
+        target: [f64; 2],
+        x: &[f64],
+    ) -> Result<Score, PlanError> {
+        let penalty = self.encoding.penalty(x, &self.config.penalty)?;
+        match self
+            .forward
+            .predict_encoded(&mut scratch.data, &self.encoding, x)
+        {
+            Ok(p) => {
+                let landing = self.correct(&mut scratch.ws, p.landing)?;
+                let miss2 = distance2(landing, target);
+                Ok(Score {
+                    f: miss2 + penalty,
+                    miss2,
+                    penalty,
+                    landing,
+                })
+            }
+            // A throw the model cannot follow to the floor (no forward hand motion, no descent,
+            // an unbuildable curve) is a failed evaluation, not a failed plan.
+            Err(
+                ballistic_fwd::Error::NoRelease { .. }
+                | ballistic_fwd::Error::NoLanding { .. }
+                | ballistic_fwd::Error::Curve { .. }
+                | ballistic_fwd::Error::Trajectory(_)
+                | ballistic_fwd::Error::NonFinite { .. },
+            ) => Ok(Score {
+                f: FAILED_THROW + penalty,
+                miss2: f64::INFINITY,
+                penalty,
+                landing: [f64::NAN; 2],
+            }),
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    /// Scores every candidate of the pending generation into `scores` (in parallel over
+    /// `scratch` when there is one scratch per candidate; identical results either way).
+    fn score_generation(
+        &self,
+        es: &Cmaes,
+        target: [f64; 2],
+        scratch: &mut [Scratch],
+        scores: &mut [Score],
+    ) -> Result<(), PlanError> {
+        #[cfg(feature = "rayon")]
+        if scratch.len() == scores.len() && scores.len() > 1 {
+            use rayon::prelude::*;
+            return scores
+                .par_iter_mut()
+                .zip(scratch.par_iter_mut())
+                .enumerate()
+                .try_for_each(|(k, (sc, scr))| {
+                    *sc = self.score(scr, target, es.candidate(k))?;
+                    Ok(())
+                });
+        }
+        let scr = &mut scratch[0];
+        for (k, sc) in scores.iter_mut().enumerate() {
+            *sc = self.score(scr, target, es.candidate(k))?;
+        }
+        Ok(())
+    }
+
+    /// Builds the plan of the winning candidate `x`.
+    fn finish(
+        &self,
+        target: [f64; 2],
+        x: &[f64],
+        start: Start,
+        evaluations: u64,
+        generations: u64,
+        restarts: u32,
+    ) -> Result<ThrowPlan, PlanError> {
+        let configuration = self.encoding.decode(x)?;
+        let (prediction, corrected_landing) = self.predict(&configuration)?;
+        let feasibility = self.feasibility(&configuration)?;
+        let trajectory = configuration
+            .trajectory()?
+            .sample(self.config.control_rate_hz)?;
+        Ok(ThrowPlan {
+            target,
+            predicted_landing: prediction.landing,
+            corrected_landing,
+            prediction,
+            feasibility,
+            start,
+            evaluations,
+            generations,
+            restarts,
+            trajectory,
+            configuration,
+        })
+    }
+}

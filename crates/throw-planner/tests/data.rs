@@ -1,0 +1,290 @@
+//! Throw logs, template libraries, corrections and settings, without a robot.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test code: a failed unwrap is a failed test
+
+use ballistic_fwd::ThrowConfiguration;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use throw_planner::{
+    Correction, CorrectionConfig, DataError, EarlyStopping, LOG_VERSION, LogEntry, TemplateLibrary,
+    ThrowLog,
+};
+
+fn config(end: f64) -> ThrowConfiguration {
+    ThrowConfiguration::from_json(&format!(
+        r#"{{"joints": [{{"name": "swing", "active": {{"start": 0.5, "end": {end}, "t1": 0.2,
+        "t2": 0.4, "p2": 0.2, "t3": 0.6, "p3": -1.2, "t4": 0.8, "duration": 0.8}}}}]}}"#
+    ))
+    .unwrap()
+}
+
+fn entry(g: [f64; 2], m: [f64; 2]) -> LogEntry {
+    LogEntry::new(g, config(-1.5), g, m)
+}
+
+fn log_text(entries: &[LogEntry]) -> String {
+    let log = {
+        let mut l = ThrowLog::new();
+        for e in entries {
+            l.push(e.clone()).unwrap();
+        }
+        l
+    };
+    let mut buf = Vec::new();
+    log.write_to(&mut buf).unwrap();
+    String::from_utf8(buf).unwrap()
+}
+
+#[test]
+fn a_log_round_trips_through_json_lines() {
+    let entries = vec![
+        entry([1.5, 0.1], [1.45, 0.12]).with_notes("hit"),
+        entry([2.0, -0.3], [1.9, -0.28]),
+    ];
+    let text = log_text(&entries);
+    assert_eq!(text.lines().count(), 2);
+    assert!(text.lines().all(|l| l.starts_with("{\"version\":1,")));
+    let log = ThrowLog::parse(&text).unwrap();
+    assert_eq!(log.entries(), &entries[..]);
+    // Blank lines are skipped; the notes field is optional.
+    let log = ThrowLog::parse(&format!("\n{text}\n\n")).unwrap();
+    assert_eq!(log.len(), 2);
+    assert_eq!(log.entries()[1].notes, None);
+    assert_eq!(log.entries()[0].notes.as_deref(), Some("hit"));
+}
+
+#[test]
+fn a_broken_line_is_reported_by_number_and_nothing_is_kept() {
+    let good = log_text(&[entry([1.5, 0.1], [1.45, 0.12])]);
+    let good = good.trim_end();
+    let cases = [
+        ("{not json", "not JSON"),
+        (r#"{"target": [1, 2]}"#, "no \"version\""),
+        (r#"{"version": "one"}"#, "\"version\" is not"),
+        (
+            &good.replace("\"target\":[1.5,0.1]", "\"target\":[1.5]"),
+            "target",
+        ),
+        (
+            &good.replace(
+                "\"measured_landing\"",
+                "\"nots\":\"x\",\"measured_landing\"",
+            ),
+            "nots",
+        ),
+        (
+            &good.replace(",\"measured_landing\":[1.45,0.12]", ""),
+            "measured_landing",
+        ),
+        (&good.replace("\"target\"", "\"tagret\""), "tagret"),
+        (
+            &good.replace("\"duration\":0.8", "\"duration\":-0.8"),
+            "field \"configuration\": joint \"swing\"",
+        ),
+    ];
+    for (bad, what) in cases {
+        let text = format!("{good}\n\n{bad}\n{good}\n");
+        match ThrowLog::parse(&text) {
+            Err(DataError::BrokenLine { line, reason }) => {
+                assert_eq!(line, 3, "{bad}");
+                assert!(reason.contains(what), "{reason:?} should mention {what:?}");
+            }
+            other => panic!("{bad}: expected BrokenLine, got {other:?}"),
+        }
+    }
+    let newer = good.replacen("\"version\":1", "\"version\":2", 1);
+    match ThrowLog::parse(&format!("{good}\n{newer}\n")) {
+        Err(DataError::UnsupportedVersion {
+            line: 2,
+            version: 2,
+            supported,
+        }) => assert_eq!(supported, LOG_VERSION),
+        other => panic!("expected UnsupportedVersion, got {other:?}"),
+    }
+    let e = ThrowLog::parse(&format!("{good}\n{{]")).unwrap_err();
+    assert!(e.to_string().starts_with("throw log line 2:"), "{e}");
+}
+
+#[test]
+fn entries_with_non_finite_values_are_refused() {
+    let mut log = ThrowLog::new();
+    let e = entry([1.5, f64::NAN], [1.4, 0.0]);
+    assert!(matches!(log.push(e), Err(DataError::NonFinite { .. })));
+    assert!(log.is_empty());
+}
+
+#[test]
+fn log_files_are_appended_to_and_read_back() {
+    let dir = std::env::temp_dir().join(format!("throw-planner-log-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("log.jsonl");
+    let _ = std::fs::remove_file(&path);
+    let a = entry([1.5, 0.1], [1.45, 0.12]);
+    let b = entry([2.0, -0.3], [1.9, -0.28]);
+    ThrowLog::append_to_file(&path, &a).unwrap();
+    ThrowLog::append_to_file(&path, &b).unwrap();
+    let log = ThrowLog::read(&path).unwrap();
+    assert_eq!(log.entries(), &[a, b]);
+    log.save(dir.join("copy.jsonl")).unwrap();
+    assert_eq!(ThrowLog::read(dir.join("copy.jsonl")).unwrap(), log);
+    assert!(matches!(
+        ThrowLog::read(dir.join("missing.jsonl")),
+        Err(DataError::Io(_))
+    ));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_nearest_template_is_found_by_landing() {
+    let mut lib = TemplateLibrary::new();
+    assert!(lib.nearest([1.0, 0.0]).is_none());
+    lib.add(config(-1.5), [1.0, 0.0]).unwrap();
+    lib.add(config(-1.4), [2.0, 0.5]).unwrap();
+    lib.add(config(-1.3), [2.0, 0.5]).unwrap(); // equal landing: the first one wins
+    lib.add(config(-1.2), [1.6, -0.8]).unwrap();
+    assert_eq!(lib.nearest([1.9, 0.4]).unwrap().0, 1);
+    assert_eq!(lib.nearest([1.2, -0.2]).unwrap().0, 0);
+    assert_eq!(lib.nearest([1.7, -1.0]).unwrap().0, 3);
+    assert!(lib.add(config(-1.0), [f64::NAN, 0.0]).is_err());
+    let back = TemplateLibrary::from_json(&lib.to_json().unwrap()).unwrap();
+    assert_eq!(back, lib);
+    assert!(TemplateLibrary::from_json(r#"{"version": 7, "templates": []}"#).is_err());
+    assert!(matches!(
+        TemplateLibrary::from_json("[1, 2"),
+        Err(DataError::Json(_))
+    ));
+}
+
+/// Throws over the operating range whose measured landing is `map(predicted)`.
+fn entries(map: impl Fn([f64; 2]) -> [f64; 2]) -> Vec<LogEntry> {
+    let mut v = Vec::new();
+    for i in 0..5 {
+        for j in 0..4 {
+            let g = [1.0 + 1.5 * i as f64 / 4.0, -1.0 + 2.0 * j as f64 / 3.0];
+            v.push(entry(g, map(g)));
+        }
+    }
+    v
+}
+
+#[test]
+fn the_default_correction_learns_an_affine_gap_to_a_millimetre_and_the_papers_form_does_not() {
+    let data = entries(|g| [0.93 * g[0] + 0.06, 1.05 * g[1] - 0.04]);
+    let train = |c: &CorrectionConfig| {
+        Correction::train(&data, c, &mut ChaCha8Rng::seed_from_u64(1)).unwrap()
+    };
+    let ours = train(&CorrectionConfig::default());
+    let r = ours.report().unwrap();
+    assert!(r.uncorrected_rms > 0.08, "{r:?}");
+    assert!(r.train_rms < 2e-3, "{r:?}");
+    assert!(r.leave_one_out_rms.unwrap() < 1e-2, "{r:?}");
+    assert!(ours.is_residual());
+    // Its RMS is what applying it gives.
+    let rms = (data
+        .iter()
+        .map(|e| {
+            let c = ours.apply(e.predicted_landing).unwrap();
+            (c[0] - e.measured_landing[0]).powi(2) + (c[1] - e.measured_landing[1]).powi(2)
+        })
+        .sum::<f64>()
+        / data.len() as f64)
+        .sqrt();
+    assert!(
+        (rms - r.train_rms).abs() < 1e-12,
+        "{rms} vs {}",
+        r.train_rms
+    );
+    // The paper's form (n(g) directly, tanh outputs) plateaus far above it (see CorrectionConfig).
+    let paper = train(&CorrectionConfig::paper());
+    assert!(!paper.is_residual());
+    assert!(paper.report().unwrap().train_rms > 10.0 * r.train_rms);
+    // Saved and loaded, it corrects the same.
+    let back = Correction::from_json(&ours.to_json().unwrap()).unwrap();
+    assert_eq!(
+        back.apply([1.7, 0.2]).unwrap(),
+        ours.apply([1.7, 0.2]).unwrap()
+    );
+}
+
+#[test]
+fn identical_seeds_train_identical_corrections() {
+    let data = entries(|g| [g[0] + 0.1 * g[1], g[1] - 0.05]);
+    let c = CorrectionConfig {
+        leave_one_out: false,
+        ..CorrectionConfig::default()
+    };
+    let a = Correction::train(&data, &c, &mut ChaCha8Rng::seed_from_u64(3)).unwrap();
+    let b = Correction::train(&data, &c, &mut ChaCha8Rng::seed_from_u64(3)).unwrap();
+    let other = Correction::train(&data, &c, &mut ChaCha8Rng::seed_from_u64(4)).unwrap();
+    assert_eq!(a, b);
+    assert_ne!(a, other);
+    assert_eq!(a.report().unwrap().leave_one_out_rms, None);
+}
+
+#[test]
+fn early_stopping_holds_out_throws() {
+    let data = entries(|g| [0.95 * g[0], g[1] + 0.02]);
+    let c = CorrectionConfig {
+        epochs: 3000,
+        early_stopping: Some(EarlyStopping {
+            holdout_every: 4,
+            patience: 30,
+        }),
+        ..CorrectionConfig::default()
+    };
+    let corr = Correction::train(&data, &c, &mut ChaCha8Rng::seed_from_u64(2)).unwrap();
+    let r = corr.report().unwrap();
+    assert!(r.epochs < 3000, "{r:?}");
+    assert!(r.train_rms < r.uncorrected_rms, "{r:?}");
+}
+
+#[test]
+fn training_on_too_little_data_or_bad_settings_is_a_typed_error() {
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let data = entries(|g| g);
+    assert!(matches!(
+        Correction::train(&[], &CorrectionConfig::default(), &mut rng),
+        Err(DataError::NotEnoughData { got: 0, need: 2 })
+    ));
+    assert!(matches!(
+        Correction::train(&data[..1], &CorrectionConfig::default(), &mut rng),
+        Err(DataError::NotEnoughData { got: 1, need: 2 })
+    ));
+    for bad in [
+        CorrectionConfig {
+            hidden: 0,
+            ..CorrectionConfig::default()
+        },
+        CorrectionConfig {
+            epochs: 0,
+            ..CorrectionConfig::default()
+        },
+        CorrectionConfig {
+            init_range: f64::NAN,
+            ..CorrectionConfig::default()
+        },
+        CorrectionConfig {
+            early_stopping: Some(EarlyStopping {
+                holdout_every: 1,
+                patience: 10,
+            }),
+            ..CorrectionConfig::default()
+        },
+    ] {
+        assert!(
+            matches!(
+                Correction::train(&data, &bad, &mut rng),
+                Err(DataError::InvalidConfig { .. })
+            ),
+            "{bad:?}"
+        );
+    }
+    let wrong = rprop_mlp::Mlp::new(&[3, 4, 2], rprop_mlp::OutputActivation::Linear).unwrap();
+    assert!(matches!(
+        Correction::from_network(wrong, true),
+        Err(DataError::InvalidConfig {
+            what: "network",
+            ..
+        })
+    ));
+}

@@ -1,0 +1,228 @@
+//! `throw_at`: plans a throw of the shipped robot to a target on the floor (§4-6) and writes the
+//! joint trajectory at the control rate — the README's main command.
+//!
+//! ```text
+//! cargo run --release --example throw_at -- --x 1.8 --y 0.4
+//!     [--json] [--out FILE.csv] [--seed N] [--config PLANNER.json]
+//!     [--correction CORRECTION.json] [--templates LIBRARY.json]
+//! ```
+//!
+//! Plans for `robots/throwbot.urdf` (chain `base_link` → `r_hand`, tool frame at the ball) from
+//! the source configuration `robots/throwbot_source.json`, prints the plan summary (landing
+//! error, release speed and angle, limit margins, time taken) and writes the trajectory
+//! (`time,<joint>.q,<joint>.qd,<joint>.qdd`) to `FILE.csv` (default
+//! `target/throw_at_trajectory.csv`).
+//!
+//! With `--json` it prints one JSON object instead (and writes no file):
+//! `{"target": [x, y], "predicted_landing": [x, y], "corrected_landing": [x, y],
+//! "release": {"time": t, "position": [x, y, z], "velocity": [vx, vy, vz]},
+//! "evaluations": n, "plan_seconds": s, "min_limit_margin": m}` (SI units; `min_limit_margin`
+//! is the smallest margin to a position or velocity limit as a fraction of that limit). This
+//! interface is stable: scripts rely on it. A target that cannot be planned for exits non-zero
+//! with the error on stderr.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
+use kinematics::{Pose, Urdf};
+use serde::Serialize;
+use throw_planner::{Correction, Planner, PlannerConfig, Start, TemplateLibrary};
+
+/// Ball centre in the hand frame \[m\] (robots/README.md).
+const BALL_IN_HAND: [f64; 3] = [0.045, 0.0, -0.07];
+
+/// The `--json` output, fields in the documented order.
+#[derive(Serialize)]
+struct JsonOut {
+    target: [f64; 2],
+    predicted_landing: [f64; 2],
+    corrected_landing: [f64; 2],
+    release: JsonRelease,
+    evaluations: u64,
+    plan_seconds: f64,
+    min_limit_margin: f64,
+}
+
+#[derive(Serialize)]
+struct JsonRelease {
+    time: f64,
+    position: [f64; 3],
+    velocity: [f64; 3],
+}
+
+struct Args {
+    x: Option<f64>,
+    y: Option<f64>,
+    json: bool,
+    out: PathBuf,
+    seed: Option<u64>,
+    config: Option<PathBuf>,
+    correction: Option<PathBuf>,
+    templates: Option<PathBuf>,
+}
+
+fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
+    let mut a = Args {
+        x: None,
+        y: None,
+        json: false,
+        out: root.join("target/throw_at_trajectory.csv"),
+        seed: None,
+        config: None,
+        correction: None,
+        templates: None,
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(flag) = it.next() {
+        let mut value = || it.next().with_context(|| format!("{flag} needs a value"));
+        match flag.as_str() {
+            "--x" => a.x = Some(value()?.parse().context("--x: not a number")?),
+            "--y" => a.y = Some(value()?.parse().context("--y: not a number")?),
+            "--json" => a.json = true,
+            "--out" => a.out = value()?.into(),
+            "--seed" => a.seed = Some(value()?.parse().context("--seed: not an integer")?),
+            "--config" => a.config = Some(value()?.into()),
+            "--correction" => a.correction = Some(value()?.into()),
+            "--templates" => a.templates = Some(value()?.into()),
+            "-h" | "--help" => {
+                println!(
+                    "usage: throw_at --x M --y M [--json] [--out FILE.csv] [--seed N] \
+                     [--config PLANNER.json] [--correction FILE.json] [--templates FILE.json]"
+                );
+                std::process::exit(0);
+            }
+            other => bail!("unknown argument {other:?} (try --help)"),
+        }
+    }
+    Ok(a)
+}
+
+fn main() -> anyhow::Result<()> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let args = parse_args(root)?;
+    let (Some(x), Some(y)) = (args.x, args.y) else {
+        bail!("give the target with --x M --y M (e.g. --x 1.8 --y 0.4)");
+    };
+    let model = Urdf::from_file(root.join("robots/throwbot.urdf"))?
+        .chain("base_link", "r_hand")?
+        .with_tool(Pose::from_xyz_rpy(BALL_IN_HAND, [0.0; 3]))?;
+    let source = ThrowConfiguration::from_file(root.join("robots/throwbot_source.json"))?;
+    let mut config = match &args.config {
+        Some(p) => PlannerConfig::from_json(
+            &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
+        )?,
+        None => PlannerConfig::default(),
+    };
+    if let Some(seed) = args.seed {
+        config.seed = seed;
+    }
+    let mut planner = Planner::new(model, ForwardModelConfig::default(), source, config)?;
+    if let Some(p) = &args.correction {
+        planner.set_correction(Some(Correction::load(p)?));
+    }
+    if let Some(p) = &args.templates {
+        planner.set_templates(TemplateLibrary::load(p)?)?;
+    }
+
+    let clock = Instant::now();
+    let plan = planner.plan([x, y])?;
+    let seconds = clock.elapsed().as_secs_f64();
+    let r = &plan.prediction.release;
+
+    if args.json {
+        let out = JsonOut {
+            target: plan.target,
+            predicted_landing: plan.predicted_landing,
+            corrected_landing: plan.corrected_landing,
+            release: JsonRelease {
+                time: r.time,
+                position: r.position,
+                velocity: r.velocity,
+            },
+            evaluations: plan.evaluations,
+            plan_seconds: seconds,
+            min_limit_margin: plan.feasibility.min_relative_margin,
+        };
+        println!("{}", serde_json::to_string(&out)?);
+        return Ok(());
+    }
+
+    println!("target            ({x:.3}, {y:.3}) m");
+    println!(
+        "start             {}",
+        match plan.start {
+            Start::Source => "source configuration".to_string(),
+            Start::Template { index, landing } => format!(
+                "template {index} (landed at ({:.3}, {:.3}) m)",
+                landing[0], landing[1]
+            ),
+        }
+    );
+    println!(
+        "predicted landing ({:.4}, {:.4}) m; corrected ({:.4}, {:.4}) m",
+        plan.predicted_landing[0],
+        plan.predicted_landing[1],
+        plan.corrected_landing[0],
+        plan.corrected_landing[1]
+    );
+    println!(
+        "landing error     {:.2} mm (tolerance {:.2} mm)",
+        plan.landing_error() * 1e3,
+        planner.config().tolerance * 1e3
+    );
+    println!(
+        "release           t = {:.3} s at ({:.3}, {:.3}, {:.3}) m, {:.2} m/s, {:.1}° above horizontal",
+        r.time,
+        r.position[0],
+        r.position[1],
+        r.position[2],
+        plan.release_speed(),
+        plan.release_elevation().to_degrees()
+    );
+    println!(
+        "flight            {:.3} s, apex {:.3} m",
+        plan.prediction.flight.time, plan.prediction.flight.apex[2]
+    );
+    println!(
+        "limit margins     (position: rad to the nearer limit; velocity: rad/s below the limit)"
+    );
+    for j in &plan.feasibility.joints {
+        println!(
+            "  {:<17} position {:+.3} .. {:+.3} (margin {:.3}), peak |q'| {:.2} of {:.2} (margin {:.2})",
+            j.name,
+            j.position_range[0],
+            j.position_range[1],
+            j.position_margin,
+            j.peak_velocity,
+            j.velocity_limit,
+            j.velocity_margin
+        );
+    }
+    println!(
+        "smallest margin   {:.1} % of its limit",
+        plan.feasibility.min_relative_margin * 100.0
+    );
+    println!(
+        "search            {} evaluations, {} generations, {} restarts, {:.1} ms",
+        plan.evaluations,
+        plan.generations,
+        plan.restarts,
+        seconds * 1e3
+    );
+    if let Some(dir) = args.out.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    plan.write_trajectory_csv(std::io::BufWriter::new(
+        std::fs::File::create(&args.out)
+            .with_context(|| format!("creating {}", args.out.display()))?,
+    ))?;
+    println!(
+        "trajectory        {} ticks at {} Hz -> {}",
+        plan.trajectory.len(),
+        plan.trajectory.rate_hz,
+        args.out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,438 @@
+//! throw-planner on the shipped robot: planning to random targets of the paper's operating
+//! range, the learned correction against a known analytic map, the template library, and every
+//! `PlanError`.
+
+use ballistic_fwd::{ForwardModel, ForwardModelConfig, ThrowConfiguration};
+use bezier_traj::JointMotion;
+use proptest::prelude::*;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use throw_planner::{
+    Correction, CorrectionConfig, LogEntry, PlanError, Planner, PlannerConfig, Start,
+    TemplateLibrary, ThrowLog, ThrowPlan,
+};
+
+use crate::ballistic::{source, throwbot};
+
+fn planner() -> Planner {
+    Planner::new(
+        throwbot(),
+        ForwardModelConfig::default(),
+        source(),
+        PlannerConfig::default(),
+    )
+    .unwrap()
+}
+
+fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// Checks a plan independently of the planner's own report: the forward model (built anew)
+/// lands within the tolerance, every joint stays within its limits over the whole trajectory
+/// (exactly and at every control tick), and the throw starts and ends at rest.
+fn check_plan(planner: &Planner, plan: &ThrowPlan, target: [f64; 2], corrected: bool) {
+    let g = ForwardModel::new(
+        throwbot(),
+        ForwardModelConfig {
+            bin_height: planner.config().bin_height,
+            ..ForwardModelConfig::default()
+        },
+    )
+    .unwrap();
+    let p = g.predict(&plan.configuration).unwrap();
+    assert_eq!(p.landing, plan.predicted_landing, "re-predicted landing");
+    if !corrected {
+        assert_eq!(plan.corrected_landing, plan.predicted_landing);
+    }
+    assert!(
+        distance(plan.corrected_landing, target) <= planner.config().tolerance,
+        "landing {:?} for target {target:?}",
+        plan.corrected_landing
+    );
+    assert!(plan.feasibility.is_feasible(), "{:?}", plan.feasibility);
+    let model = throwbot();
+    for ((joint, cfg), margins) in model
+        .joints()
+        .iter()
+        .zip(plan.configuration.joints())
+        .zip(&plan.feasibility.joints)
+    {
+        let lim = joint.limits();
+        assert_eq!(margins.name, cfg.name);
+        let (lo, hi, peak) = match cfg.role.motion().unwrap() {
+            JointMotion::Curve(c) => {
+                let (lo, hi) = c.position_range();
+                (lo, hi, c.max_abs_velocity().value)
+            }
+            JointMotion::Constant(q) => (q, q, 0.0),
+        };
+        assert!(
+            lo >= lim.lower && hi <= lim.upper,
+            "{}: [{lo}, {hi}]",
+            cfg.name
+        );
+        assert!(peak <= lim.velocity, "{}: peak |q'| {peak}", cfg.name);
+        assert_eq!(margins.position_range, [lo, hi]);
+        assert_eq!(margins.peak_velocity, peak);
+    }
+    let s = &plan.trajectory;
+    assert_eq!(s.rate_hz, planner.config().control_rate_hz);
+    assert!(s.len() >= 2);
+    for k in 0..s.len() {
+        for (j, joint) in model.joints().iter().enumerate() {
+            let lim = joint.limits();
+            let (q, qd) = (s.positions_at(k)[j], s.velocities_at(k)[j]);
+            assert!(
+                q >= lim.lower && q <= lim.upper,
+                "tick {k} joint {j}: q = {q}"
+            );
+            assert!(qd.abs() <= lim.velocity, "tick {k} joint {j}: q' = {qd}");
+        }
+    }
+    assert!(
+        s.velocities_at(0).iter().all(|&v| v == 0.0),
+        "starts at rest"
+    );
+    let traj = plan.configuration.trajectory().unwrap();
+    for m in traj.joints() {
+        let end = m.state_at(traj.duration());
+        assert!(end.qd.abs() < 1e-12, "ends at rest: {end:?}");
+        assert!(m.state_at(0.0).qd.abs() < 1e-12, "starts at rest");
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+
+    #[test]
+    fn plans_hit_random_targets_of_the_operating_range_feasibly_and_reproducibly(
+        x in 1.0..=2.5f64,
+        y in -1.0..=1.0f64,
+    ) {
+        let planner = planner();
+        let plan = planner.plan([x, y]).unwrap();
+        check_plan(&planner, &plan, [x, y], false);
+        prop_assert_eq!(plan.start, Start::Source);
+        // Same seed, same plan, bit for bit (also from a clone: nothing is carried between plans).
+        let again = planner.clone().plan([x, y]).unwrap();
+        prop_assert_eq!(&again, &plan);
+        prop_assert_eq!(again.configuration.to_json().unwrap(), plan.configuration.to_json().unwrap());
+    }
+}
+
+#[test]
+fn another_seed_gives_another_plan_to_the_same_target() {
+    let a = planner();
+    let config = PlannerConfig {
+        seed: 99,
+        ..PlannerConfig::default()
+    };
+    let b = Planner::new(throwbot(), ForwardModelConfig::default(), source(), config).unwrap();
+    let (pa, pb) = (a.plan([1.7, -0.3]).unwrap(), b.plan([1.7, -0.3]).unwrap());
+    check_plan(&b, &pb, [1.7, -0.3], false);
+    assert_ne!(pa.configuration, pb.configuration);
+}
+
+#[cfg(feature = "rayon")]
+#[test]
+fn parallel_evaluation_gives_the_serial_plan() {
+    let serial = planner();
+    let mut config = PlannerConfig::default();
+    config.search.parallel = true;
+    let parallel =
+        Planner::new(throwbot(), ForwardModelConfig::default(), source(), config).unwrap();
+    for t in [[1.8, 0.4], [1.1, -0.9]] {
+        assert_eq!(serial.plan(t).unwrap(), parallel.plan(t).unwrap());
+    }
+}
+
+#[test]
+fn the_papers_full_parameter_set_also_plans() {
+    let mut config = PlannerConfig::default();
+    config.search.free = vec!["*".into()];
+    let p = Planner::new(throwbot(), ForwardModelConfig::default(), source(), config).unwrap();
+    let plan = p.plan([2.2, 0.6]).unwrap();
+    check_plan(&p, &plan, [2.2, 0.6], false);
+}
+
+/// Synthetic logs of a "real robot" whose landings are a fixed affine map of the forward
+/// model's: `measured = A·g + b` with a scale and an offset.
+fn affine(g: [f64; 2]) -> [f64; 2] {
+    [0.93 * g[0] + 0.06, 1.05 * g[1] - 0.04]
+}
+
+fn affine_inverse(m: [f64; 2]) -> [f64; 2] {
+    [(m[0] - 0.06) / 0.93, (m[1] + 0.04) / 1.05]
+}
+
+fn synthetic_log(planner: &Planner) -> ThrowLog {
+    let mut log = ThrowLog::new();
+    for i in 0..5 {
+        for j in 0..4 {
+            let target = [1.05 + 1.4 * i as f64 / 4.0, -0.95 + 1.9 * j as f64 / 3.0];
+            let plan = planner.plan(target).unwrap();
+            log.push(LogEntry::new(
+                target,
+                plan.configuration.clone(),
+                plan.predicted_landing,
+                affine(plan.predicted_landing),
+            ))
+            .unwrap();
+        }
+    }
+    log
+}
+
+#[test]
+fn a_learnt_affine_correction_is_hit_and_the_uncorrected_prediction_is_off_by_the_map() {
+    let plain = planner();
+    let log = synthetic_log(&plain);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let config = CorrectionConfig {
+        epochs: 1500,
+        ..CorrectionConfig::default()
+    };
+    let correction = Correction::train(log.entries(), &config, &mut rng).unwrap();
+    let report = *correction.report().unwrap();
+    assert_eq!(report.samples, 20);
+    assert!(report.uncorrected_rms > 0.05, "{report:?}");
+    assert!(report.train_rms < 5e-3, "{report:?}");
+    assert!(report.leave_one_out_rms.unwrap() < 0.03, "{report:?}");
+    // Saved and loaded, it is the same correction.
+    let loaded = Correction::from_json(&correction.to_json().unwrap()).unwrap();
+    assert_eq!(loaded, correction);
+
+    let corrected = plain.clone().with_correction(loaded);
+    for target in [[1.6, 0.2], [2.1, -0.5], [1.3, 0.7]] {
+        let plan = corrected.plan(target).unwrap();
+        check_plan(&corrected, &plan, target, true);
+        // n(g) hits the target; g itself sits where the known map says the robot needs it.
+        assert!(distance(plan.corrected_landing, target) <= 1e-3);
+        let want = affine_inverse(target);
+        let off = distance(plan.predicted_landing, want);
+        assert!(
+            off < 1e-2,
+            "g = {:?}, A⁻¹(d − b) = {want:?}",
+            plan.predicted_landing
+        );
+        // (The map moves these targets by 3-11 cm, so this is not the identity passing.)
+        assert!(distance(want, target) > 0.03);
+        // And the real robot (the map) lands near the target.
+        assert!(distance(affine(plan.predicted_landing), target) < 1e-2);
+    }
+}
+
+#[test]
+fn warm_starts_come_from_the_nearest_template_and_still_hit() {
+    let p = planner();
+    let mut lib = TemplateLibrary::new();
+    for t in [[1.2, -0.6], [2.0, 0.5], [2.3, -0.8]] {
+        let plan = p.plan(t).unwrap();
+        lib.add(plan.configuration, plan.corrected_landing).unwrap();
+    }
+    let lib = TemplateLibrary::from_json(&lib.to_json().unwrap()).unwrap();
+    let warm = p.clone().with_templates(lib).unwrap();
+    let plan = warm.plan([1.9, 0.35]).unwrap();
+    check_plan(&warm, &plan, [1.9, 0.35], false);
+    match plan.start {
+        Start::Template { index, landing } => {
+            assert_eq!(index, 1);
+            assert!(distance(landing, [2.0, 0.5]) <= 1e-3);
+        }
+        Start::Source => panic!("expected a template start"),
+    }
+    let cold = p.plan([1.9, 0.35]).unwrap();
+    assert!(
+        plan.evaluations < cold.evaluations,
+        "warm {} vs cold {}",
+        plan.evaluations,
+        cold.evaluations
+    );
+}
+
+#[test]
+fn the_library_grows_from_logs() {
+    let p = planner();
+    let log = synthetic_log(&p);
+    let text = {
+        let mut buf = Vec::new();
+        log.write_to(&mut buf).unwrap();
+        String::from_utf8(buf).unwrap()
+    };
+    let read = ThrowLog::parse(&text).unwrap();
+    assert_eq!(read, log);
+    let lib = TemplateLibrary::from_log(&read);
+    assert_eq!(lib.len(), 20);
+    // The nearest template is the logged throw whose *measured* landing is nearest.
+    let target = affine([1.8, 0.1]);
+    let (i, t) = lib.nearest(target).unwrap();
+    let best = log
+        .entries()
+        .iter()
+        .map(|e| distance(e.measured_landing, target))
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(distance(t.landing, target), best);
+    assert_eq!(t.configuration, log.entries()[i].configuration);
+    p.clone().with_templates(lib).unwrap();
+}
+
+fn expect_err(r: Result<ThrowPlan, PlanError>) -> PlanError {
+    match r {
+        Ok(p) => panic!("expected an error, got a plan to {:?}", p.target),
+        Err(e) => e,
+    }
+}
+
+#[test]
+fn bad_targets_get_their_own_errors() {
+    let p = planner();
+    for t in [[f64::NAN, 0.0], [1.5, f64::INFINITY]] {
+        assert!(matches!(
+            expect_err(p.plan(t)),
+            PlanError::NonFiniteTarget { .. }
+        ));
+    }
+    for t in [[0.0, 0.0], [-1.5, 0.2]] {
+        assert!(matches!(
+            expect_err(p.plan(t)),
+            PlanError::BehindRobot { .. }
+        ));
+    }
+    for t in [[0.5, 0.0], [3.0, 0.0], [1.5, 1.2]] {
+        let e = expect_err(p.plan(t));
+        assert!(matches!(e, PlanError::OutOfRange { .. }), "{e}");
+        assert!(e.to_string().contains("operating range"));
+    }
+}
+
+#[test]
+fn an_unreachable_target_reports_the_closest_landing() {
+    // A range that reaches far beyond the arm's throw.
+    let mut config = PlannerConfig::default();
+    config.range.x = [1.0, 12.0];
+    config.search.max_evaluations = 1500;
+    let p = Planner::new(throwbot(), ForwardModelConfig::default(), source(), config).unwrap();
+    match expect_err(p.plan([10.0, 0.0])) {
+        PlanError::Unreachable {
+            target,
+            closest: Some(c),
+            distance: d,
+            evaluations,
+        } => {
+            assert_eq!(target, [10.0, 0.0]);
+            assert!(c[0] > 2.0 && c[0] < 10.0, "closest {c:?}");
+            assert!((distance(c, target) - d).abs() < 1e-12);
+            assert!(evaluations <= 1500 + 20);
+        }
+        e => panic!("expected Unreachable, got {e}"),
+    }
+}
+
+#[test]
+fn bad_settings_are_typed_errors() {
+    let bad = |edit: &dyn Fn(&mut PlannerConfig)| {
+        let mut c = PlannerConfig::default();
+        edit(&mut c);
+        match Planner::new(throwbot(), ForwardModelConfig::default(), source(), c) {
+            Err(PlanError::InvalidConfig { what, .. }) => what,
+            Err(e) => panic!("expected InvalidConfig, got {e}"),
+            Ok(_) => panic!("accepted a bad setting"),
+        }
+    };
+    assert_eq!(bad(&|c| c.tolerance = 0.0), "tolerance");
+    assert_eq!(bad(&|c| c.bin_height = f64::NAN), "bin_height");
+    assert_eq!(bad(&|c| c.range.x = [2.0, 1.0]), "range.x");
+    assert_eq!(bad(&|c| c.range.x = [-1.0, 1.0]), "range.x");
+    assert_eq!(bad(&|c| c.search.sigma = 2.0), "search.sigma");
+    assert_eq!(
+        bad(&|c| c.search.max_evaluations = 0),
+        "search.max_evaluations"
+    );
+    assert_eq!(bad(&|c| c.control_rate_hz = -5.0), "control_rate_hz");
+    assert_eq!(bad(&|c| c.penalty.velocity = 0.0), "penalty.velocity");
+    assert_eq!(
+        bad(&|c| c.search.free = vec!["no_such_joint.end".into()]),
+        "search.free"
+    );
+    assert!(PlannerConfig::from_json(r#"{"tolerance": 0.002, "bogus": 1}"#).is_err());
+    let c = PlannerConfig::from_json(r#"{"tolerance": 0.002}"#).unwrap();
+    assert_eq!(c.tolerance, 0.002);
+    assert_eq!(c.range, PlannerConfig::default().range);
+}
+
+#[cfg(not(feature = "rayon"))]
+#[test]
+fn parallel_without_the_feature_is_refused() {
+    let mut config = PlannerConfig::default();
+    config.search.parallel = true;
+    let p = Planner::new(throwbot(), ForwardModelConfig::default(), source(), config).unwrap();
+    assert!(matches!(
+        expect_err(p.plan([1.5, 0.0])),
+        PlanError::InvalidConfig {
+            what: "search.parallel",
+            ..
+        }
+    ));
+}
+
+#[test]
+fn model_errors_pass_through() {
+    // A source configuration for another chain.
+    let other = ThrowConfiguration::from_json(
+        r#"{"joints": [{"name": "swing", "active": {"start": 0.5, "end": -1.5, "t1": 0.2,
+        "t2": 0.4, "p2": 0.2, "t3": 0.6, "p3": -1.2, "t4": 0.8, "duration": 0.8}}]}"#,
+    )
+    .unwrap();
+    let e = Planner::new(
+        throwbot(),
+        ForwardModelConfig::default(),
+        other.clone(),
+        PlannerConfig::default(),
+    )
+    .err()
+    .unwrap();
+    assert!(matches!(e, PlanError::Model(_)), "{e}");
+    // A template of another family.
+    let mut lib = TemplateLibrary::new();
+    lib.add(other, [1.0, 0.0]).unwrap();
+    assert!(matches!(
+        planner().with_templates(lib).err().unwrap(),
+        PlanError::Model(_)
+    ));
+    // A bad forward-model setting.
+    let e = Planner::new(
+        throwbot(),
+        ForwardModelConfig {
+            gravity: -1.0,
+            ..ForwardModelConfig::default()
+        },
+        source(),
+        PlannerConfig::default(),
+    )
+    .err()
+    .unwrap();
+    assert!(matches!(e, PlanError::Model(_)), "{e}");
+}
+
+#[test]
+fn trajectory_exports_have_one_row_per_control_tick() {
+    let p = planner();
+    let plan = p.plan([1.8, 0.4]).unwrap();
+    let mut csv = Vec::new();
+    plan.write_trajectory_csv(&mut csv).unwrap();
+    let text = String::from_utf8(csv).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), plan.trajectory.len() + 1);
+    assert!(lines[0].starts_with("time,torso_yaw.q,torso_yaw.qd,torso_yaw.qdd"));
+    let ticks = (plan.configuration.duration() * p.config().control_rate_hz).ceil() as usize + 1;
+    assert_eq!(plan.trajectory.len(), ticks);
+    let mut json = Vec::new();
+    plan.write_trajectory_json(&mut json).unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&json).unwrap();
+    assert_eq!(v["points"].as_array().unwrap().len(), plan.trajectory.len());
+    // The plan itself serialises (without the samples).
+    let v: serde_json::Value = serde_json::to_value(&plan).unwrap();
+    assert_eq!(v["target"], serde_json::json!([1.8, 0.4]));
+    assert!(v.get("trajectory").is_none());
+}
