@@ -220,6 +220,19 @@ fn normalisation_is_stored_and_predict_returns_raw_units() {
     let json = serde_json::to_string(&net).unwrap();
     let back: Mlp = serde_json::from_str(&json).unwrap();
     assert_eq!(back, net);
+    // The stored normalisation maps other data without being refitted: the same samples give
+    // what `normalise` gave, and points outside the fitted range land outside [-1, 1].
+    assert_eq!(net.apply_normalisation(&raw).unwrap(), data);
+    let wide = Dataset::new(1, 1, vec![0.0, 400.0], vec![-100.0, 700.0]).unwrap();
+    let mapped = net.apply_normalisation(&wide).unwrap();
+    let x: Vec<f64> = mapped.inputs().map(|v| v[0]).collect();
+    assert!(
+        (x[0] + 2.0).abs() < 1e-12 && (x[1] - 2.0).abs() < 1e-12,
+        "{x:?}"
+    );
+    assert_eq!(net.normalisations().0, back.normalisations().0);
+    let two = Dataset::new(2, 1, vec![1.0, 2.0], vec![0.0]).unwrap();
+    assert!(net.apply_normalisation(&two).is_err());
 }
 
 #[test]
