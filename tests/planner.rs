@@ -122,6 +122,26 @@ proptest! {
 }
 
 #[test]
+fn a_planner_can_be_shared_between_threads() {
+    fn shared<T: Send + Sync + Clone>() {}
+    shared::<Planner>();
+    shared::<ThrowPlan>();
+    let p = planner();
+    let plans: Vec<ThrowPlan> = std::thread::scope(|s| {
+        let handles: Vec<_> = [[1.4, 0.5], [2.2, -0.2]]
+            .into_iter()
+            .map(|t| {
+                let p = &p;
+                s.spawn(move || p.plan(t).unwrap())
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(plans[0], p.plan([1.4, 0.5]).unwrap());
+    assert_eq!(plans[1], p.plan([2.2, -0.2]).unwrap());
+}
+
+#[test]
 fn another_seed_gives_another_plan_to_the_same_target() {
     let a = planner();
     let config = PlannerConfig {
@@ -228,8 +248,7 @@ fn warm_starts_come_from_the_nearest_template_and_still_hit() {
     let p = planner();
     let mut lib = TemplateLibrary::new();
     for t in [[1.2, -0.6], [2.0, 0.5], [2.3, -0.8]] {
-        let plan = p.plan(t).unwrap();
-        lib.add(plan.configuration, plan.corrected_landing).unwrap();
+        lib.add_plan(&p.plan(t).unwrap()).unwrap();
     }
     let lib = TemplateLibrary::from_json(&lib.to_json().unwrap()).unwrap();
     let warm = p.clone().with_templates(lib).unwrap();
@@ -435,4 +454,18 @@ fn trajectory_exports_have_one_row_per_control_tick() {
     let v: serde_json::Value = serde_json::to_value(&plan).unwrap();
     assert_eq!(v["target"], serde_json::json!([1.8, 0.4]));
     assert!(v.get("trajectory").is_none());
+}
+
+#[test]
+fn the_readme_shows_the_default_settings() {
+    let text = std::fs::read_to_string(crate::repo("crates/throw-planner/README.md")).unwrap();
+    let start = text.find("```json\n").unwrap() + "```json\n".len();
+    let end = start + text[start..].find("```").unwrap();
+    let block: String = text[start..end].lines().map(str::trim_start).collect();
+    let documented = PlannerConfig::from_json(&block).unwrap();
+    assert_eq!(documented, PlannerConfig::default());
+    // Every field is written out: the block parses as the full serialisation.
+    let full: serde_json::Value = serde_json::to_value(PlannerConfig::default()).unwrap();
+    let shown: serde_json::Value = serde_json::from_str(&block).unwrap();
+    assert_eq!(shown, full);
 }

@@ -731,9 +731,10 @@ impl Cmaes {
                 let mid = hist.len() / 2;
                 *hist.select_nth_unstable_by(mid, f64::total_cmp).1
             };
-            let best_stuck = med(&self.best_history, true) >= med(&self.best_history, false);
-            let median_stuck = med(&self.median_history, true) >= med(&self.median_history, false);
-            if best_stuck && median_stuck {
+            // The median history's medians only matter when the best one is stuck too.
+            let stuck = med(&self.best_history, true) >= med(&self.best_history, false)
+                && med(&self.median_history, true) >= med(&self.median_history, false);
+            if stuck {
                 return Some(Termination::Stagnation);
             }
         }

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::correction::distance2;
 use crate::error::DataError;
 use crate::log::ThrowLog;
+use crate::plan::ThrowPlan;
 
 /// Version of the library's JSON format.
 pub const LIBRARY_VERSION: u32 = 1;
@@ -77,6 +78,11 @@ impl TemplateLibrary {
             landing,
         });
         Ok(())
+    }
+
+    /// Adds a plan with its corrected landing (where the planner expects the real ball).
+    pub fn add_plan(&mut self, plan: &ThrowPlan) -> Result<(), DataError> {
+        self.add(plan.configuration.clone(), plan.corrected_landing)
     }
 
     /// Adds every logged throw with its measured landing.
