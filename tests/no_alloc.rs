@@ -142,6 +142,52 @@ fn forward_model_and_penalty_do_not_allocate_after_the_first_call() {
 }
 
 #[test]
+fn the_planners_objective_does_not_allocate_after_the_first_call() {
+    use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
+    use throw_planner::{Correction, Planner, PlannerConfig};
+    let model = Urdf::from_file(repo("robots/throwbot.urdf"))
+        .unwrap()
+        .chain("base_link", "r_hand")
+        .unwrap()
+        .with_tool(kinematics::Pose::from_xyz_rpy(
+            [0.045, 0.0, -0.07],
+            [0.0; 3],
+        ))
+        .unwrap();
+    let cfg = ThrowConfiguration::from_file(repo("robots/throwbot_source.json")).unwrap();
+    let plain = Planner::new(
+        model,
+        ForwardModelConfig::default(),
+        cfg.clone(),
+        PlannerConfig::default(),
+    )
+    .unwrap();
+    let mut net = rprop_mlp::Mlp::new(&[2, 5, 2], rprop_mlp::OutputActivation::Linear).unwrap();
+    net.init_uniform(
+        0.1,
+        &mut <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(2),
+    );
+    let corrected = plain
+        .clone()
+        .with_correction(Correction::from_network(net, true).unwrap());
+    let x = plain.encoding().encode(&cfg).unwrap();
+    let mut far = x.clone();
+    far[0] += 0.3; // another throw
+    for p in [&plain, &corrected] {
+        let mut scratch = p.make_scratch();
+        let first = p.objective(&mut scratch, [1.8, 0.4], &x).unwrap();
+        assert!(first.f.is_finite() && first.penalty == 0.0);
+        let n = allocations(|| {
+            for _ in 0..5 {
+                std::hint::black_box(p.objective(&mut scratch, [1.8, 0.4], &x).unwrap());
+                std::hint::black_box(p.objective(&mut scratch, [2.1, -0.3], &far).unwrap());
+            }
+        });
+        assert_eq!(n, 0);
+    }
+}
+
+#[test]
 fn cmaes_ask_tell_do_not_allocate_after_the_first_generation() {
     use rand::SeedableRng;
     let config = cmaes::CmaesConfig::default();

@@ -469,3 +469,19 @@ fn the_readme_shows_the_default_settings() {
     let shown: serde_json::Value = serde_json::from_str(&block).unwrap();
     assert_eq!(shown, full);
 }
+
+#[test]
+fn the_public_objective_is_the_one_the_plan_minimised() {
+    let p = planner();
+    let plan = p.plan([1.6, -0.4]).unwrap();
+    let x = p.encoding().encode(&plan.configuration).unwrap();
+    let mut scratch = p.make_scratch();
+    let s = p.objective(&mut scratch, [1.6, -0.4], &x).unwrap();
+    assert_eq!(s.penalty, 0.0);
+    assert!(distance(s.landing, plan.corrected_landing) < 1e-12);
+    assert!((s.f - s.miss2).abs() == 0.0 && s.miss2.sqrt() <= 1e-3);
+    // The source throw lands 2 m ahead: far from this target, and so scored.
+    let src = p.encoding().encode(p.source()).unwrap();
+    let s = p.objective(&mut scratch, [1.6, -0.4], &src).unwrap();
+    assert!(s.miss2 > 0.1 && s.f == s.miss2 + s.penalty);
+}

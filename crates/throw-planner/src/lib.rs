@@ -54,5 +54,5 @@ pub use correction::{
 pub use error::{DataError, PlanError};
 pub use log::{LOG_VERSION, LogEntry, ThrowLog};
 pub use plan::{Feasibility, JointMargins, Start, ThrowPlan};
-pub use planner::Planner;
+pub use planner::{Planner, Score, Scratch};
 pub use templates::{LIBRARY_VERSION, Template, TemplateLibrary};

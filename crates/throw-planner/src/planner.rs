@@ -49,24 +49,25 @@ pub struct Planner {
     template_free: Vec<bool>,
 }
 
-/// Per-evaluation scratch: one per thread.
+/// Scratch space for [`Planner::objective`]: one per thread ([`Planner::make_scratch`]).
 #[derive(Clone, Debug)]
-struct Scratch {
+pub struct Scratch {
     data: ForwardData,
     ws: Option<Workspace>,
 }
 
-/// What one candidate scored.
-#[derive(Clone, Copy, Debug)]
-struct Score {
-    /// Eq. 10 objective.
-    f: f64,
-    /// Squared distance of the corrected landing to the target (∞ when not predicted).
-    miss2: f64,
-    /// Eq. 10 penalty.
-    penalty: f64,
-    /// Corrected landing (NaN when not predicted).
-    landing: [f64; 2],
+/// What the Eq. 10 objective found for one parameter vector.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Score {
+    /// The objective `|n(g(c)) − d|² + penalty(c)` \[m²\]; `10⁴ + penalty` for a throw the
+    /// model cannot follow to the bin's plane.
+    pub f: f64,
+    /// Squared distance of the corrected landing to the target \[m²\] (∞ when not predicted).
+    pub miss2: f64,
+    /// The Eq. 10 penalty.
+    pub penalty: f64,
+    /// The corrected landing \[m\] (NaN when not predicted).
+    pub landing: [f64; 2],
 }
 
 /// The coordinates matched by `patterns` (all when empty); every pattern must match one.
@@ -408,7 +409,8 @@ impl Planner {
         })
     }
 
-    fn make_scratch(&self) -> Scratch {
+    /// Scratch space for [`Self::objective`] (allocates; reuse it).
+    pub fn make_scratch(&self) -> Scratch {
         Scratch {
             data: self.forward.make_data(),
             ws: self.correction.as_ref().map(Correction::make_workspace),
@@ -448,6 +450,19 @@ impl Planner {
         };
         let ws = ws.get_or_insert_with(|| c.make_workspace());
         Ok(c.apply_with(ws, g)?)
+    }
+
+    /// The objective the planner minimises (Eq. 10 with the correction, Eq. 12) at the flat
+    /// parameter vector `x` of [`Self::encoding`], for `target`: for running another optimiser,
+    /// or to inspect the landscape. No allocation (with `scratch` from this planner's
+    /// [`Self::make_scratch`], after its first use).
+    pub fn objective(
+        &self,
+        scratch: &mut Scratch,
+        target: [f64; 2],
+        x: &[f64],
+    ) -> Result<Score, PlanError> {
+        self.score(scratch, target, x)
     }
 
     /// Scores candidate `x`: Eq. 10 with the corrected landing.
