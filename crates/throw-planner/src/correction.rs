@@ -93,10 +93,11 @@ pub struct CorrectionReport {
     pub samples: usize,
     /// RMS distance between predicted and measured landings (no correction) \[m\].
     pub uncorrected_rms: f64,
-    /// RMS distance between corrected predictions and measured landings, on the training throws \[m\].
+    /// RMS distance between corrected predictions and measured landings over all the throws
+    /// trained on (with early stopping, the held-out ones included) \[m\].
     pub train_rms: f64,
-    /// The same with each throw predicted by a network trained without it \[m\] (`None` when not
-    /// measured).
+    /// The same with each throw predicted by a network trained without it, for the full epoch
+    /// budget \[m\] (`None` when not measured).
     pub leave_one_out_rms: Option<f64>,
     /// Epochs of the final training.
     pub epochs: u64,

@@ -110,6 +110,14 @@ pub enum DataError {
         /// The version supported.
         supported: u32,
     },
+    /// An entry to be logged has a version this crate does not write.
+    #[error("log entry of unsupported version {version} (this crate writes version {supported})")]
+    UnsupportedEntryVersion {
+        /// The version found.
+        version: u32,
+        /// The version supported.
+        supported: u32,
+    },
     /// Training a correction on no (or too few) throws.
     #[error("not enough training data: {got} throws, need at least {need}")]
     NotEnoughData {

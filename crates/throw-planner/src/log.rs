@@ -58,8 +58,7 @@ impl LogEntry {
     /// Checks the version and that every coordinate is finite.
     pub fn validate(&self) -> Result<(), DataError> {
         if self.version != LOG_VERSION {
-            return Err(DataError::UnsupportedVersion {
-                line: 0,
+            return Err(DataError::UnsupportedEntryVersion {
                 version: self.version,
                 supported: LOG_VERSION,
             });

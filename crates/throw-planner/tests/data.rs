@@ -110,6 +110,15 @@ fn entries_with_non_finite_values_are_refused() {
     let mut log = ThrowLog::new();
     let e = entry([1.5, f64::NAN], [1.4, 0.0]);
     assert!(matches!(log.push(e), Err(DataError::NonFinite { .. })));
+    let mut e = entry([1.5, 0.0], [1.4, 0.0]);
+    e.version = 9;
+    assert!(matches!(
+        log.push(e.clone()),
+        Err(DataError::UnsupportedEntryVersion { version: 9, .. })
+    ));
+    let path = std::env::temp_dir().join(format!("throw-planner-v9-{}.jsonl", std::process::id()));
+    assert!(ThrowLog::append_to_file(&path, &e).is_err());
+    assert!(!path.exists(), "nothing written for a refused entry");
     assert!(log.is_empty());
 }
 
