@@ -119,6 +119,19 @@ fn main() -> anyhow::Result<()> {
     if let Some(loo) = r.leave_one_out_rms {
         println!("  RMS error, corrected, held out:   {loo:.3} m (leave-one-out)");
     }
+    let paper = Correction::train(
+        log.entries(),
+        &CorrectionConfig::paper(),
+        &mut ChaCha8Rng::seed_from_u64(1),
+    )?;
+    if let Some(p) = paper.report() {
+        println!(
+            "  (the paper's form, n(g) with tanh outputs: {:.3} m training, {} held out)",
+            p.train_rms,
+            p.leave_one_out_rms
+                .map_or("-".to_string(), |v| format!("{v:.3} m"))
+        );
+    }
     correction.save(out.join("correction.json"))?;
     let templates = TemplateLibrary::from_log(&log);
     templates.save(out.join("templates.json"))?;
