@@ -18,7 +18,15 @@ use rand_chacha::ChaCha8Rng;
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("cmaes_generation");
-    for (n, gap) in [(10usize, None), (40, None), (100, None), (100, Some(10))] {
+    // `u64::MAX`: C is never decomposed again, which isolates what the rest of a generation costs.
+    for (n, gap) in [
+        (10usize, None),
+        (10, Some(u64::MAX)),
+        (40, None),
+        (100, None),
+        (100, Some(10)),
+        (100, Some(u64::MAX)),
+    ] {
         // Neutral selection never converges; keep the run going whatever the criteria say.
         let config = CmaesConfig {
             eigen_interval: gap,
@@ -46,6 +54,7 @@ fn bench(c: &mut Criterion) {
         let mut i = 0;
         let label = match gap {
             None => format!("n={n}"),
+            Some(u64::MAX) => format!("n={n}/eigen_never"),
             Some(k) => format!("n={n}/eigen_every_{k}"),
         };
         g.bench_function(label, |b| {

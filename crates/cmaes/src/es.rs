@@ -91,8 +91,11 @@ struct Work {
     /// Candidates as handed out (full dimension, bounds applied), λ×n_full.
     x: Vec<f64>,
     order: Vec<usize>,
-    /// Scratch for history medians (Stagnation).
-    hist: Vec<f64>,
+    /// Stagnation: the first and the last `k` entries of the best and the median history, each
+    /// kept sorted as the histories slide, so that their medians cost nothing per generation.
+    /// Rebuilt when not `windows_valid` (first full history, after a resume).
+    windows: [SortedWindow; 4],
+    windows_valid: bool,
     tmp: Vec<f64>,
     tmp2: Vec<f64>,
     tmp3: Vec<f64>,
@@ -365,7 +368,11 @@ impl Cmaes {
             self.work.x = vec![0.0; self.n_full * l];
             self.work.order = (0..l).collect();
             let cap = self.stagnation_window() as usize + 1;
-            self.work.hist = Vec::with_capacity(cap);
+            let k = self.stagnation_k();
+            for w in &mut self.work.windows {
+                w.values = Vec::with_capacity(k + 1);
+            }
+            self.work.windows_valid = false;
             // The histories grow to `cap` entries: reserve now, not during `tell`.
             for h in [&mut self.best_history, &mut self.median_history] {
                 h.reserve(cap.saturating_sub(h.len()));
@@ -553,16 +560,42 @@ impl Cmaes {
     }
 
     fn record_history(&mut self, best: f64, median: f64) {
-        let cap = self.stagnation_window() as usize + 1;
-        for (h, v) in [
-            (&mut self.best_history, best),
-            (&mut self.median_history, median),
+        let window = self.stagnation_window() as usize;
+        let cap = window + 1;
+        let k = self.stagnation_k();
+        // The windows are kept only where the Stagnation criterion looks at them.
+        let track = window >= 10;
+        let w = &mut self.work;
+        let valid = track && w.windows_valid;
+        let [best_old, best_recent, median_old, median_recent] = &mut w.windows;
+        for (h, v, old, recent) in [
+            (&mut self.best_history, best, best_old, best_recent),
+            (&mut self.median_history, median, median_old, median_recent),
         ] {
             if h.len() == cap {
+                // Sliding by one: the oldest entry leaves the first k and entry k joins them;
+                // entry cap − k leaves the last k and the new value joins them.
+                if valid {
+                    old.replace(h[0], h[k]);
+                    recent.replace(h[cap - k], v);
+                }
                 h.pop_front();
             }
             h.push_back(v);
         }
+        let full = self.best_history.len() == cap;
+        if track && full && !valid {
+            w.windows[0].fill(self.best_history.iter().take(k));
+            w.windows[1].fill(self.best_history.iter().skip(cap - k));
+            w.windows[2].fill(self.median_history.iter().take(k));
+            w.windows[3].fill(self.median_history.iter().skip(cap - k));
+        }
+        w.windows_valid = track && full;
+    }
+
+    /// Entries at each end of the history compared by the Stagnation criterion.
+    fn stagnation_k(&self) -> usize {
+        (0.2 * self.stagnation_window() as f64).ceil() as usize
     }
 
     fn stagnation_window(&self) -> u64 {
@@ -719,21 +752,11 @@ impl Cmaes {
         }
         let window = self.stagnation_window() as usize;
         if self.best_history.len() > window && window >= 10 {
-            let k = (0.2 * window as f64).ceil() as usize;
-            let hist = &mut self.work.hist;
-            let mut med = |h: &VecDeque<f64>, recent: bool| {
-                hist.clear();
-                if recent {
-                    hist.extend(h.iter().rev().take(k));
-                } else {
-                    hist.extend(h.iter().take(k));
-                }
-                let mid = hist.len() / 2;
-                *hist.select_nth_unstable_by(mid, f64::total_cmp).1
-            };
-            // The median history's medians only matter when the best one is stuck too.
-            let stuck = med(&self.best_history, true) >= med(&self.best_history, false)
-                && med(&self.median_history, true) >= med(&self.median_history, false);
+            // Kept sorted by `record_history`: the medians are single lookups.
+            let w = &self.work.windows;
+            let stuck = self.work.windows_valid
+                && w[1].median() >= w[0].median()
+                && w[3].median() >= w[2].median();
             if stuck {
                 return Some(Termination::Stagnation);
             }
@@ -756,6 +779,43 @@ impl Cmaes {
             }
         }
         None
+    }
+}
+
+/// A multiset of f64 kept sorted (by `total_cmp`), for sliding medians without allocation.
+#[derive(Clone, Debug, Default)]
+struct SortedWindow {
+    values: Vec<f64>,
+}
+
+impl SortedWindow {
+    fn fill<'a>(&mut self, values: impl Iterator<Item = &'a f64>) {
+        self.values.clear();
+        self.values.extend(values);
+        self.values.sort_by(f64::total_cmp);
+    }
+
+    /// Replaces one copy of `out` (which must be present) by `into`.
+    fn replace(&mut self, out: f64, into: f64) {
+        let i = self
+            .values
+            .partition_point(|v| v.total_cmp(&out) == std::cmp::Ordering::Less);
+        let j = self
+            .values
+            .partition_point(|v| v.total_cmp(&into) == std::cmp::Ordering::Less);
+        // Shift the block between the two positions by one instead of a remove and an insert.
+        if j > i {
+            self.values.copy_within(i + 1..j, i);
+            self.values[j - 1] = into;
+        } else {
+            self.values.copy_within(j..i, j + 1);
+            self.values[j] = into;
+        }
+    }
+
+    /// The median (upper of the two middle values for an even count), as `select_nth(len / 2)`.
+    fn median(&self) -> f64 {
+        self.values[self.values.len() / 2]
     }
 }
 
@@ -881,6 +941,38 @@ fn rank_one(c: &mut [f64], n: usize, w: f64, v: &[f64]) {
         let f = w * vj;
         for (cij, &vi) in c[j * n..(j + 1) * n].iter_mut().zip(v) {
             *cij += f * vi;
+        }
+    }
+}
+
+#[cfg(test)]
+mod window_tests {
+    use super::SortedWindow;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Sliding a window over a sequence by `replace` keeps exactly the sorted window, and
+        /// its median is `select_nth_unstable(len / 2)`'s.
+        #[test]
+        fn sliding_replace_matches_sorting(
+            seq in proptest::collection::vec(prop_oneof![
+                -5i32..5, // many ties
+                Just(i32::MAX),
+            ], 8..80),
+            k in 1usize..8,
+        ) {
+            let seq: Vec<f64> = seq.iter().map(|&v| if v == i32::MAX { f64::INFINITY } else { f64::from(v) * 0.5 }).collect();
+            let mut w = SortedWindow::default();
+            w.fill(seq[..k].iter());
+            for start in 1..=seq.len() - k {
+                w.replace(seq[start - 1], seq[start + k - 1]);
+                let mut want = seq[start..start + k].to_vec();
+                want.sort_by(f64::total_cmp);
+                prop_assert_eq!(&w.values, &want);
+                let mut sel = seq[start..start + k].to_vec();
+                let mid = sel.len() / 2;
+                prop_assert_eq!(w.median(), *sel.select_nth_unstable_by(mid, f64::total_cmp).1);
+            }
         }
     }
 }

@@ -497,3 +497,81 @@ fn each_stopping_criterion_fires() {
         "{r:?}"
     );
 }
+
+/// Stagnation stops at the first generation where, over a window of `w` generations, the median
+/// of the last 20 % of both the best and the median fitness history is no better than the median
+/// of the first 20 %, checked here against a brute-force recomputation on fitness values the test
+/// chooses (a slow drift with noise, so that the criterion holds late and only for a while).
+#[test]
+fn stagnation_stops_where_the_brute_force_medians_say() {
+    use cmaes::StopConfig;
+    use rand::Rng;
+    for (window, seed) in [(40u64, 1u64), (57, 2), (200, 3)] {
+        let stop = StopConfig {
+            tol_fun: None,
+            tol_hist_fun: None,
+            tol_x: None,
+            tol_up_sigma: None,
+            tol_condition: None,
+            no_effect: false,
+            tol_stagnation: Some(window),
+            max_generations: Some(3000),
+            ..StopConfig::default()
+        };
+        let config = CmaesConfig {
+            stop,
+            ..Default::default()
+        };
+        let mut es = Cmaes::new(&config, &[0.0; 5], 1.0).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let lambda = es.population_size();
+        let (mut best, mut median) = (Vec::new(), Vec::new());
+        let mut fitness = vec![0.0; lambda];
+        let mut expected = None;
+        while es.should_stop().is_none() {
+            let t = es.ask(&mut rng);
+            let g = best.len() as f64;
+            for f in fitness.iter_mut() {
+                // Improving slowly for a while, then flat, plus noise and a failed evaluation.
+                *f = (300.0 - g).max(0.0) * 0.02 + rng.random_range(0.0..1.0);
+            }
+            fitness[0] = f64::NAN;
+            es.tell(t, &fitness).unwrap();
+            let mut sorted: Vec<f64> = fitness
+                .iter()
+                .map(|&f| if f.is_finite() { f } else { f64::INFINITY })
+                .collect();
+            sorted.sort_by(f64::total_cmp);
+            best.push(sorted[0]);
+            median.push(sorted[lambda / 2]);
+            let w = window as usize;
+            if expected.is_none() && best.len() > w {
+                let k = (0.2 * window as f64).ceil() as usize;
+                let med = |h: &[f64]| {
+                    let mut v = h.to_vec();
+                    v.sort_by(f64::total_cmp);
+                    v[v.len() / 2]
+                };
+                let stuck = |h: &[f64]| {
+                    let span = &h[h.len() - w - 1..];
+                    med(&span[span.len() - k..]) >= med(&span[..k])
+                };
+                if stuck(&best) && stuck(&median) {
+                    expected = Some(best.len() as u64);
+                }
+            }
+        }
+        assert_eq!(
+            es.should_stop(),
+            Some(Termination::Stagnation),
+            "window {window}"
+        );
+        assert_eq!(Some(es.generation()), expected, "window {window}");
+        // It held late, not at the first full window: the sliding windows were exercised.
+        assert!(
+            es.generation() > 2 * window,
+            "window {window}: {}",
+            es.generation()
+        );
+    }
+}
