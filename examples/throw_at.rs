@@ -200,10 +200,27 @@ fn main() -> anyhow::Result<()> {
             j.velocity_margin
         );
     }
-    println!(
-        "smallest margin   {:.1} % of its limit",
-        plan.feasibility.min_relative_margin * 100.0
-    );
+    if let Some(j) = plan
+        .feasibility
+        .joints
+        .iter()
+        .min_by(|a, b| a.relative_margin.total_cmp(&b.relative_margin))
+    {
+        let range = j.position_limits[1] - j.position_limits[0];
+        let velocity = j.velocity_margin / j.velocity_limit <= j.position_margin / range;
+        println!(
+            "smallest margin   {:.1} % of its limit ({}'s {} limit)",
+            plan.feasibility.min_relative_margin * 100.0,
+            j.name,
+            if velocity { "velocity" } else { "position" }
+        );
+        if velocity && plan.feasibility.min_relative_margin < 0.01 {
+            println!(
+                "                  (for a safety margin, set encoding.velocity_scale below 1 \
+                 in a --config file)"
+            );
+        }
+    }
     println!(
         "search            {} evaluations, {} generations, {} restarts, {:.1} ms",
         plan.evaluations,
