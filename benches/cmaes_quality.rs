@@ -7,7 +7,9 @@
 //! ```
 //! (`tools/cmaes_pycma.py` runs pycma with the same protocol.) With `CMAES_EIGEN_INTERVAL=k` in the
 //! environment, the non-restart rows decompose C every k generations (the quality cost of a lazier
-//! eigendecomposition).
+//! eigendecomposition). With `CMAES_RASTRIGIN_LAMBDAS=1` it also prints, per population size, how
+//! often a single run on Rastrigin 10-D succeeds over 30 seeds: the stages of IPOP, for comparison
+//! with `tools/cmaes_rastrigin_lambdas.py`.
 
 #![allow(clippy::expect_used)] // bench setup: a failure should stop the bench
 
@@ -118,4 +120,49 @@ fn main() {
     println!(
         "rastrigin-10 IPOP: {successes}/{seeds} successes, median {m} evaluations (pycma: 11/11, ~58k)"
     );
+    if std::env::var_os("CMAES_RASTRIGIN_LAMBDAS").is_some() {
+        rastrigin_by_population();
+    }
+}
+
+/// Single runs on Rastrigin 10-D at each population size IPOP passes through (30 seeds each):
+/// successes and mean evaluations of the successful and the failed runs.
+fn rastrigin_by_population() {
+    for lambda in [10usize, 20, 40, 80, 160, 320] {
+        let (mut ok, mut failed) = (Vec::new(), Vec::new());
+        for s in 0..30u64 {
+            let mut config = CmaesConfig {
+                population_size: Some(lambda),
+                ..CmaesConfig::default()
+            };
+            config.stop.target_f = Some(1e-8);
+            let mut rng = ChaCha8Rng::seed_from_u64(1000 + s);
+            let r = cmaes::minimize(&config, &[3.0; 10], 2.0, &mut rng, rastrigin)
+                .expect("valid configuration");
+            if r.best_f < 1e-8 {
+                &mut ok
+            } else {
+                &mut failed
+            }
+            .push(r.evaluations as f64);
+        }
+        let mean = |v: &[f64]| {
+            if v.is_empty() {
+                0.0
+            } else {
+                v.iter().sum::<f64>() / v.len() as f64
+            }
+        };
+        let p = cmaes::Params::new(10, Some(lambda), true);
+        println!(
+            "rastrigin-10 λ = {lambda:3}: {:2}/30 single runs succeed; mean evaluations {:6.0} (successes), {:6.0} (failures); c_sigma {:.4}, d_sigma {:.4}, c_1 {:.5}, c_mu {:.5}",
+            ok.len(),
+            mean(&ok),
+            mean(&failed),
+            p.c_sigma,
+            p.d_sigma,
+            p.c_1,
+            p.c_mu
+        );
+    }
 }
