@@ -30,15 +30,7 @@ fn bench(c: &mut Criterion) {
         // Neutral selection never converges; keep the run going whatever the criteria say.
         let config = CmaesConfig {
             eigen_interval: gap,
-            stop: cmaes::StopConfig {
-                tol_fun: None,
-                tol_hist_fun: None,
-                tol_x: None,
-                tol_up_sigma: None,
-                tol_condition: None,
-                no_effect: false,
-                ..Default::default()
-            },
+            stop: cmaes::StopConfig::without_tolerances(),
             ..Default::default()
         };
         let mut es = Cmaes::new(&config, &vec![0.0; n], 1.0).expect("valid");

@@ -92,6 +92,23 @@ impl Default for StopConfig {
     }
 }
 
+impl StopConfig {
+    /// The default with every convergence tolerance off (TolFun, TolHistFun, TolX, TolUpSigma,
+    /// ConditionCov, NoEffectAxis/NoEffectCoord): a run then ends only by the budgets, the target
+    /// or Stagnation. For benchmarks and for callers that decide convergence themselves.
+    pub fn without_tolerances() -> StopConfig {
+        StopConfig {
+            tol_fun: None,
+            tol_hist_fun: None,
+            tol_x: None,
+            tol_up_sigma: None,
+            tol_condition: None,
+            no_effect: false,
+            ..StopConfig::default()
+        }
+    }
+}
+
 /// Configuration of one CMA-ES run. Every default follows \[Hansen2016\] (as pycma does).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

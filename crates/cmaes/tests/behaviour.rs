@@ -427,15 +427,7 @@ fn stop_reason(f: impl Fn(&[f64]) -> f64, stop: cmaes::StopConfig, seed: u64) ->
 #[test]
 fn each_stopping_criterion_fires() {
     use cmaes::StopConfig;
-    let none = StopConfig {
-        tol_fun: None,
-        tol_hist_fun: None,
-        tol_x: None,
-        tol_up_sigma: None,
-        tol_condition: None,
-        no_effect: false,
-        ..Default::default()
-    };
+    let none = StopConfig::without_tolerances();
     let budget = StopConfig {
         max_evaluations: Some(800),
         ..none.clone()
@@ -508,15 +500,9 @@ fn stagnation_stops_where_the_brute_force_medians_say() {
     use rand::Rng;
     for (window, seed) in [(40u64, 1u64), (57, 2), (200, 3)] {
         let stop = StopConfig {
-            tol_fun: None,
-            tol_hist_fun: None,
-            tol_x: None,
-            tol_up_sigma: None,
-            tol_condition: None,
-            no_effect: false,
             tol_stagnation: Some(window),
             max_generations: Some(3000),
-            ..StopConfig::default()
+            ..StopConfig::without_tolerances()
         };
         let config = CmaesConfig {
             stop,
