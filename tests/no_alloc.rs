@@ -96,13 +96,9 @@ fn trajectory_evaluation_and_sampling_do_not_allocate() {
     assert_eq!(n, 0);
 }
 
-#[test]
-fn forward_model_and_penalty_do_not_allocate_after_the_first_call() {
-    use ballistic_fwd::{
-        Differentiation, Encoding, EncodingConfig, ForwardModel, ForwardModelConfig, PeakSearch,
-        PenaltyWeights, ThrowConfiguration,
-    };
-    let model = Urdf::from_file(repo("robots/throwbot.urdf"))
+/// The shipped robot's throwing chain with the tool frame at the ball (robots/README.md).
+fn throwbot_with_ball() -> kinematics::Model {
+    Urdf::from_file(repo("robots/throwbot.urdf"))
         .unwrap()
         .chain("base_link", "r_hand")
         .unwrap()
@@ -110,7 +106,16 @@ fn forward_model_and_penalty_do_not_allocate_after_the_first_call() {
             [0.045, 0.0, -0.07],
             [0.0; 3],
         ))
-        .unwrap();
+        .unwrap()
+}
+
+#[test]
+fn forward_model_and_penalty_do_not_allocate_after_the_first_call() {
+    use ballistic_fwd::{
+        Differentiation, Encoding, EncodingConfig, ForwardModel, ForwardModelConfig, PeakSearch,
+        PenaltyWeights, ThrowConfiguration,
+    };
+    let model = throwbot_with_ball();
     let cfg = ThrowConfiguration::from_file(repo("robots/throwbot_source.json")).unwrap();
     let enc = Encoding::new(&model, &cfg, &EncodingConfig::default()).unwrap();
     let x = enc.encode(&cfg).unwrap();
@@ -145,15 +150,7 @@ fn forward_model_and_penalty_do_not_allocate_after_the_first_call() {
 fn the_planners_objective_does_not_allocate_after_the_first_call() {
     use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
     use throw_planner::{Correction, Planner, PlannerConfig};
-    let model = Urdf::from_file(repo("robots/throwbot.urdf"))
-        .unwrap()
-        .chain("base_link", "r_hand")
-        .unwrap()
-        .with_tool(kinematics::Pose::from_xyz_rpy(
-            [0.045, 0.0, -0.07],
-            [0.0; 3],
-        ))
-        .unwrap();
+    let model = throwbot_with_ball();
     let cfg = ThrowConfiguration::from_file(repo("robots/throwbot_source.json")).unwrap();
     let plain = Planner::new(
         model,
