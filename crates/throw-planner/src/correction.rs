@@ -248,12 +248,7 @@ impl Correction {
     /// stored in it); `residual`: the network gives `m − g` (`n(g) = g + network(g)`) rather than
     /// `m`.
     pub fn from_network(network: Mlp, residual: bool) -> Result<Correction, DataError> {
-        if network.n_inputs() != 2 || network.n_outputs() != 2 {
-            return Err(DataError::InvalidConfig {
-                what: "network",
-                reason: "a landing correction maps (x, y) to (x, y): 2 inputs and 2 outputs",
-            });
-        }
+        check_shape(&network)?;
         Ok(Correction {
             version: CORRECTION_VERSION,
             residual,
@@ -316,7 +311,7 @@ impl Correction {
                 reason: "unsupported correction format version",
             });
         }
-        Correction::from_network(c.network.clone(), c.residual)?;
+        check_shape(&c.network)?;
         Ok(c)
     }
 
@@ -330,6 +325,17 @@ impl Correction {
     pub fn load(path: impl AsRef<Path>) -> Result<Correction, DataError> {
         Correction::from_json(&std::fs::read_to_string(path)?)
     }
+}
+
+/// A landing correction maps (x, y) to (x, y).
+fn check_shape(network: &Mlp) -> Result<(), DataError> {
+    if network.n_inputs() != 2 || network.n_outputs() != 2 {
+        return Err(DataError::InvalidConfig {
+            what: "network",
+            reason: "a landing correction maps (x, y) to (x, y): 2 inputs and 2 outputs",
+        });
+    }
+    Ok(())
 }
 
 pub(crate) fn distance2(a: [f64; 2], b: [f64; 2]) -> f64 {
