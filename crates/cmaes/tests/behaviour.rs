@@ -404,6 +404,31 @@ fn covariance_stays_symmetric_positive_definite() {
     }
 }
 
+/// Above 128 dimensions C is decomposed by faer's solver instead of the crate's own: the run
+/// still makes progress and keeps C symmetric with a finite axis ratio.
+#[test]
+fn large_dimensions_use_the_other_eigensolver_soundly() {
+    let n = 140;
+    let mut es = Cmaes::new(&CmaesConfig::default(), &vec![1.0; n], 0.5).unwrap();
+    let mut r = rng(8);
+    let start = sphere(&vec![1.0; n]);
+    for _ in 0..15 {
+        let t = es.ask(&mut r);
+        let f: Vec<f64> = (0..es.population_size())
+            .map(|k| sphere(es.candidate(k)))
+            .collect();
+        es.tell(t, &f).unwrap();
+    }
+    assert!(es.best().1 < 0.8 * start, "{} vs {start}", es.best().1);
+    let c = es.covariance();
+    for i in 0..n {
+        for j in 0..i {
+            assert_eq!(c[i * n + j], c[j * n + i]);
+        }
+    }
+    assert!(es.axis_ratio().is_finite() && es.axis_ratio() >= 1.0);
+}
+
 #[cfg(feature = "rayon")]
 #[test]
 fn parallel_evaluation_is_identical_to_serial() {
