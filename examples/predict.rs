@@ -3,7 +3,7 @@
 //! ```text
 //! cargo run --release --example predict -- [CONFIG.json] [--json] [--out DIR]
 //!     [--urdf FILE --base LINK --tip LINK --tool X,Y,Z[,ROLL,PITCH,YAW]]
-//!     [--bin-height M] [--rate HZ]
+//!     [--bin-height M] [--rate HZ] [--effects EFFECTS.json]
 //! ```
 //!
 //! Loads the robot (default: the shipped `robots/throwbot.urdf`, chain `base_link` → `r_hand`,
@@ -14,15 +14,23 @@
 //! at the control rate (`predict_joints.csv`: `time,<joint>.q,<joint>.qd,<joint>.qdd`, default
 //! 100 Hz) to `DIR` (default `target/`).
 //!
+//! `--effects EFFECTS.json` adds unmodelled effects to the paper's model: a JSON list of effects in
+//! their serde form (`docs/effects.md`; one example per effect in `robots/effects/`), e.g.
+//! `[{"release_delay": {"delay": 0.02}}, {"drag": {"diameter": 0.067, "mass": 0.057,
+//! "drag_coefficient": 0.55}}]`. The release state and landing printed are then the ones with the
+//! effects applied, beside the paper model's landing.
+//!
 //! With `--json` it prints instead one JSON object and writes no files:
 //! `{"gravity": g, "bin_height": h, "release": {"time": t, "position": [x, y, z],
-//! "velocity": [vx, vy, vz]}, "flight_time": t, "landing": [x, y]}` (SI units, world frame).
-//! This interface is stable: scripts rely on it.
+//! "velocity": [vx, vy, vz], "planned_time": t, "spin": [wx, wy, wz]}, "flight_time": t,
+//! "landing": [x, y], "effects": [names]}` (SI units, world frame; with the effects applied:
+//! `release.time` is when the ball leaves, `planned_time` the planned release instant). This
+//! interface is stable: scripts rely on it, and fields are only ever added at the end.
 
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
-use ballistic_fwd::{ForwardModel, ForwardModelConfig, ThrowConfiguration};
+use ballistic_fwd::{ForwardModel, ForwardModelConfig, ThrowConfiguration, read_effects};
 use kinematics::{Pose, Urdf};
 use serde::Serialize;
 
@@ -34,6 +42,7 @@ struct JsonOut {
     release: JsonRelease,
     flight_time: f64,
     landing: [f64; 2],
+    effects: Vec<&'static str>,
 }
 
 #[derive(Serialize)]
@@ -41,6 +50,8 @@ struct JsonRelease {
     time: f64,
     position: [f64; 3],
     velocity: [f64; 3],
+    planned_time: f64,
+    spin: [f64; 3],
 }
 
 struct Args {
@@ -53,6 +64,7 @@ struct Args {
     tool: Pose,
     bin_height: f64,
     rate: f64,
+    effects: Option<PathBuf>,
 }
 
 fn parse_args() -> anyhow::Result<Args> {
@@ -67,6 +79,7 @@ fn parse_args() -> anyhow::Result<Args> {
         tool: Pose::from_xyz_rpy([0.045, 0.0, -0.07], [0.0; 3]),
         bin_height: ForwardModelConfig::default().bin_height,
         rate: 100.0,
+        effects: None,
     };
     let mut it = std::env::args().skip(1);
     let value = |name: &str, it: &mut dyn Iterator<Item = String>| {
@@ -94,9 +107,10 @@ fn parse_args() -> anyhow::Result<Args> {
             }
             "--bin-height" => a.bin_height = value("--bin-height", &mut it)?.parse()?,
             "--rate" => a.rate = value("--rate", &mut it)?.parse()?,
+            "--effects" => a.effects = Some(value("--effects", &mut it)?.into()),
             "-h" | "--help" => {
                 println!(
-                    "usage: predict [CONFIG.json] [--json] [--out DIR] [--urdf FILE --base LINK --tip LINK --tool X,Y,Z[,R,P,Y]] [--bin-height M] [--rate HZ]"
+                    "usage: predict [CONFIG.json] [--json] [--out DIR] [--urdf FILE --base LINK --tip LINK --tool X,Y,Z[,R,P,Y]] [--bin-height M] [--rate HZ] [--effects EFFECTS.json]"
                 );
                 std::process::exit(0);
             }
@@ -112,14 +126,23 @@ fn main() -> anyhow::Result<()> {
     let model = Urdf::from_file(&a.urdf)?
         .chain(&a.base, &a.tip)?
         .with_tool(a.tool)?;
-    let config = ForwardModelConfig {
+    let effects = match &a.effects {
+        Some(path) => read_effects(path)?,
+        None => Vec::new(),
+    };
+    let paper = ForwardModelConfig {
         bin_height: a.bin_height,
         ..Default::default()
     };
-    let g = ForwardModel::new(model, config)?;
+    let config = ForwardModelConfig {
+        effects,
+        ..paper.clone()
+    };
+    let g = ForwardModel::new(model.clone(), config)?;
     let cfg = ThrowConfiguration::from_file(&a.config)?;
     let p = g.predict(&cfg)?;
     let r = &p.release;
+    let names: Vec<&'static str> = g.effects().effects().iter().map(|e| e.name()).collect();
     if a.json {
         let out = JsonOut {
             gravity: g.config().gravity,
@@ -128,9 +151,12 @@ fn main() -> anyhow::Result<()> {
                 time: r.time,
                 position: r.position,
                 velocity: r.velocity,
+                planned_time: r.planned_time,
+                spin: r.spin,
             },
             flight_time: p.flight.time,
             landing: p.landing,
+            effects: names,
         };
         println!("{}", serde_json::to_string(&out)?);
         return Ok(());
@@ -144,6 +170,16 @@ fn main() -> anyhow::Result<()> {
         a.tip,
         cfg.duration()
     );
+    if !names.is_empty() {
+        let without = ForwardModel::new(model, paper)?.predict(&cfg)?.landing;
+        println!(
+            "effects {}: planned release at t = {:.4} s; without them it lands at ({:.3}, {:.3}) m",
+            names.join(", "),
+            r.planned_time,
+            without[0],
+            without[1]
+        );
+    }
     println!(
         "release at t = {:.4} s: ball at {} m, velocity {} m/s ({:.3} m/s along the aperture axis {})",
         r.time,

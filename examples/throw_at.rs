@@ -9,17 +9,19 @@
 //!
 //! Plans for `robots/throwbot.urdf` (chain `base_link` → `r_hand`, tool frame at the ball) from
 //! the source configuration `robots/throwbot_source.json`, prints the plan summary (landing
-//! error, release speed and angle, limit margins, time taken) and writes the trajectory
-//! (`time,<joint>.q,<joint>.qd,<joint>.qdd`) to `FILE.csv` (default
-//! `target/throw_at_trajectory.csv`).
+//! error, release speed and angle, when to send the open command, limit margins, time taken) and
+//! writes the trajectory (`time,<joint>.q,<joint>.qd,<joint>.qdd,…,open_hand`) to `FILE.csv`
+//! (default `target/throw_at_trajectory.csv`).
 //!
 //! With `--json` it prints one JSON object instead (and writes no file):
 //! `{"target": [x, y], "predicted_landing": [x, y], "corrected_landing": [x, y],
 //! "release": {"time": t, "position": [x, y, z], "velocity": [vx, vy, vz]},
-//! "evaluations": n, "plan_seconds": s, "min_limit_margin": m}` (SI units; `min_limit_margin`
-//! is the smallest margin to a position or velocity limit as a fraction of that limit). This
-//! interface is stable: scripts rely on it. A target that cannot be planned for exits non-zero
-//! with the error on stderr.
+//! "evaluations": n, "plan_seconds": s, "min_limit_margin": m, "open_command_time": t}` (SI
+//! units; `min_limit_margin` is the smallest margin to a position or velocity limit as a fraction
+//! of that limit; `open_command_time` is when to send the hand's open command, the planned
+//! release instant minus the planner's `opening_delay`). This interface is stable: scripts rely on
+//! it, and fields are only ever added at the end. A target that cannot be planned for exits
+//! non-zero with the error on stderr.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -43,6 +45,7 @@ struct JsonOut {
     evaluations: u64,
     plan_seconds: f64,
     min_limit_margin: f64,
+    open_command_time: f64,
 }
 
 #[derive(Serialize)]
@@ -144,6 +147,7 @@ fn main() -> anyhow::Result<()> {
             evaluations: plan.evaluations,
             plan_seconds: seconds,
             min_limit_margin: plan.feasibility.min_relative_margin,
+            open_command_time: plan.open_command_time,
         };
         println!("{}", serde_json::to_string(&out)?);
         return Ok(());
@@ -180,6 +184,10 @@ fn main() -> anyhow::Result<()> {
         r.position[2],
         plan.release_speed(),
         plan.release_elevation().to_degrees()
+    );
+    println!(
+        "open command      at t = {:.3} s (opening delay {:.3} s)",
+        plan.open_command_time, plan.opening_delay
     );
     println!(
         "flight            {:.3} s, apex {:.3} m",

@@ -147,6 +147,47 @@ fn forward_model_and_penalty_do_not_allocate_after_the_first_call() {
 }
 
 #[test]
+fn the_forward_model_with_every_effect_does_not_allocate_after_the_first_call() {
+    use ballistic_fwd::{
+        EFFECT_NAMES, Effect, Encoding, EncodingConfig, ForwardModel, ForwardModelConfig,
+        ThrowConfiguration,
+    };
+    let model = throwbot_with_ball();
+    let cfg = ThrowConfiguration::from_file(repo("robots/throwbot_source.json")).unwrap();
+    let enc = Encoding::new(&model, &cfg, &EncodingConfig::default()).unwrap();
+    let x = enc.encode(&cfg).unwrap();
+    for tracking in ["tracking_lag", "servo"] {
+        let effects = EFFECT_NAMES
+            .iter()
+            .filter(|n| (**n != "tracking_lag" && **n != "servo") || **n == tracking)
+            .map(|n| Effect::typical(n, &["r_elbow", "r_shoulder_pitch"]).unwrap())
+            .collect();
+        let config = ForwardModelConfig {
+            effects,
+            ..Default::default()
+        };
+        let g = ForwardModel::new(model.clone(), config).unwrap();
+        let mut data = g.make_data();
+        g.predict_encoded(&mut data, &enc, &x).unwrap();
+        let throw = g.prepare_encoded(&mut data, &enc, &x).unwrap();
+        let mut fx = g.effects().clone();
+        let mut d = vec![[0.0; 2]; fx.parameters().len()];
+        let values = fx.values().to_vec();
+        let n = allocations(|| {
+            for _ in 0..3 {
+                std::hint::black_box(g.predict_encoded(&mut data, &enc, &x).unwrap());
+                std::hint::black_box(g.predict_prepared(&mut data, &throw, &fx).unwrap());
+                fx.set_values(&values).unwrap();
+                g.effect_sensitivities_into(&mut data, &throw, &mut fx, &mut d)
+                    .unwrap();
+                std::hint::black_box(g.release_time_sensitivity(&mut data, &throw, &fx).unwrap());
+            }
+        });
+        assert_eq!(n, 0, "{tracking}");
+    }
+}
+
+#[test]
 fn the_planners_objective_does_not_allocate_after_the_first_call() {
     use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
     use throw_planner::{Correction, Planner, PlannerConfig};

@@ -369,6 +369,8 @@ fn bad_settings_are_typed_errors() {
         "search.max_evaluations"
     );
     assert_eq!(bad(&|c| c.control_rate_hz = -5.0), "control_rate_hz");
+    assert_eq!(bad(&|c| c.opening_delay = -0.1), "opening_delay");
+    assert_eq!(bad(&|c| c.opening_delay = f64::NAN), "opening_delay");
     assert_eq!(bad(&|c| c.penalty.velocity = 0.0), "penalty.velocity");
     assert_eq!(
         bad(&|c| c.search.free = vec!["no_such_joint.end".into()]),
@@ -454,6 +456,42 @@ fn trajectory_exports_have_one_row_per_control_tick() {
     let v: serde_json::Value = serde_json::to_value(&plan).unwrap();
     assert_eq!(v["target"], serde_json::json!([1.8, 0.4]));
     assert!(v.get("trajectory").is_none());
+}
+
+#[test]
+fn the_open_command_goes_out_one_opening_delay_before_the_planned_release() {
+    let config = PlannerConfig {
+        opening_delay: 0.357, // AILA's hand, §7.1
+        ..PlannerConfig::default()
+    };
+    let p = Planner::new(throwbot(), ForwardModelConfig::default(), source(), config).unwrap();
+    let plan = p.plan([1.8, 0.4]).unwrap();
+    let planned = plan.prediction.release.planned_time;
+    assert_eq!(planned, plan.prediction.release.time);
+    assert_eq!(plan.opening_delay, 0.357);
+    assert_eq!(plan.open_command_time, planned - 0.357);
+    // The exports carry it: the CSV's last column flags the first tick at or after it.
+    let mut csv = Vec::new();
+    plan.write_trajectory_csv(&mut csv).unwrap();
+    let text = String::from_utf8(csv).unwrap();
+    assert!(text.lines().next().unwrap().ends_with(",open_hand"));
+    let flagged: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .filter(|l| l.ends_with(",1"))
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(flagged.len(), 1);
+    let tick = 1.0 / p.config().control_rate_hz;
+    let lead = flagged[0] - plan.open_command_time;
+    assert!((0.0..tick).contains(&lead) || plan.open_command_time < 0.0 && flagged[0] == 0.0);
+    let mut json = Vec::new();
+    plan.write_trajectory_json(&mut json).unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&json).unwrap();
+    assert_eq!(v["events"][0]["name"], "open_hand");
+    assert_eq!(v["events"][0]["time"], plan.open_command_time);
+    let v: serde_json::Value = serde_json::to_value(&plan).unwrap();
+    assert_eq!(v["open_command_time"], plan.open_command_time);
 }
 
 #[test]

@@ -112,6 +112,61 @@ pub enum Error {
         /// The bin height \[m\].
         bin_height: f64,
     },
+    /// An effect parameter (or setting) that is not finite or outside its documented range.
+    #[error("effect parameter {name} = {value} is outside [{lower}, {upper}]")]
+    EffectParameter {
+        /// `"<effect>.<parameter>"`.
+        name: String,
+        /// The offending value.
+        value: f64,
+        /// Smallest valid value.
+        lower: f64,
+        /// Largest valid value.
+        upper: f64,
+    },
+    /// An effect names a joint that the chain does not have.
+    #[error("effect {effect}: the chain has no joint {joint:?}")]
+    UnknownJoint {
+        /// The effect's name.
+        effect: &'static str,
+        /// The joint name given.
+        joint: String,
+    },
+    /// The same effect given twice.
+    #[error("effect {name} is given twice")]
+    DuplicateEffect {
+        /// The effect's name.
+        name: &'static str,
+    },
+    /// Two effects that model the same thing in different ways (two tracking models).
+    #[error("effects {first} and {second} both model the tracking stage: give one")]
+    ConflictingEffects {
+        /// The first one given.
+        first: &'static str,
+        /// The second one.
+        second: &'static str,
+    },
+    /// A camera that cannot be built.
+    #[error("invalid camera: {reason}")]
+    InvalidCamera {
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// A point on or behind the camera's image plane has no pixel.
+    #[error("the point is not in front of the camera (depth {depth} m)")]
+    BehindCamera {
+        /// Its depth along the optical axis \[m\].
+        depth: f64,
+    },
+    /// A viewing ray that does not meet the plane in front of the camera.
+    #[error("the camera does not see the plane z = {height} m along this ray")]
+    PlaneNotVisible {
+        /// The plane's height \[m\].
+        height: f64,
+    },
+    /// An effects file or string is not valid JSON for a list of effects.
+    #[error("parsing effects: {0}")]
+    EffectsJson(serde_json::Error),
     /// Reading a configuration file failed.
     #[error("reading {path}")]
     Io {

@@ -5,24 +5,31 @@
 //! follow degree-5 Bézier curves with zero end velocity (Eq. 1-4, via `bezier-traj`), inactive
 //! joints are held (aiming joints may be changed by a planner, fixed ones may not). The
 //! [`ForwardModel`] runs the configuration through a pipeline of stages, each with the paper's
-//! model as the default and room for the effects a sim-to-real diagnosis adds:
+//! model as the default and the effects of a real throw as [`Effect`]s
+//! (`docs/effects.md`):
 //!
-//! 1. **tracking** ([`Tracking`]): the joints follow the command (default: exactly);
+//! 1. **tracking**: the joints follow the command (the paper: exactly; [`TrackingLag`],
+//!    [`Servo`]);
 //! 2. **kinematics**: the URDF chain (`kinematics`) with the tool frame at the ball's centre
-//!    gives the hand's position, velocity `J(q) q'` and aperture axis;
-//! 3. **release** ([`Release`], [`ReleaseRule`]): the ball leaves where the hand's speed along
-//!    its aperture axis peaks ([`PeakSearch`]: exact by default, the paper's sampling as an
-//!    option), with the velocity along that axis;
-//! 4. **flight** ([`Flight`]): vacuum projectile to the descending crossing of `z = h`
-//!    (Eq. 5-7);
-//! 5. **measuring** ([`Measuring`]): the landing point as reported (default: exactly).
+//!    gives the hand's position, velocity `J(q) q'` and aperture axis ([`JointOffset`]);
+//! 3. **release** ([`ReleaseRule`], [`PeakSearch`]): the release is planned where the commanded
+//!    hand's speed along its aperture axis peaks (exact by default, the paper's sampling as an
+//!    option); the ball leaves then with the velocity along that axis ([`ReleaseDelay`],
+//!    [`BallOffset`], [`FingerSlip`]);
+//! 4. **flight**: vacuum projectile to the descending crossing of `z = h` (Eq. 5-7; [`Drag`]
+//!    with the Magnus force);
+//! 5. **measuring**: the landing point as reported (the paper: exactly; [`VisionBias`] with a
+//!    pinhole [`Camera`]).
 //!
 //! A [`Prediction`] carries every stage's output. [`Encoding`] maps configurations to the flat
 //! vector an optimiser searches, with valid ranges from the robot's limits, the constraint set
-//! of §4 and the penalty of Eq. 10.
+//! of §4 and the penalty of Eq. 10. [`Effects`] is the same for a fitter of effects: one flat,
+//! named, bounded parameter vector over every effect; [`ForwardModel::prepare`] and
+//! [`ForwardModel::predict_prepared`] re-predict a throw under new effect parameters without
+//! searching for its release again, and [`Sensitivities`] are the landing's derivatives.
 //!
-//! It does not plan (that is `throw-planner`), simulate dynamics, or model drag, spin or the
-//! hand's fingers (the paper's model has none of them; later stages may).
+//! It does not plan (that is `throw-planner`), fit effects (that is `sim2real`) or simulate the
+//! arm's rigid-body dynamics: the tracking effects are linear joint-level responses.
 //!
 //! ```
 //! use ballistic_fwd::{ForwardModel, ForwardModelConfig, ThrowConfiguration};
@@ -42,6 +49,15 @@
 //!      "t4": 0.8, "duration": 0.8}}]}"#)?;
 //! let p = g.predict(&cfg)?;
 //! assert!(p.landing[0] > 0.0 && p.landing[1].abs() < 1e-12);
+//!
+//! // The same throw when the hand opens 20 ms late and the air drags a tennis ball.
+//! let effects = ballistic_fwd::parse_effects(r#"[{"release_delay": {"delay": 0.02}},
+//!     {"drag": {"diameter": 0.067, "mass": 0.057, "drag_coefficient": 0.55}}]"#)?;
+//! let real = ForwardModel::new(g.model().clone(), ForwardModelConfig { effects, ..Default::default() })?;
+//! let q = real.predict(&cfg)?;
+//! assert_eq!(q.release.planned_time, p.release.time);
+//! assert!((q.release.time - p.release.time - 0.02).abs() < 1e-12);
+//! assert!(q.landing[0] != p.landing[0]);
 //! # Ok(())
 //! # }
 //! ```
@@ -53,26 +69,42 @@
 //! - `[Paper]` the throwing paper this workspace implements (`PAPER.md`), §2-4, Eq. (1)-(10).
 //! - `[Brent1973]` R. P. Brent, *Algorithms for Minimization without Derivatives*, ch. 4
 //!   (the root finder of the release search).
+//! - `[Hartley2004]` R. Hartley, A. Zisserman, *Multiple View Geometry in Computer Vision*, 2nd
+//!   ed., ch. 6 (the pinhole camera).
+//! - `[Nathan2008]` A. M. Nathan, *The effect of spin on the flight of a baseball*, Am. J. Phys.
+//!   76 (2008) 119-124 (drag and the Magnus force, lift linear in the spin parameter).
 
+mod camera;
 mod config;
+mod effects;
 mod encoding;
 mod error;
+mod flight;
 mod model;
 mod prediction;
 mod search;
-mod stages;
+mod sensitivity;
+mod tracking;
 
+pub use camera::{Camera, Intrinsics};
 pub use config::{
     ActiveCurve, JointConfig, JointRole, ReleaseRule, ReleaseVelocity, ThrowConfiguration,
+};
+pub use effects::{
+    BallOffset, CameraBias, Drag, EFFECT_NAMES, Effect, EffectParameter, Effects, FingerSlip,
+    JointOffset, ReleaseDelay, Servo, Stage, TrackingLag, VisionBias, parse_effects, read_effects,
 };
 pub use encoding::{
     Constraint, ConstraintKind, Encoding, EncodingConfig, Parameter, ParameterKind, PenaltyWeights,
     Violation,
 };
 pub use error::Error;
-pub use model::{Differentiation, ForwardData, ForwardModel, ForwardModelConfig, PeakSearch};
+pub use flight::{drag_flight, vacuum_flight};
+pub use model::{
+    Differentiation, ForwardData, ForwardModel, ForwardModelConfig, PeakSearch, PreparedThrow,
+};
 pub use prediction::{FlightState, HandTrace, Prediction, ReleaseState};
-pub use stages::{Flight, Measuring, Release, Tracking, vacuum_flight};
+pub use sensitivity::Sensitivities;
 
 #[cfg(test)]
 mod tests;

@@ -2,16 +2,18 @@
 //! kinematics → release → flight → measuring.
 
 use bezier_traj::JointMotion;
-use kinematics::nalgebra::{Point3, Vector3};
+use kinematics::nalgebra::{Matrix3, Point3, Vector3};
 use kinematics::{Model, forward, point_acceleration, point_velocity};
 use serde::{Deserialize, Serialize};
 
-use crate::config::{ReleaseRule, ThrowConfiguration, check_names};
+use crate::config::{ReleaseRule, ReleaseVelocity, ThrowConfiguration, check_names};
+use crate::effects::{Effect, Effects, Resolved};
 use crate::encoding::Encoding;
 use crate::error::{Error, check_finite};
+use crate::flight::{drag_flight, vacuum_flight};
 use crate::prediction::{HandTrace, Prediction, ReleaseState};
 use crate::search::brent_root;
-use crate::stages::{Flight, Measuring, Release, Tracking, dot};
+use crate::tracking::executed;
 
 /// How the hand's velocity is obtained along the sampled trajectory.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -71,7 +73,8 @@ impl PeakSearch {
     }
 }
 
-/// Settings of the forward model: the scene, the hand, the peak search and each stage's model.
+/// Settings of the forward model: the scene, the hand, the peak search and the effects added to
+/// the paper's model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ForwardModelConfig {
@@ -85,14 +88,10 @@ pub struct ForwardModelConfig {
     pub aperture_axis: [f64; 3],
     /// How the release instant is found. Default: [`PeakSearch::Refined`] with 12 intervals.
     pub search: PeakSearch,
-    /// Tracking stage. Default: exact.
-    pub tracking: Tracking,
-    /// Release stage. Default: ideal.
-    pub release: Release,
-    /// Flight stage. Default: vacuum.
-    pub flight: Flight,
-    /// Measuring stage. Default: exact.
-    pub measuring: Measuring,
+    /// Effects of a real throw that the paper's model leaves out ([`Effect`]), any number, at
+    /// most one of each. Default: none (the paper's model).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub effects: Vec<Effect>,
 }
 
 impl Default for ForwardModelConfig {
@@ -102,10 +101,7 @@ impl Default for ForwardModelConfig {
             bin_height: 0.34,
             aperture_axis: [1.0, 0.0, 0.0],
             search: PeakSearch::default(),
-            tracking: Tracking::default(),
-            release: Release::default(),
-            flight: Flight::default(),
-            measuring: Measuring::default(),
+            effects: Vec::new(),
         }
     }
 }
@@ -125,7 +121,7 @@ impl ForwardModelConfig {
         for v in self.aperture_axis {
             check_finite("aperture axis", v)?;
         }
-        let norm = dot(&self.aperture_axis, &self.aperture_axis).sqrt();
+        let norm = Vector3::from(self.aperture_axis).norm();
         if norm < 1e-9 {
             return Err(Error::InvalidSetting {
                 what: "aperture axis length",
@@ -167,12 +163,20 @@ impl ForwardModelConfig {
 /// Built from the robot's chain with its tool frame at the ball's centre
 /// ([`kinematics::Model::with_tool`]) and a [`ForwardModelConfig`]. Immutable and
 /// `Send + Sync`; evaluate it with a [`ForwardData`] per thread ([`Self::make_data`]).
+///
+/// **Timing.** The release instant is planned on the *commanded* motion with the nominal hand
+/// (the paper's rule: the peak of the speed along the aperture axis); that is when a robot's
+/// controller makes the hand open. The ball then leaves when the hand really opens (the planned
+/// instant plus any `release_delay`), from wherever the *executed* motion (tracking effects,
+/// joint offsets) has carried the real ball centre (`ball_offset`). Without effects both are the
+/// same and the prediction is the paper's.
 #[derive(Clone, Debug)]
 pub struct ForwardModel {
     model: Model,
     config: ForwardModelConfig,
     /// Unit aperture axis in the tool frame.
     axis: Vector3<f64>,
+    effects: Effects,
 }
 
 /// Scratch space for one [`ForwardModel`]; one per thread.
@@ -192,12 +196,39 @@ pub struct ForwardData {
     points: Vec<(Vector3<f64>, Vector3<f64>)>,
 }
 
+/// A throw's commanded motion and its planned release, computed once ([`ForwardModel::prepare`])
+/// so that the same throw can be predicted under many effect parameters
+/// ([`ForwardModel::predict_prepared`]) without searching for the release again: what a fitter
+/// of effects does thousands of times.
+#[derive(Clone, Debug)]
+pub struct PreparedThrow {
+    motions: Vec<JointMotion>,
+    rule: ReleaseRule,
+    planned: HandSample,
+}
+
+impl PreparedThrow {
+    /// The planned release instant: the peak of the commanded speed along the aperture axis \[s\].
+    pub fn planned_time(&self) -> f64 {
+        self.planned.time
+    }
+
+    /// The joints' commanded motions, in chain order.
+    pub fn motions(&self) -> &[JointMotion] {
+        &self.motions
+    }
+}
+
 /// The hand at one instant.
 #[derive(Clone, Copy, Debug)]
 struct HandSample {
     time: f64,
     position: Vector3<f64>,
     velocity: Vector3<f64>,
+    /// The tool's angular velocity.
+    angular: Vector3<f64>,
+    /// The tool's orientation.
+    rotation: Matrix3<f64>,
     axis: Vector3<f64>,
     /// Speed along the aperture axis.
     speed: f64,
@@ -214,11 +245,27 @@ impl ForwardModel {
     pub fn new(model: Model, config: ForwardModelConfig) -> Result<ForwardModel, Error> {
         config.validate()?;
         let axis = Vector3::from(config.aperture_axis).normalize();
+        let effects = Effects::new(&model, config.effects.clone())?;
         Ok(ForwardModel {
             model,
             config,
             axis,
+            effects,
         })
+    }
+
+    /// The same forward model with another set of effects (built for this chain, e.g. with
+    /// fitted parameters); the configuration's `effects` follow.
+    pub fn with_effects(mut self, effects: Effects) -> Result<ForwardModel, Error> {
+        self.check_effects(&effects)?;
+        self.config.effects = effects.effects().to_vec();
+        self.effects = effects;
+        Ok(self)
+    }
+
+    /// The effects added to the paper's model (empty: the paper's model).
+    pub fn effects(&self) -> &Effects {
+        &self.effects
     }
 
     /// The robot's chain.
@@ -271,14 +318,7 @@ impl ForwardModel {
         encoding: &Encoding,
         x: &[f64],
     ) -> Result<Prediction, Error> {
-        self.check_data(data)?;
-        check_names(
-            &self.model,
-            encoding.joint_names().iter().map(String::as_str),
-        )?;
-        let duration = encoding.motions_into(x, &mut data.motions)?;
-        // Cold starts of the time inversion, as in `load`.
-        data.phases.fill((0.0, f64::NAN));
+        let duration = self.load_encoded(data, encoding, x)?;
         self.run(data, duration, encoding.release())
     }
 
@@ -334,6 +374,24 @@ impl ForwardModel {
         Ok(())
     }
 
+    /// Writes the joint motions of the flat vector `x` into `data`; returns the throw's duration.
+    fn load_encoded(
+        &self,
+        data: &mut ForwardData,
+        encoding: &Encoding,
+        x: &[f64],
+    ) -> Result<f64, Error> {
+        self.check_data(data)?;
+        check_names(
+            &self.model,
+            encoding.joint_names().iter().map(String::as_str),
+        )?;
+        let duration = encoding.motions_into(x, &mut data.motions)?;
+        // Cold starts of the time inversion, as in `load`.
+        data.phases.fill((0.0, f64::NAN));
+        Ok(duration)
+    }
+
     /// Writes the configuration's joint motions into `data`.
     fn load(&self, data: &mut ForwardData, config: &ThrowConfiguration) -> Result<(), Error> {
         self.check_data(data)?;
@@ -356,6 +414,27 @@ impl ForwardModel {
         duration: f64,
         rule: &ReleaseRule,
     ) -> Result<Prediction, Error> {
+        let peak = self.planned_release(data, duration)?;
+        let ForwardData {
+            kin,
+            motions,
+            q,
+            qd,
+            ..
+        } = data;
+        self.finish(
+            (kin, q, qd),
+            motions,
+            &peak,
+            rule,
+            self.effects.resolved(),
+            0.0,
+        )
+    }
+
+    /// The release stage's search on the commanded motion with the nominal hand: the planned
+    /// release instant (§3).
+    fn planned_release(&self, data: &mut ForwardData, duration: f64) -> Result<HandSample, Error> {
         let peak = match self.config.search {
             PeakSearch::Refined { grid_points } => {
                 self.refined_peak(data, duration, grid_points)?
@@ -374,29 +453,178 @@ impl ForwardModel {
                 peak_speed: peak.speed,
             });
         }
-        let (v, a) = (arr(&peak.velocity), arr(&peak.axis));
-        let release = ReleaseState {
-            time: peak.time,
-            position: arr(&peak.position),
-            velocity: self.config.release.ball_velocity(rule.velocity, v, a),
-            hand_velocity: v,
-            aperture_axis: a,
-            speed_along_axis: peak.speed,
+        Ok(peak)
+    }
+
+    /// Computes a throw's commanded motion and planned release once, for
+    /// [`Self::predict_prepared`].
+    pub fn prepare(
+        &self,
+        data: &mut ForwardData,
+        config: &ThrowConfiguration,
+    ) -> Result<PreparedThrow, Error> {
+        self.load(data, config)?;
+        self.prepared(data, config.duration(), config.release())
+    }
+
+    /// [`Self::prepare`] for the flat parameter vector `x` of `encoding`.
+    pub fn prepare_encoded(
+        &self,
+        data: &mut ForwardData,
+        encoding: &Encoding,
+        x: &[f64],
+    ) -> Result<PreparedThrow, Error> {
+        let duration = self.load_encoded(data, encoding, x)?;
+        self.prepared(data, duration, encoding.release())
+    }
+
+    /// The loaded throw's planned release, with a copy of its motions.
+    fn prepared(
+        &self,
+        data: &mut ForwardData,
+        duration: f64,
+        rule: &ReleaseRule,
+    ) -> Result<PreparedThrow, Error> {
+        let planned = self.planned_release(data, duration)?;
+        Ok(PreparedThrow {
+            motions: data.motions.clone(),
+            rule: *rule,
+            planned,
+        })
+    }
+
+    /// Predicts a prepared throw under `effects` (built for this chain; e.g. [`Self::effects`]
+    /// with other parameter values): the release with the effects, the flight and the
+    /// measurement. No allocation; equal to [`Self::predict`] of the same configuration when
+    /// `effects` are this model's.
+    pub fn predict_prepared(
+        &self,
+        data: &mut ForwardData,
+        throw: &PreparedThrow,
+        effects: &Effects,
+    ) -> Result<Prediction, Error> {
+        self.predict_prepared_shifted(data, throw, effects, 0.0)
+    }
+
+    /// [`Self::predict_prepared`] with the hand opening `shift` seconds later than the effects
+    /// say (for the release-time sensitivity).
+    pub(crate) fn predict_prepared_shifted(
+        &self,
+        data: &mut ForwardData,
+        throw: &PreparedThrow,
+        effects: &Effects,
+        shift: f64,
+    ) -> Result<Prediction, Error> {
+        self.check_data(data)?;
+        self.check_effects(effects)?;
+        if throw.motions.len() != self.model.dof() {
+            return Err(Error::DimensionMismatch {
+                what: "prepared throw (made for another model)",
+                expected: self.model.dof(),
+                got: throw.motions.len(),
+            });
+        }
+        let ForwardData { kin, q, qd, .. } = data;
+        self.finish(
+            (kin, q, qd),
+            &throw.motions,
+            &throw.planned,
+            &throw.rule,
+            effects.resolved(),
+            shift,
+        )
+    }
+
+    fn check_effects(&self, effects: &Effects) -> Result<(), Error> {
+        if effects.dof() != self.model.dof() {
+            return Err(Error::DimensionMismatch {
+                what: "effects (built for another chain)",
+                expected: self.model.dof(),
+                got: effects.dof(),
+            });
+        }
+        Ok(())
+    }
+
+    /// From the planned release `peak` on: the release with the effects (the hand opening
+    /// `shift` seconds later still), the flight and the measurement.
+    fn finish(
+        &self,
+        (kin, q, qd): (&mut kinematics::Data, &mut [f64], &mut [f64]),
+        motions: &[JointMotion],
+        peak: &HandSample,
+        rule: &ReleaseRule,
+        fx: &Resolved,
+        shift: f64,
+    ) -> Result<Prediction, Error> {
+        let hand = if fx.moves_release() || shift != 0.0 {
+            let time = peak.time + fx.release_delay + shift;
+            for (i, m) in motions.iter().enumerate() {
+                let (y, yd) = executed(fx.response, fx.tau[i], m, time);
+                (q[i], qd[i]) = (y + fx.offsets[i], yd);
+            }
+            let pv = point_velocity(&self.model, kin, q, qd, &Point3::from(fx.ball_offset))?;
+            let axis = pv.tool.rotation * self.axis;
+            HandSample {
+                time,
+                position: pv.position.coords,
+                velocity: pv.linear,
+                angular: pv.angular,
+                rotation: pv.tool.rotation,
+                axis,
+                speed: pv.linear.dot(&axis),
+                slope: f64::NAN,
+            }
+        } else {
+            *peak
         };
+        let (v, a) = (hand.velocity, hand.axis);
+        let mut velocity = match rule.velocity {
+            ReleaseVelocity::AlongAperture => a * v.dot(&a),
+            ReleaseVelocity::HandVelocity => v,
+        };
+        let mut spin = hand.angular;
+        if let Some((scale, tilt, extra)) = &fx.slip {
+            let r = &hand.rotation;
+            velocity = r * (tilt * (r.transpose() * velocity)) * *scale;
+            spin += r * extra;
+        }
+        let release = ReleaseState {
+            time: hand.time,
+            planned_time: peak.time,
+            position: arr(&hand.position),
+            velocity: arr(&velocity),
+            hand_velocity: arr(&v),
+            aperture_axis: arr(&a),
+            speed_along_axis: hand.speed,
+            spin: arr(&spin),
+        };
+        check_state("release state", &release)?;
         let (g, h) = (self.config.gravity, self.config.bin_height);
-        let flight = self
-            .config
-            .flight
-            .fly(release.position, release.velocity, g, h)
-            .map_err(|apex_height| Error::NoLanding {
-                release: Box::new(release),
-                apex_height,
-                bin_height: h,
-            })?;
-        let landing = self
-            .config
-            .measuring
-            .measure([flight.impact[0], flight.impact[1]]);
+        let flight = match fx.drag {
+            None => vacuum_flight(release.position, release.velocity, g, h),
+            Some(k) => drag_flight(release.position, release.velocity, release.spin, k, g, h),
+        }
+        .map_err(|apex_height| Error::NoLanding {
+            release: Box::new(release),
+            apex_height,
+            bin_height: h,
+        })?;
+        let mut landing = [flight.impact[0], flight.impact[1]];
+        if let Some((calibrated, real)) = &fx.camera {
+            let pixel = real.project(flight.impact)?;
+            let seen = calibrated.pixel_to_plane(pixel, h)?;
+            landing = [seen[0], seen[1]];
+        }
+        if let Some((offset, [c, s])) = fx.planar {
+            landing = [
+                c * landing[0] - s * landing[1] + offset[0],
+                s * landing[0] + c * landing[1] + offset[1],
+            ];
+        }
+        for v in landing.iter().chain(&flight.impact).chain(&[flight.time]) {
+            check_finite("landing", *v)?;
+        }
         Ok(Prediction {
             release,
             flight,
@@ -404,22 +632,25 @@ impl ForwardModel {
         })
     }
 
-    /// The tracking stage: executed joint states at `time` into `data.q`, `qd`, `qdd`.
+    /// The commanded joint states at `time` into `data.q`, `qd`, `qdd` (the release is planned on
+    /// the command).
     fn track(&self, data: &mut ForwardData, time: f64) {
-        let ForwardData {
-            motions,
-            phases,
-            q,
-            qd,
-            qdd,
-            ..
-        } = data;
-        self.config
-            .tracking
-            .joint_states(motions, phases, time, (q, qd, qdd));
+        for (i, m) in data.motions.iter().enumerate() {
+            let s = match m {
+                JointMotion::Curve(c) => {
+                    let (t_prev, u_prev) = data.phases[i];
+                    let (s, u) = c.state_after(time, t_prev, u_prev);
+                    data.phases[i] = (time, u);
+                    s
+                }
+                other => other.state_at(time),
+            };
+            (data.q[i], data.qd[i], data.qdd[i]) = (s.q, s.qd, s.qdd);
+        }
     }
 
-    /// The hand at `time`: tracking stage, then kinematics (with the acceleration when `slope`).
+    /// The commanded hand at `time`: joint states, then kinematics (with the acceleration when
+    /// `slope`).
     fn hand_at(&self, data: &mut ForwardData, time: f64, slope: bool) -> Result<HandSample, Error> {
         self.track(data, time);
         let ForwardData {
@@ -441,6 +672,8 @@ impl ForwardModel {
             time,
             position: pv.position.coords,
             velocity: pv.linear,
+            angular: pv.angular,
+            rotation: pv.tool.rotation,
             axis,
             speed: pv.linear.dot(&axis),
             slope: s_dot,
@@ -579,13 +812,20 @@ impl ForwardModel {
                             time: k as f64 / rate,
                             position: p[k].0,
                             velocity: v,
+                            angular: Vector3::zeros(),
+                            rotation: Matrix3::identity(),
                             axis: p[k].1,
                             speed,
                             slope: f64::NAN,
                         });
                     }
                 }
-                best.ok_or(Error::NoRelease { peak_speed: 0.0 })
+                let mut best = best.ok_or(Error::NoRelease { peak_speed: 0.0 })?;
+                // The paper differences positions only; the tool's orientation and angular
+                // velocity (for finger slip and spin) come from the model at that instant.
+                let exact = self.hand_at(data, best.time, false)?;
+                (best.angular, best.rotation) = (exact.angular, exact.rotation);
+                Ok(best)
             }
         }
     }
@@ -605,6 +845,21 @@ fn hermite_peak(s0: f64, s1: f64, m0: f64, m1: f64) -> f64 {
         .find(|r| (0.0..=1.0).contains(r))
         .unwrap_or(0.5);
     tau.clamp(1e-3, 1.0 - 1e-3)
+}
+
+/// Checks that every number of a release state is finite (an absurd configuration can carry the
+/// hand to infinity).
+fn check_state(what: &'static str, r: &ReleaseState) -> Result<(), Error> {
+    for v in r
+        .position
+        .iter()
+        .chain(&r.velocity)
+        .chain(&r.spin)
+        .chain(&[r.time, r.speed_along_axis])
+    {
+        check_finite(what, *v)?;
+    }
+    Ok(())
 }
 
 /// Offset of the grid node just after a joint's end time \[s\]: the right side of its kink.

@@ -8,8 +8,12 @@ use serde::{Deserialize, Serialize};
 /// origin on the ground below the robot, x forward, y left, z up).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ReleaseState {
-    /// Release time from the start of the throw \[s\].
+    /// When the ball leaves the hand, from the start of the throw \[s\]: the planned instant
+    /// plus any release delay.
     pub time: f64,
+    /// The planned release instant: the peak of the commanded speed along the aperture axis
+    /// (§3), when the hand is made to open \[s\].
+    pub planned_time: f64,
     /// Ball centre `p₀ = (x₀, y₀, z₀)` \[m\] (Eq. 5).
     pub position: [f64; 3],
     /// Ball velocity `ṗ₀ = (ẋ₀, ẏ₀, ż₀)` \[m/s\] (Eq. 5), by the release rule.
@@ -20,6 +24,9 @@ pub struct ReleaseState {
     pub aperture_axis: [f64; 3],
     /// The hand's speed along the aperture axis, `hand_velocity · aperture_axis` \[m/s\].
     pub speed_along_axis: f64,
+    /// The ball's angular velocity \[rad/s\]: the hand's, plus any finger-slip spin (it acts
+    /// only through the Magnus force of the `drag` effect).
+    pub spin: [f64; 3],
 }
 
 /// The ball's flight from release to the bin height (Eq. 5-7).

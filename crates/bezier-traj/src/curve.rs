@@ -19,6 +19,24 @@ pub struct JointState {
     pub qdd: f64,
 }
 
+/// A curve's coordinates and their derivatives in the curve parameter `u` at one `u`
+/// ([`JointCurve::derivatives_at_phase`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseDerivatives {
+    /// Time `t(u)` \[s\] (time scale applied).
+    pub t: f64,
+    /// `dt/du` \[s\].
+    pub t_u: f64,
+    /// `d²t/du²` \[s\].
+    pub t_uu: f64,
+    /// Position `q(u)` [rad or m].
+    pub q: f64,
+    /// `dq/du` [rad or m].
+    pub q_u: f64,
+    /// `d²q/du²` [rad or m].
+    pub q_uu: f64,
+}
+
 /// An extremum of `|q'|` or `|q''|` over a curve, located exactly.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Extremum {
@@ -176,9 +194,9 @@ impl JointCurve {
         // min of t'(u) over [0, 1] is at an end or at a root of t''(u).
         let mut crit = [0.0; MAX_DEGREE];
         let n = roots_in(&self.tu[2], 0.0, 1.0, &mut crit);
-        let (mut u_min, mut s_min) = (0.0, self.tu[1].eval(0.0));
+        let (mut u_min, mut s_min) = (0.0, self.tu[1].eval_deg::<4>(0.0));
         for &u in crit[..n].iter().chain([1.0].iter()) {
-            let s = self.tu[1].eval(u);
+            let s = self.tu[1].eval_deg::<4>(u);
             if s < s_min {
                 (u_min, s_min) = (u, s);
             }
@@ -232,7 +250,7 @@ impl JointCurve {
     #[inline]
     pub fn point_at_phase(&self, u: f64) -> (f64, f64) {
         let u = u.clamp(0.0, 1.0);
-        (self.tu[0].eval(u), self.qu[0].eval(u))
+        (self.tu[0].eval_deg::<5>(u), self.qu[0].eval_deg::<5>(u))
     }
 
     /// Position, velocity and acceleration in real time at curve parameter `u` (clamped to
@@ -240,19 +258,36 @@ impl JointCurve {
     #[inline]
     pub fn state_at_phase(&self, u: f64) -> JointState {
         let u = u.clamp(0.0, 1.0);
-        let tu = self.tu[1].eval(u);
-        let tuu = self.tu[2].eval(u);
+        let tu = self.tu[1].eval_deg::<4>(u);
+        let tuu = self.tu[2].eval_deg::<3>(u);
         // Exactly zero at the ends (Eq. 3-4), where the power basis would leave rounding.
         let qu = if u == 0.0 || u == 1.0 {
             0.0
         } else {
-            self.qu[1].eval(u)
+            self.qu[1].eval_deg::<4>(u)
         };
-        let quu = self.qu[2].eval(u);
+        let quu = self.qu[2].eval_deg::<3>(u);
         JointState {
-            q: self.qu[0].eval(u),
+            q: self.qu[0].eval_deg::<5>(u),
             qd: qu / tu,
             qdd: (quu * tu - qu * tuu) / (tu * tu * tu),
+        }
+    }
+
+    /// `t(u)`, `q(u)` and their first two derivatives with respect to the curve parameter at
+    /// `u` (clamped to `[0, 1]`), for callers that integrate along the curve in `u`: along the
+    /// curve `dt = t_u du` and `dq = q_u du`, so `∫ f(t) q'(t) dt = ∫ f(t(u)) q_u(u) du` needs
+    /// no time inversion. Unlike [`Self::state_at_phase`], `q_u` is not zeroed at the ends.
+    #[inline]
+    pub fn derivatives_at_phase(&self, u: f64) -> PhaseDerivatives {
+        let u = u.clamp(0.0, 1.0);
+        PhaseDerivatives {
+            t: self.tu[0].eval_deg::<5>(u),
+            t_u: self.tu[1].eval_deg::<4>(u),
+            t_uu: self.tu[2].eval_deg::<3>(u),
+            q: self.qu[0].eval_deg::<5>(u),
+            q_u: self.qu[1].eval_deg::<4>(u),
+            q_uu: self.qu[2].eval_deg::<3>(u),
         }
     }
 
@@ -261,6 +296,13 @@ impl JointCurve {
     pub fn phase_at(&self, time: f64) -> f64 {
         let (t0, t1) = (self.start_time(), self.end_time());
         self.phase_from(time, (time - t0) / (t1 - t0))
+    }
+
+    /// [`Self::phase_at`] starting Newton from `guess` (e.g. the phase of a nearby time; a
+    /// guess outside `(0, 1)` starts from the middle). The result does not depend on the guess
+    /// beyond [`PHASE_TOLERANCE`].
+    pub fn phase_near(&self, time: f64, guess: f64) -> f64 {
+        self.phase_from(time, guess)
     }
 
     /// [`Self::phase_at`] starting Newton from `guess` (e.g. the previous sample's phase).
@@ -281,7 +323,7 @@ impl JointCurve {
             0.5
         };
         for _ in 0..100 {
-            let f = self.tu[0].eval(u) - time;
+            let f = self.tu[0].eval_deg::<5>(u) - time;
             if f == 0.0 {
                 return u;
             }
@@ -290,14 +332,15 @@ impl JointCurve {
             } else {
                 hi = u;
             }
-            let d = self.tu[1].eval(u);
+            let d = self.tu[1].eval_deg::<4>(u);
             let newton = u - f / d;
             if d > 0.0 && newton > lo && newton < hi {
                 let step = (newton - u).abs();
                 u = newton;
                 // Newton's error after a step of size h is about h²·|t''|/(2t'); once that is
                 // below the tolerance (in the quadratic regime, h < 1e-4) the iterate is done.
-                if step < 1e-4 && step * step * self.tu[2].eval(u).abs() < 0.2 * PHASE_TOLERANCE * d
+                if step < 1e-4
+                    && step * step * self.tu[2].eval_deg::<3>(u).abs() < 0.2 * PHASE_TOLERANCE * d
                 {
                     break;
                 }
@@ -331,7 +374,7 @@ impl JointCurve {
         previous_phase: f64,
     ) -> (JointState, f64) {
         let guess = if previous_phase > 0.0 && previous_phase < 1.0 {
-            previous_phase + (time - previous_time) / self.tu[1].eval(previous_phase)
+            previous_phase + (time - previous_time) / self.tu[1].eval_deg::<4>(previous_phase)
         } else {
             f64::NAN
         };
@@ -374,7 +417,7 @@ impl JointCurve {
         let n = roots_in(&self.qu[1], 0.0, 1.0, &mut r);
         let (mut lo, mut hi) = (self.p[0].min(self.p[5]), self.p[0].max(self.p[5]));
         for &u in &r[..n] {
-            let q = self.qu[0].eval(u);
+            let q = self.qu[0].eval_deg::<5>(u);
             lo = lo.min(q);
             hi = hi.max(q);
         }
@@ -422,7 +465,7 @@ impl JointCurve {
             if v > best.value {
                 best = Extremum {
                     value: v,
-                    time: self.tu[0].eval(u),
+                    time: self.tu[0].eval_deg::<5>(u),
                     phase: u,
                 };
             }
@@ -456,6 +499,34 @@ mod tests {
             let u = k as f64 / 10.0;
             assert_relative_eq!(c.point_at_phase(u).0, u, epsilon = 1e-14);
             assert_relative_eq!(c.phase_at(u), u, epsilon = 1e-13);
+        }
+    }
+
+    #[test]
+    fn phase_derivatives_match_central_differences_and_the_chain_rule() {
+        let c =
+            JointCurve::zero_end_velocity([0.0, 0.15, 0.5, 0.55, 0.9, 1.0], 0.2, -0.4, 1.3, 1.0)
+                .unwrap()
+                .with_time_scale(0.7)
+                .unwrap();
+        let h = 1e-6;
+        for k in 1..10 {
+            let u = k as f64 / 10.0;
+            let d = c.derivatives_at_phase(u);
+            let (t, q) = c.point_at_phase(u);
+            assert_eq!((d.t, d.q), (t, q));
+            let (tp, qp) = c.point_at_phase(u + h);
+            let (tm, qm) = c.point_at_phase(u - h);
+            // Central differences: error O(h²) ~ 1e-12 times the third derivative (~10).
+            assert_relative_eq!(d.t_u, (tp - tm) / (2.0 * h), epsilon = 1e-8);
+            assert_relative_eq!(d.q_u, (qp - qm) / (2.0 * h), epsilon = 1e-8);
+            let up = c.derivatives_at_phase(u + h);
+            let um = c.derivatives_at_phase(u - h);
+            assert_relative_eq!(d.t_uu, (up.t_u - um.t_u) / (2.0 * h), epsilon = 1e-7);
+            assert_relative_eq!(d.q_uu, (up.q_u - um.q_u) / (2.0 * h), epsilon = 1e-7);
+            // The chain rule of state_at_phase.
+            let s = c.state_at_phase(u);
+            assert_relative_eq!(s.qd, d.q_u / d.t_u, epsilon = 1e-14);
         }
     }
 

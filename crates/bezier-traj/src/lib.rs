@@ -41,9 +41,9 @@ mod error;
 mod poly;
 mod trajectory;
 
-pub use curve::{Extremum, JointCurve, JointState, PHASE_TOLERANCE};
+pub use curve::{Extremum, JointCurve, JointState, PHASE_TOLERANCE, PhaseDerivatives};
 pub use error::Error;
-pub use trajectory::{JointMotion, Samples, Trajectory};
+pub use trajectory::{Event, JointMotion, Samples, Trajectory};
 
 #[cfg(test)]
 mod tests {

@@ -56,6 +56,22 @@ impl Poly {
         acc
     }
 
+    /// Value at `u` (Horner) of a polynomial of degree at most `D`, unrolled: bit-identical to
+    /// [`Self::eval`] when the stored degree is `D`, and faster in the curve kernels, whose
+    /// polynomials have fixed degrees (5, 4, 3).
+    #[inline]
+    pub(crate) fn eval_deg<const D: usize>(&self, u: f64) -> f64 {
+        const { assert!(D <= MAX_DEGREE) };
+        debug_assert_eq!(self.deg, D);
+        let mut acc = self.c[D];
+        let mut k = D;
+        while k > 0 {
+            k -= 1;
+            acc = acc * u + self.c[k];
+        }
+        acc
+    }
+
     /// First derivative.
     pub(crate) fn derivative(&self) -> Poly {
         let mut d = Poly::ZERO;

@@ -204,6 +204,7 @@ impl Trajectory {
             positions: vec![0.0; n * dof],
             velocities: vec![0.0; n * dof],
             accelerations: vec![0.0; n * dof],
+            events: Vec::new(),
         })
     }
 
@@ -330,6 +331,28 @@ pub struct Samples {
     pub velocities: Vec<f64>,
     /// Accelerations [rad/s² or m/s²], `ticks × dof`.
     pub accelerations: Vec<f64>,
+    /// Named instants to act on during the motion (e.g. when to send a hand's open command),
+    /// exported with the samples. Default: none.
+    pub events: Vec<Event>,
+}
+
+/// A named instant on a trajectory, e.g. `"open_hand"` at 0.21 s: something the controller must
+/// do at that time besides following the joints.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// What to do, a name without commas (it becomes a CSV column header).
+    pub name: String,
+    /// When, from the trajectory's start \[s\] (negative: before the motion starts).
+    pub time: f64,
+}
+
+impl Event {
+    /// The tick of `samples` at which to act: the first tick at or after the event (tick 0 for
+    /// an event before the start, the last tick for one after the end).
+    pub fn tick(&self, samples: &Samples) -> usize {
+        let after = samples.time.iter().position(|&t| t >= self.time);
+        after.unwrap_or(samples.len().saturating_sub(1))
+    }
 }
 
 /// One tick of the JSON export (the shape of a ROS `trajectory_msgs/JointTrajectoryPoint`).
@@ -346,6 +369,7 @@ struct ExportView<'a> {
     joint_names: &'a [String],
     rate_hz: f64,
     points: Vec<PointView<'a>>,
+    events: &'a [Event],
 }
 
 impl Samples {
@@ -395,13 +419,19 @@ impl Samples {
     }
 
     /// Writes CSV: a header `time,<joint>.q,<joint>.qd,<joint>.qdd,…` (three columns per joint in
-    /// joint order) and one row per tick; SI units, full f64 precision.
+    /// joint order), then one column per [`Event`] named after it, and one row per tick; SI
+    /// units, full f64 precision. An event's column is `1` on the tick at which to act
+    /// ([`Event::tick`]) and `0` elsewhere.
     pub fn write_csv<W: Write>(&self, mut w: W) -> Result<(), Error> {
         write!(w, "time")?;
         for n in &self.joint_names {
             write!(w, ",{n}.q,{n}.qd,{n}.qdd")?;
         }
+        for e in &self.events {
+            write!(w, ",{}", e.name)?;
+        }
         writeln!(w)?;
+        let ticks: Vec<usize> = self.events.iter().map(|e| e.tick(self)).collect();
         for k in 0..self.len() {
             write!(w, "{}", self.time[k])?;
             let (q, qd, qdd) = (
@@ -412,6 +442,9 @@ impl Samples {
             for j in 0..self.dof() {
                 write!(w, ",{},{},{}", q[j], qd[j], qdd[j])?;
             }
+            for &tick in &ticks {
+                write!(w, ",{}", u8::from(tick == k))?;
+            }
             writeln!(w)?;
         }
         Ok(())
@@ -419,8 +452,8 @@ impl Samples {
 
     /// Writes JSON in the shape a joint-trajectory controller consumes:
     /// `{"joint_names": [..], "rate_hz": r, "points": [{"time_from_start": t, "positions": [..],
-    /// "velocities": [..], "accelerations": [..]}, ..]}` (as ROS `trajectory_msgs/JointTrajectory`,
-    /// with time in seconds).
+    /// "velocities": [..], "accelerations": [..]}, ..], "events": [{"name": n, "time": t}, ..]}`
+    /// (as ROS `trajectory_msgs/JointTrajectory`, with time in seconds, plus the events).
     pub fn write_json<W: Write>(&self, w: W) -> Result<(), Error> {
         let points = (0..self.len())
             .map(|k| PointView {
@@ -434,6 +467,7 @@ impl Samples {
             joint_names: &self.joint_names,
             rate_hz: self.rate_hz,
             points,
+            events: &self.events,
         };
         serde_json::to_writer(w, &view)?;
         Ok(())
@@ -560,6 +594,47 @@ mod tests {
             v["points"][5]["accelerations"][0].as_f64().unwrap(),
             s.accelerations_at(5)[0]
         );
+    }
+
+    #[test]
+    fn events_are_exported_at_their_tick() {
+        let mut s = traj().sample(10.0).unwrap();
+        s.events = vec![
+            Event {
+                name: "open_hand".into(),
+                time: 0.25,
+            },
+            Event {
+                name: "early".into(),
+                time: -0.4,
+            },
+        ];
+        assert_eq!(s.events[0].tick(&s), 3);
+        assert_eq!(s.events[1].tick(&s), 0);
+        let mut csv = Vec::new();
+        s.write_csv(&mut csv).unwrap();
+        let csv = String::from_utf8(csv).unwrap();
+        let header = csv.lines().next().unwrap();
+        assert!(header.ends_with(".qdd,open_hand,early"), "{header}");
+        let flags: Vec<(u8, u8)> = csv
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let v: Vec<&str> = l.split(',').collect();
+                (
+                    v[v.len() - 2].parse().unwrap(),
+                    v[v.len() - 1].parse().unwrap(),
+                )
+            })
+            .collect();
+        assert_eq!(flags.iter().filter(|f| f.0 == 1).count(), 1);
+        assert_eq!(flags[3], (1, 0));
+        assert_eq!(flags[0], (0, 1));
+        let mut json = Vec::new();
+        s.write_json(&mut json).unwrap();
+        let v: serde_json::Value = serde_json::from_slice(&json).unwrap();
+        assert_eq!(v["events"][0]["name"], "open_hand");
+        assert_eq!(v["events"][0]["time"], 0.25);
     }
 
     #[test]

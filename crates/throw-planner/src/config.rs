@@ -118,6 +118,11 @@ pub struct PlannerConfig {
     pub seed: u64,
     /// Rate at which the plan's trajectory is sampled for the controller \[Hz\]. Default: 500.
     pub control_rate_hz: f64,
+    /// Time the hand takes from its open command to letting the ball go \[s\], in `[0, 10]`: a
+    /// plan's open command is sent this long before the planned release instant
+    /// ([`ThrowPlan::open_command_time`](crate::ThrowPlan::open_command_time)). AILA's hand took
+    /// 0.357 ± 0.014 s (§7.1). Default: 0 (a hand that opens at once).
+    pub opening_delay: f64,
 }
 
 impl Default for PlannerConfig {
@@ -131,6 +136,7 @@ impl Default for PlannerConfig {
             tolerance: 1e-3,
             seed: 0,
             control_rate_hz: 500.0,
+            opening_delay: 0.0,
         }
     }
 }
@@ -217,6 +223,12 @@ impl PlannerConfig {
         }
         positive("tolerance", self.tolerance)?;
         positive("control_rate_hz", self.control_rate_hz)?;
+        if !(0.0..=10.0).contains(&self.opening_delay) {
+            return Err(invalid(
+                "opening_delay",
+                format!("{} s must be in [0, 10]", self.opening_delay),
+            ));
+        }
         Ok(())
     }
 }

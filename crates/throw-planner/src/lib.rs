@@ -53,6 +53,6 @@ pub use correction::{
 };
 pub use error::{DataError, PlanError};
 pub use log::{LOG_VERSION, LogEntry, ThrowLog};
-pub use plan::{Feasibility, JointMargins, Start, ThrowPlan};
+pub use plan::{Feasibility, JointMargins, OPEN_HAND, Start, ThrowPlan};
 pub use planner::{Planner, Score, Scratch};
 pub use templates::{LIBRARY_VERSION, Template, TemplateLibrary};

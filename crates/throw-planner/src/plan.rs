@@ -9,6 +9,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::PlanError;
 
+/// The name of the trajectory event at which to send the hand's open command.
+pub const OPEN_HAND: &str = "open_hand";
+
 /// Where the search started.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -80,6 +83,16 @@ pub struct ThrowPlan {
     pub corrected_landing: [f64; 2],
     /// Everything the forward model predicted (release state, flight).
     pub prediction: Prediction,
+    /// The hand's opening delay this plan was timed for ([`PlannerConfig::opening_delay`])
+    /// \[s\].
+    ///
+    /// [`PlannerConfig::opening_delay`]: crate::PlannerConfig::opening_delay
+    pub opening_delay: f64,
+    /// When to send the hand's open command, from the trajectory's start \[s\]: the planned
+    /// release instant (`prediction.release.planned_time`) minus the opening delay. Negative:
+    /// that long before the motion starts. It is also the `open_hand` event of the trajectory
+    /// exports.
+    pub open_command_time: f64,
     /// Margins to the limits.
     pub feasibility: Feasibility,
     /// Where the search started.
@@ -114,12 +127,14 @@ impl ThrowPlan {
         v[2].atan2(v[0].hypot(v[1]))
     }
 
-    /// Writes the trajectory as CSV (`time,<joint>.q,<joint>.qd,<joint>.qdd,…`).
+    /// Writes the trajectory as CSV (`time,<joint>.q,<joint>.qd,<joint>.qdd,…,open_hand`; the
+    /// last column is 1 on the tick at which to send the open command).
     pub fn write_trajectory_csv<W: Write>(&self, w: W) -> Result<(), PlanError> {
         Ok(self.trajectory.write_csv(w)?)
     }
 
-    /// Writes the trajectory as JSON in the shape of a ROS `JointTrajectory`.
+    /// Writes the trajectory as JSON in the shape of a ROS `JointTrajectory`, with the
+    /// `open_hand` event (`"events": [{"name": "open_hand", "time": t}]`).
     pub fn write_trajectory_json<W: Write>(&self, w: W) -> Result<(), PlanError> {
         Ok(self.trajectory.write_json(w)?)
     }

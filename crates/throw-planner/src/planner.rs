@@ -4,7 +4,7 @@
 use ballistic_fwd::{
     Encoding, ForwardData, ForwardModel, ForwardModelConfig, Prediction, ThrowConfiguration,
 };
-use bezier_traj::JointMotion;
+use bezier_traj::{Event, JointMotion};
 use cmaes::{BoundHandling, Bounds, Cmaes, CmaesConfig, StopConfig};
 use kinematics::Model;
 use rand::{Rng, SeedableRng};
@@ -14,7 +14,7 @@ use rprop_mlp::Workspace;
 use crate::config::{PlannerConfig, matches};
 use crate::correction::{Correction, distance2};
 use crate::error::PlanError;
-use crate::plan::{Feasibility, JointMargins, Start, ThrowPlan};
+use crate::plan::{Feasibility, JointMargins, OPEN_HAND, Start, ThrowPlan};
 use crate::templates::TemplateLibrary;
 
 /// Objective value of a candidate whose throw cannot be predicted (the hand never moves forward,
@@ -546,11 +546,19 @@ impl Planner {
         let configuration = self.encoding.decode(x)?;
         let (prediction, corrected_landing) = self.predict(&configuration)?;
         let feasibility = self.feasibility(&configuration)?;
-        let trajectory = configuration
+        let mut trajectory = configuration
             .trajectory()?
             .sample(self.config.control_rate_hz)?;
+        let opening_delay = self.config.opening_delay;
+        let open_command_time = prediction.release.planned_time - opening_delay;
+        trajectory.events.push(Event {
+            name: OPEN_HAND.into(),
+            time: open_command_time,
+        });
         Ok(ThrowPlan {
             target,
+            opening_delay,
+            open_command_time,
             predicted_landing: prediction.landing,
             corrected_landing,
             prediction,

@@ -7,6 +7,8 @@ use kinematics::{Model, Pose};
 
 use crate::*;
 
+mod effects;
+
 /// An arm of length `L` swinging about y, pivot at height `H`; the ball at the arm's end with the
 /// tool x axis (the aperture axis) along the swing (rotated by `tilt` about the tool's y).
 const H: f64 = 1.0;
