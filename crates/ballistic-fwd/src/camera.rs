@@ -255,19 +255,14 @@ mod tests {
                 epsilon = 1e-12
             );
         }
-        assert_eq!(
+        // No error: the same camera, up to the rounding of the rpy round trip.
+        let (p, q) = (
+            cam.project([1.5, 0.2, 0.3]).unwrap(),
             cam.with_pose_error([0.0; 6])
                 .project([1.5, 0.2, 0.3])
                 .unwrap(),
-            {
-                let p = cam.project([1.5, 0.2, 0.3]).unwrap();
-                let q = cam
-                    .with_pose_error([0.0; 6])
-                    .project([1.5, 0.2, 0.3])
-                    .unwrap();
-                assert_relative_eq!(p[0], q[0], epsilon = 1e-9);
-                q
-            }
         );
+        assert_relative_eq!(p[0], q[0], epsilon = 1e-9);
+        assert_relative_eq!(p[1], q[1], epsilon = 1e-9);
     }
 }
