@@ -8,4 +8,5 @@ pub use bezier_traj;
 pub use cmaes;
 pub use kinematics;
 pub use rprop_mlp;
+pub use sim2real;
 pub use throw_planner;

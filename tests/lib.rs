@@ -11,6 +11,7 @@ mod planner;
 mod robots;
 mod rprop_torch;
 mod shipped_motion;
+mod virtual_robot;
 
 /// Path of a file in the repository, independent of the working directory.
 pub(crate) fn repo(path: &str) -> std::path::PathBuf {

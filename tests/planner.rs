@@ -338,11 +338,15 @@ fn an_unreachable_target_reports_the_closest_landing() {
             closest: Some(c),
             distance: d,
             evaluations,
+            closest_plan: Some(plan),
         } => {
             assert_eq!(target, [10.0, 0.0]);
             assert!(c[0] > 2.0 && c[0] < 10.0, "closest {c:?}");
             assert!((distance(c, target) - d).abs() < 1e-12);
             assert!(evaluations <= 1500 + 20);
+            // The closest throw comes as a feasible plan that lands there.
+            assert_eq!(plan.corrected_landing, c);
+            assert!(plan.feasibility.is_feasible());
         }
         e => panic!("expected Unreachable, got {e}"),
     }

@@ -13,7 +13,8 @@ use kinematics::nalgebra::{Matrix3, Rotation3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::camera::Camera;
-use crate::error::Error;
+use crate::error::{Error, check_finite};
+use crate::flight::Aerodynamics;
 
 /// The stages of the forward model's pipeline (§3, Fig. 4), in the order a throw passes them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -543,8 +544,8 @@ pub(crate) struct Resolved {
     pub(crate) ball_offset: Vector3<f64>,
     /// Speed factor, tilt rotation (tool frame) and extra spin (tool frame); `None`: no slip.
     pub(crate) slip: Option<(f64, Matrix3<f64>, Vector3<f64>)>,
-    /// `(k_d, k_m)`: drag and Magnus accelerations per `|v| v` and per `ω × v`; `None`: vacuum.
-    pub(crate) drag: Option<(f64, f64)>,
+    /// Drag and Magnus coefficients per unit mass (still air); `None`: vacuum.
+    pub(crate) drag: Option<Aerodynamics>,
     /// Planar part `(offset, rotation matrix entries (c, s) times the scale)`.
     pub(crate) planar: Option<([f64; 2], [f64; 2])>,
     /// Calibrated and real camera.
@@ -565,6 +566,26 @@ impl Resolved {
             planar: None,
             camera: None,
         }
+    }
+
+    /// See [`Effects::measure`].
+    pub(crate) fn measure(&self, impact: [f64; 3], h: f64) -> Result<[f64; 2], Error> {
+        let mut landing = [impact[0], impact[1]];
+        if let Some((calibrated, real)) = &self.camera {
+            let pixel = real.project(impact)?;
+            let seen = calibrated.pixel_to_plane(pixel, h)?;
+            landing = [seen[0], seen[1]];
+        }
+        if let Some((offset, [c, s])) = self.planar {
+            landing = [
+                c * landing[0] - s * landing[1] + offset[0],
+                s * landing[0] + c * landing[1] + offset[1],
+            ];
+        }
+        for v in landing {
+            check_finite("landing", v)?;
+        }
+        Ok(landing)
     }
 
     /// True when the release state differs from the planned one (the executed motion, the
@@ -743,6 +764,19 @@ impl Effects {
         &self.resolved
     }
 
+    /// The flight stage's air (`None`: the paper's vacuum flight): `drag`'s coefficients per
+    /// unit mass, in still air.
+    pub fn aerodynamics(&self) -> Option<Aerodynamics> {
+        self.resolved.drag
+    }
+
+    /// The measuring stage: where the vision system reports a ball that crosses the bin's plane
+    /// `z = bin_height` at `impact` \[m\] (`vision_bias`; exactly `impact` without it). An error
+    /// when the real camera cannot see the impact or the calibrated one cannot reproject it.
+    pub fn measure(&self, impact: [f64; 3], bin_height: f64) -> Result<[f64; 2], Error> {
+        self.resolved.measure(impact, bin_height)
+    }
+
     /// Rebuilds the evaluation form from the list (no allocation).
     fn resolve(&mut self) {
         let r = &mut self.resolved;
@@ -808,7 +842,11 @@ impl Effects {
                     let k_d = per_mass * d.drag_coefficient;
                     let k_m = per_mass * d.magnus_coefficient * 0.5 * d.diameter;
                     if k_d != 0.0 || k_m != 0.0 {
-                        r.drag = Some((k_d, k_m));
+                        r.drag = Some(Aerodynamics {
+                            drag: k_d,
+                            magnus: k_m,
+                            wind: [0.0; 3],
+                        });
                     }
                     k += 2;
                 }

@@ -1,6 +1,8 @@
 //! The flight stage: vacuum projectile in closed form (Eq. 5-7), or with air drag and the Magnus
 //! force, integrated to the descending crossing of the bin height.
 
+use serde::{Deserialize, Serialize};
+
 use crate::prediction::FlightState;
 
 /// Vacuum projectile flight (Eq. 5) to the descending crossing of `z = h` (Eq. 6-7).
@@ -55,27 +57,41 @@ const STEPS_PER_FLIGHT: f64 = 24.0;
 /// by then has no landing).
 const MAX_FLIGHTS: f64 = 20.0;
 
+/// The air's action on a ball in flight, per unit mass: `−k_d |u| u + k_m (ω × u)` with `u` the
+/// ball's velocity relative to the air.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Aerodynamics {
+    /// `k_d = ρ C_d A / 2m` \[1/m\].
+    pub drag: f64,
+    /// `k_m = ρ C_M A r / 2m` \[-\].
+    pub magnus: f64,
+    /// The air's velocity \[m/s\] (world frame). The catalogue's `drag` effect has still air;
+    /// a wind is for testbeds (the effect a diagnosis is not told of).
+    pub wind: [f64; 3],
+}
+
 /// Flight with quadratic drag and the Magnus force,
-/// `p̈ = −g ẑ − k_d |ṗ| ṗ + k_m (ω × ṗ)`, to the descending crossing of `z = h`;
+/// `p̈ = −g ẑ − k_d |u| u + k_m (ω × u)`, `u = ṗ − wind`, to the descending crossing of `z = h`;
 /// `Err(apex height)` if there is none.
 ///
-/// `k_d = ρ C_d A / 2m` \[1/m\], `k_m = ρ C_M A r / 2m` \[-\], `spin` = `ω` \[rad/s\] (world
-/// frame, constant in flight). Classical Runge-Kutta (4th order) with a fixed step of 1/24 of the
-/// vacuum flight time from the same release (so the steps move smoothly with the release state);
-/// the crossing is bracketed by the step ends, guessed by the cubic Hermite interpolant of the
-/// height and refined by two Newton corrections, each a Runge-Kutta step from the bracket's
-/// start. The landing is within 1e-6 m of a converged reference for balls a robot throws (tested:
-/// under 0.1 mm in every case). With `k_d = k_m = 0` it is the vacuum flight up to rounding.
+/// `spin` = `ω` \[rad/s\] (world frame, constant in flight). Classical Runge-Kutta (4th order)
+/// with a fixed step of 1/24 of the vacuum flight time from the same release (so the steps move
+/// smoothly with the release state); the crossing is bracketed by the step ends, guessed by the
+/// cubic Hermite interpolant of the height and refined by two Newton corrections, each a
+/// Runge-Kutta step from the bracket's start. The landing is within 1e-6 m of a converged
+/// reference for balls a robot throws (tested: under 0.1 mm in every case). Without drag, Magnus
+/// force and wind it is the vacuum flight up to rounding.
 pub fn drag_flight(
     position: [f64; 3],
     velocity: [f64; 3],
     spin: [f64; 3],
-    (k_d, k_m): (f64, f64),
+    air: &Aerodynamics,
     g: f64,
     h: f64,
 ) -> Result<FlightState, f64> {
+    let (k_d, k_m, w) = (air.drag, air.magnus, air.wind);
     let accel = |s: &State| -> [f64; 3] {
-        let v = [s[3], s[4], s[5]];
+        let v = [s[3] - w[0], s[4] - w[1], s[5] - w[2]];
         let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
         let m = [
             spin[1] * v[2] - spin[2] * v[1],
@@ -256,7 +272,7 @@ mod tests {
             [0.0, 0.0, 0.2],
             [1.0, 0.0, 3.0],
             [0.0; 3],
-            (0.02, 0.0),
+            &still(0.02, 0.0),
             9.81,
             0.34,
         )
@@ -273,12 +289,12 @@ mod tests {
         let apex = vacuum_flight([0.0, 0.0, 0.3], [1.0, 0.0, -1.0], 9.81, 0.34).unwrap_err();
         assert_eq!(apex, 0.3);
         // With drag: the apex is lower still, and reported.
-        let k = (0.02, 0.0);
-        let apex = drag_flight([0.0, 0.0, 0.2], [1.0, 0.0, 1.0], [0.0; 3], k, 9.81, 0.34);
+        let k = still(0.02, 0.0);
+        let apex = drag_flight([0.0, 0.0, 0.2], [1.0, 0.0, 1.0], [0.0; 3], &k, 9.81, 0.34);
         let apex = apex.unwrap_err();
         assert!(apex < 0.2 + 1.0 / (2.0 * 9.81) && apex > 0.2, "{apex}");
         assert_eq!(
-            drag_flight([0.0, 0.0, 0.3], [1.0, 0.0, -1.0], [0.0; 3], k, 9.81, 0.34).unwrap_err(),
+            drag_flight([0.0, 0.0, 0.3], [1.0, 0.0, -1.0], [0.0; 3], &k, 9.81, 0.34).unwrap_err(),
             0.3
         );
     }
@@ -293,17 +309,27 @@ mod tests {
         assert_eq!(f.apex[2], 0.34 + 1e-9);
     }
 
-    /// The same flight by RK4 with `n` tiny steps and bisection on the crossing step: a
-    /// converged reference, independent of the step rule and crossing search above.
+    fn still(drag: f64, magnus: f64) -> Aerodynamics {
+        Aerodynamics {
+            drag,
+            magnus,
+            wind: [0.0; 3],
+        }
+    }
+
+    /// The same flight by RK4 with tiny steps and bisection on the crossing step: a converged
+    /// reference, independent of the step rule and crossing search above.
     fn reference(
         p: [f64; 3],
         v: [f64; 3],
         spin: [f64; 3],
-        k: (f64, f64),
+        air: &Aerodynamics,
         g: f64,
         h: f64,
     ) -> [f64; 3] {
+        let k = (air.drag, air.magnus);
         let accel = |v: [f64; 3]| {
+            let v = [v[0] - air.wind[0], v[1] - air.wind[1], v[2] - air.wind[2]];
             let s = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
             let m = [
                 spin[1] * v[2] - spin[2] * v[1],
@@ -355,41 +381,37 @@ mod tests {
         // to fast and steep, with and without backspin.
         let per_mass = |d: f64, m: f64| 0.5 * 1.2 * std::f64::consts::PI * d * d / 4.0 / m;
         let tennis = per_mass(0.067, 0.057);
+        let wind = Aerodynamics {
+            wind: [0.5, 2.0, 0.0],
+            ..still(0.55 * tennis, 0.0)
+        };
+        let spun = still(0.55 * tennis, tennis * 0.0335);
         let cases = [
             (
                 [0.3, -0.2, 1.3],
                 [4.0, 0.5, 2.0],
                 [0.0; 3],
-                (0.55 * tennis, 0.0),
+                still(0.55 * tennis, 0.0),
             ),
-            (
-                [0.3, 0.0, 1.1],
-                [7.5, -1.0, 4.5],
-                [0.0, -60.0, 0.0],
-                (0.55 * tennis, tennis * 0.0335),
-            ),
-            (
-                [0.1, 0.2, 1.6],
-                [2.0, 0.3, -0.5],
-                [20.0, 0.0, 30.0],
-                (0.47 * tennis, tennis * 0.0335),
-            ),
+            ([0.3, 0.0, 1.1], [7.5, -1.0, 4.5], [0.0, -60.0, 0.0], spun),
+            ([0.1, 0.2, 1.6], [2.0, 0.3, -0.5], [20.0, 0.0, 30.0], spun),
             (
                 [0.0, 0.0, 1.2],
                 [9.0, 0.0, 6.0],
                 [0.0; 3],
-                (0.5 * per_mass(0.1, 0.2), 0.0),
+                still(0.5 * per_mass(0.1, 0.2), 0.0),
             ),
+            ([0.3, -0.2, 1.3], [4.0, 0.5, 2.0], [0.0; 3], wind),
         ];
         let mut worst = 0.0_f64;
         for (p, v, spin, k) in cases {
-            let f = drag_flight(p, v, spin, k, 9.81, 0.34).unwrap();
-            let r = reference(p, v, spin, k, 9.81, 0.34);
+            let f = drag_flight(p, v, spin, &k, 9.81, 0.34).unwrap();
+            let r = reference(p, v, spin, &k, 9.81, 0.34);
             let err = (f.impact[0] - r[0]).hypot(f.impact[1] - r[1]);
             worst = worst.max(err);
             // Drag shortens every throw here.
             let vac = vacuum_flight(p, v, 9.81, 0.34).unwrap();
-            if spin == [0.0; 3] {
+            if spin == [0.0; 3] && k.wind == [0.0; 3] {
                 assert!(f.impact[0] < vac.impact[0]);
             }
         }
@@ -399,9 +421,30 @@ mod tests {
     }
 
     #[test]
+    fn a_crosswind_carries_the_ball_downwind() {
+        let (p, v) = ([0.3, 0.0, 1.3], [4.0, 0.0, 2.0]);
+        let calm = drag_flight(p, v, [0.0; 3], &still(0.02, 0.0), 9.81, 0.34).unwrap();
+        let air = Aerodynamics {
+            wind: [0.0, 3.0, 0.0],
+            ..still(0.02, 0.0)
+        };
+        let windy = drag_flight(p, v, [0.0; 3], &air, 9.81, 0.34).unwrap();
+        assert_eq!(calm.impact[1], 0.0);
+        assert!(windy.impact[1] > 0.005, "{:?}", windy.impact);
+        // A ball moving with the wind feels no drag: a tailwind equal to the horizontal speed
+        // makes it fly like a vacuum throw horizontally, with drag only on its vertical speed.
+        let tail = Aerodynamics {
+            wind: [4.0, 0.0, 0.0],
+            ..still(0.02, 0.0)
+        };
+        let f = drag_flight(p, v, [0.0; 3], &tail, 9.81, 0.34).unwrap();
+        assert_relative_eq!(f.impact_velocity[0], 4.0, epsilon = 1e-12);
+    }
+
+    #[test]
     fn without_drag_the_integrated_flight_is_the_vacuum_flight() {
         let (p, v) = ([0.3, -0.2, 1.3], [4.0, 0.5, 2.0]);
-        let d = drag_flight(p, v, [0.0; 3], (0.0, 0.0), 9.81, 0.34).unwrap();
+        let d = drag_flight(p, v, [0.0; 3], &still(0.0, 0.0), 9.81, 0.34).unwrap();
         let f = vacuum_flight(p, v, 9.81, 0.34).unwrap();
         assert_relative_eq!(d.time, f.time, epsilon = 1e-13);
         for k in 0..3 {

@@ -99,7 +99,7 @@ pub use encoding::{
     Violation,
 };
 pub use error::Error;
-pub use flight::{drag_flight, vacuum_flight};
+pub use flight::{Aerodynamics, drag_flight, vacuum_flight};
 pub use model::{
     Differentiation, ForwardData, ForwardModel, ForwardModelConfig, PeakSearch, PreparedThrow,
 };

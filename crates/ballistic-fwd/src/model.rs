@@ -507,8 +507,8 @@ impl ForwardModel {
     }
 
     /// [`Self::predict_prepared`] with the hand opening `shift` seconds later than the effects
-    /// say (for the release-time sensitivity).
-    pub(crate) fn predict_prepared_shifted(
+    /// say: one throw's release-timing jitter, or the release-time sensitivity.
+    pub fn predict_prepared_shifted(
         &self,
         data: &mut ForwardData,
         throw: &PreparedThrow,
@@ -533,6 +533,40 @@ impl ForwardModel {
             effects.resolved(),
             shift,
         )
+    }
+
+    /// The joints of a prepared throw at `time` \[s\] as the tracking effects execute them and
+    /// the encoders read them (joint offsets are the encoders' error, so they are not added):
+    /// positions into `q`, velocities into `qd` (each of length `dof`). No allocation.
+    pub fn executed_joints(
+        &self,
+        throw: &PreparedThrow,
+        effects: &Effects,
+        time: f64,
+        q: &mut [f64],
+        qd: &mut [f64],
+    ) -> Result<(), Error> {
+        self.check_effects(effects)?;
+        check_finite("time", time)?;
+        let n = self.model.dof();
+        for (what, len) in [
+            ("q", q.len()),
+            ("qd", qd.len()),
+            ("prepared throw", throw.motions.len()),
+        ] {
+            if len != n {
+                return Err(Error::DimensionMismatch {
+                    what,
+                    expected: n,
+                    got: len,
+                });
+            }
+        }
+        let fx = effects.resolved();
+        for (i, m) in throw.motions.iter().enumerate() {
+            (q[i], qd[i]) = executed(fx.response, fx.tau[i], m, time);
+        }
+        Ok(())
     }
 
     fn check_effects(&self, effects: &Effects) -> Result<(), Error> {
@@ -599,32 +633,33 @@ impl ForwardModel {
             speed_along_axis: hand.speed,
             spin: arr(&spin),
         };
+        self.fly_resolved(fx, release)
+    }
+
+    /// The flight and measuring stages from a release state (e.g. one a motion-capture system
+    /// observed), under `effects` (built for this chain): where that ball crosses the bin's
+    /// height and where it is reported.
+    pub fn fly(&self, effects: &Effects, release: &ReleaseState) -> Result<Prediction, Error> {
+        self.check_effects(effects)?;
+        self.fly_resolved(effects.resolved(), *release)
+    }
+
+    fn fly_resolved(&self, fx: &Resolved, release: ReleaseState) -> Result<Prediction, Error> {
         check_state("release state", &release)?;
         let (g, h) = (self.config.gravity, self.config.bin_height);
-        let flight = match fx.drag {
+        let flight = match &fx.drag {
             None => vacuum_flight(release.position, release.velocity, g, h),
-            Some(k) => drag_flight(release.position, release.velocity, release.spin, k, g, h),
+            Some(air) => drag_flight(release.position, release.velocity, release.spin, air, g, h),
         }
         .map_err(|apex_height| Error::NoLanding {
             release: Box::new(release),
             apex_height,
             bin_height: h,
         })?;
-        let mut landing = [flight.impact[0], flight.impact[1]];
-        if let Some((calibrated, real)) = &fx.camera {
-            let pixel = real.project(flight.impact)?;
-            let seen = calibrated.pixel_to_plane(pixel, h)?;
-            landing = [seen[0], seen[1]];
-        }
-        if let Some((offset, [c, s])) = fx.planar {
-            landing = [
-                c * landing[0] - s * landing[1] + offset[0],
-                s * landing[0] + c * landing[1] + offset[1],
-            ];
-        }
-        for v in landing.iter().chain(&flight.impact).chain(&[flight.time]) {
+        for v in flight.impact.iter().chain(&[flight.time]) {
             check_finite("landing", *v)?;
         }
+        let landing = fx.measure(flight.impact, h)?;
         Ok(Prediction {
             release,
             flight,

@@ -2,6 +2,8 @@
 
 use thiserror::Error;
 
+use crate::plan::ThrowPlan;
+
 /// Why a plan could not be made.
 #[derive(Debug, Error)]
 #[non_exhaustive]
@@ -53,6 +55,9 @@ pub enum PlanError {
         distance: f64,
         /// Evaluations spent.
         evaluations: u64,
+        /// The closest feasible throw as a plan, for a caller that accepts a near miss (a
+        /// centimetre off is still inside a bin).
+        closest_plan: Option<Box<ThrowPlan>>,
     },
     /// A planner setting is out of range or contradicts another.
     #[error("invalid planner setting {what}: {reason}")]

@@ -273,6 +273,8 @@ impl Planner {
         let mut evaluations = 0;
         let mut generations = 0;
         let mut closest: Option<([f64; 2], f64)> = None;
+        let mut closest_x: Vec<f64> = Vec::new();
+        let mut closest_restart = 0;
         let mut scratch = vec![self.make_scratch()];
         let mut scores = Vec::new();
         for restart in 0..=s.restarts {
@@ -315,6 +317,9 @@ impl Planner {
                     if sc.penalty == 0.0 && sc.miss2.is_finite() {
                         if closest.is_none_or(|(_, d)| sc.miss2 < d) {
                             closest = Some((sc.landing, sc.miss2));
+                            closest_x.clear();
+                            closest_x.extend_from_slice(es.candidate(k));
+                            closest_restart = restart;
                         }
                         if sc.miss2 <= tol2 && hit.is_none_or(|h| sc.f < scores[h].f) {
                             hit = Some(k);
@@ -331,11 +336,23 @@ impl Planner {
                 }
             }
         }
+        let closest_plan = match closest {
+            Some(_) => Some(Box::new(self.finish(
+                target,
+                &closest_x,
+                start,
+                evaluations,
+                generations,
+                closest_restart,
+            )?)),
+            None => None,
+        };
         Err(PlanError::Unreachable {
             target,
             closest: closest.map(|(c, _)| c),
             distance: closest.map_or(f64::INFINITY, |(_, d)| d.sqrt()),
             evaluations,
+            closest_plan,
         })
     }
 

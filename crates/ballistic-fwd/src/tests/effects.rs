@@ -138,7 +138,11 @@ fn drag_shortens_the_flight_and_backspin_lifts_it() {
     assert_eq!(dragged.release, paper.release);
     let r = &paper.release;
     let k_d = 0.5 * 1.2 * std::f64::consts::PI * 0.067 * 0.067 / 4.0 / 0.057 * 0.5;
-    let f = drag_flight(r.position, r.velocity, r.spin, (k_d, 0.0), 9.81, 0.34).unwrap();
+    let air = Aerodynamics {
+        drag: k_d,
+        ..Default::default()
+    };
+    let f = drag_flight(r.position, r.velocity, r.spin, &air, 9.81, 0.34).unwrap();
     assert_relative_eq!(dragged.landing[0], f.impact[0], epsilon = 1e-15);
     // At 2.1 m/s the drag is 2 % of the weight: the 0.87 m throw falls about 4 mm short.
     assert!(dragged.landing[0] < paper.landing[0] - 0.003);

@@ -1,0 +1,154 @@
+//! Campaigns: plan and throw a list of targets with the virtual robot, logging every throw as a
+//! real run would.
+
+use std::time::{Duration, Instant};
+
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+use throw_planner::{LogEntry, PlanError, Planner, ThrowLog, ThrowPlan};
+
+use crate::error::Error;
+use crate::robot::{VirtualRobot, VirtualThrow};
+
+/// How a campaign throws.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CampaignConfig {
+    /// Throws of each plan (≥ 1). Default: 1.
+    pub repeats: usize,
+    /// When the planner cannot reach a target within its tolerance, throw its closest feasible
+    /// plan if that lands within this distance of the target \[m\], as an operator would (a
+    /// centimetre is well inside a bin); farther, the campaign fails. Default: 0.02.
+    pub accept_within: f64,
+}
+
+impl Default for CampaignConfig {
+    fn default() -> Self {
+        CampaignConfig {
+            repeats: 1,
+            accept_within: 0.02,
+        }
+    }
+}
+
+/// One target of a campaign: its plan and every throw of it.
+#[derive(Clone, Debug)]
+pub struct CampaignTarget {
+    /// The target \[m\].
+    pub target: [f64; 2],
+    /// The plan thrown.
+    pub plan: ThrowPlan,
+    /// How far the plan's (corrected) landing is from the target \[m\]: within the planner's
+    /// tolerance, or up to [`CampaignConfig::accept_within`] for a closest plan.
+    pub plan_miss: f64,
+    /// The throws, in order.
+    pub throws: Vec<VirtualThrow>,
+}
+
+/// Plans every target with `planner` and throws each plan `config.repeats` times with `robot`,
+/// appending one [`LogEntry`] per throw to `log` (the plan's configuration, its predicted landing
+/// — the planner's forward model, as a real run would log it — and the measured landing), as a
+/// real run would. The noise is drawn from `rng`.
+///
+/// With the `progress` feature a progress bar is shown on stderr once the campaign has taken
+/// longer than a second (and only on a terminal).
+pub fn run_campaign<R: Rng + ?Sized>(
+    planner: &Planner,
+    robot: &VirtualRobot,
+    targets: &[[f64; 2]],
+    config: &CampaignConfig,
+    log: &mut ThrowLog,
+    rng: &mut R,
+) -> Result<Vec<CampaignTarget>, Error> {
+    if targets.is_empty() || config.repeats == 0 {
+        return Err(Error::NoTargets { what: "campaign" });
+    }
+    crate::error::check_range(
+        "accept_within",
+        config.accept_within,
+        (0.0, 1.0),
+        "must be in [0, 1] m",
+    )?;
+    let mut progress = Progress::new(targets.len());
+    let mut data = robot.make_data();
+    let mut out = Vec::with_capacity(targets.len());
+    for &target in targets {
+        let (plan, plan_miss) = match planner.plan(target) {
+            Ok(plan) => {
+                let miss = plan.landing_error();
+                (plan, miss)
+            }
+            Err(PlanError::Unreachable {
+                distance,
+                closest_plan: Some(plan),
+                ..
+            }) if distance <= config.accept_within => (*plan, distance),
+            Err(e) => return Err(e.into()),
+        };
+        let mut throws = Vec::with_capacity(config.repeats);
+        for _ in 0..config.repeats {
+            let t = robot.throw_plan(&mut data, &plan, rng)?;
+            log.push(LogEntry::new(
+                target,
+                plan.configuration.clone(),
+                plan.predicted_landing,
+                t.measured_landing,
+            ))?;
+            throws.push(t);
+        }
+        out.push(CampaignTarget {
+            target,
+            plan,
+            plan_miss,
+            throws,
+        });
+        progress.step();
+    }
+    progress.finish();
+    Ok(out)
+}
+
+/// A progress bar that appears only after a second.
+struct Progress {
+    start: Instant,
+    total: usize,
+    done: usize,
+    #[cfg(feature = "progress")]
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl Progress {
+    fn new(total: usize) -> Progress {
+        Progress {
+            start: Instant::now(),
+            total,
+            done: 0,
+            #[cfg(feature = "progress")]
+            bar: None,
+        }
+    }
+
+    fn step(&mut self) {
+        self.done += 1;
+        #[cfg(feature = "progress")]
+        {
+            if self.bar.is_none() && self.start.elapsed() > Duration::from_secs(1) {
+                let bar = indicatif::ProgressBar::new(self.total as u64);
+                bar.set_message("targets planned and thrown");
+                self.bar = Some(bar);
+            }
+            if let Some(bar) = &self.bar {
+                bar.set_position(self.done as u64);
+            }
+        }
+        #[cfg(not(feature = "progress"))]
+        let _ = (self.start, self.total, Duration::ZERO);
+    }
+
+    fn finish(&mut self) {
+        #[cfg(feature = "progress")]
+        if let Some(bar) = self.bar.take() {
+            bar.finish_and_clear();
+        }
+    }
+}

@@ -1,0 +1,357 @@
+//! The paper's experiment (§7.3-7.4, Table 1) on a virtual robot: 17 training throws over the
+//! operating range, the correction trained on them, then 5 bins × 10 throws with the corrected
+//! and with the uncorrected planner, scored in the paper's bin, beside the noise ceiling.
+
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+use throw_planner::{Correction, CorrectionConfig, Planner, TemplateLibrary, ThrowLog, ThrowPlan};
+
+use crate::campaign::{CampaignConfig, CampaignTarget, run_campaign};
+use crate::error::{Error, check_range};
+use crate::noise::NoiseModel;
+use crate::robot::VirtualRobot;
+
+/// The experiment's settings; the defaults are the paper's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// Training throws, each at its own random target over the operating range. Default: 17
+    /// (§7.3).
+    pub training_throws: usize,
+    /// Evaluation bins, at random positions over the operating range. Default: 5 (§7.4).
+    pub targets: usize,
+    /// Throws of each evaluation plan. Default: 10 (§7.4).
+    pub throws_per_target: usize,
+    /// The bin's inner radius \[m\]. Default: 0.14 (Ø 28 cm, §7.4).
+    pub bin_radius: f64,
+    /// The ball's radius \[m\]: a hit is the ball's centre within `bin_radius − ball_radius` of
+    /// the bin's centre where it crosses the rim's plane. Default: 0.0335 (a tennis ball).
+    pub ball_radius: f64,
+    /// Monte-Carlo throws per evaluation plan for the noise ceiling. Default: 1000.
+    pub ceiling_samples: usize,
+    /// How the correction is trained. Default: the paper's form ([`CorrectionConfig::paper`]).
+    pub correction: CorrectionConfig,
+    /// Grow a template library from the training log and start plans from it (§6).
+    /// Default: true.
+    pub templates: bool,
+    /// How far from its target a plan may land when the planner cannot reach it within its
+    /// tolerance \[m\] ([`CampaignConfig::accept_within`]). Default: 1 — the closest plan is
+    /// thrown whatever it aims at, as the paper's experiment would have to: its correction's tanh
+    /// outputs cannot reach beyond the training throws' landings, so bins past them are out of
+    /// the corrected planner's reach (`TargetResult::plan_miss` shows by how much).
+    pub accept_within: f64,
+}
+
+impl Default for ExperimentConfig {
+    fn default() -> Self {
+        ExperimentConfig {
+            training_throws: 17,
+            targets: 5,
+            throws_per_target: 10,
+            bin_radius: 0.14,
+            ball_radius: 0.0335,
+            ceiling_samples: 1000,
+            correction: CorrectionConfig::paper(),
+            templates: true,
+            accept_within: 1.0,
+        }
+    }
+}
+
+impl ExperimentConfig {
+    /// Checks every setting.
+    pub fn validate(&self) -> Result<(), Error> {
+        if self.training_throws < 2 {
+            return Err(Error::InvalidSetting {
+                what: "training_throws",
+                value: self.training_throws as f64,
+                reason: "a correction needs at least 2 throws",
+            });
+        }
+        if self.targets == 0 || self.throws_per_target == 0 {
+            return Err(Error::NoTargets {
+                what: "experiment evaluation",
+            });
+        }
+        check_range(
+            "bin_radius",
+            self.bin_radius,
+            (1e-3, 10.0),
+            "must be in [0.001, 10] m",
+        )?;
+        check_range(
+            "ball_radius",
+            self.ball_radius,
+            (0.0, self.bin_radius * (1.0 - 1e-9)),
+            "must be ≥ 0 and smaller than the bin's radius",
+        )?;
+        if self.ceiling_samples == 0 {
+            return Err(Error::InvalidSetting {
+                what: "ceiling_samples",
+                value: 0.0,
+                reason: "must be > 0",
+            });
+        }
+        Ok(())
+    }
+
+    /// The largest distance of the ball's centre from the bin's centre that is a hit \[m\].
+    pub fn hit_radius(&self) -> f64 {
+        self.bin_radius - self.ball_radius
+    }
+}
+
+/// One evaluation bin: Table 1's columns.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TargetResult {
+    /// The bin's true centre \[m\].
+    pub target: [f64; 2],
+    /// Where the vision system located it: the planner's target \[m\].
+    pub measured_target: [f64; 2],
+    /// How far the plan's own (corrected) landing was from that target \[m\]: within the
+    /// planner's tolerance, unless it could not reach it.
+    pub plan_miss: f64,
+    /// The mean of the throws' true landings \[m\].
+    pub mean_landing: [f64; 2],
+    /// Their scatter: the RMS distance from their mean \[m\].
+    pub spread: f64,
+    /// Throws whose ball went into the bin.
+    pub hits: usize,
+    /// Throws.
+    pub throws: usize,
+    /// Every throw's true landing \[m\].
+    pub landings: Vec<[f64; 2]>,
+}
+
+/// What the experiment measured.
+#[derive(Clone, Debug, Serialize)]
+pub struct ExperimentReport {
+    /// The virtual robot's preset (or a name for its truth).
+    pub preset: String,
+    /// RMS of `|measured − predicted|` over the training throws \[m\] (the paper: 0.388).
+    pub training_rms_before: f64,
+    /// The correction's training RMS \[m\] (the paper: 0.088).
+    pub training_rms_after: f64,
+    /// The correction's leave-one-out RMS \[m\] (`None` when the correction's settings skip it).
+    pub loo_rms: Option<f64>,
+    /// Hits over throws with the corrected planner (the paper: 0.46).
+    pub success_rate: f64,
+    /// Hits over throws with the uncorrected planner.
+    pub success_rate_uncorrected: f64,
+    /// The probability of a hit of a perfect plan, with only the throw-to-throw noise left
+    /// (Monte-Carlo, averaged over the evaluation plans).
+    pub noise_ceiling: f64,
+    /// Per bin, with the corrected planner.
+    pub targets: Vec<TargetResult>,
+    /// Per bin, with the uncorrected planner.
+    pub targets_uncorrected: Vec<TargetResult>,
+    /// The mean spread of the repeated throws of one plan \[m\] (the paper: 0.08).
+    pub repeat_spread: f64,
+    /// The training log.
+    #[serde(skip)]
+    pub training_log: ThrowLog,
+    /// The trained correction.
+    #[serde(skip)]
+    pub correction: Correction,
+    /// The corrected planner's plans, one per bin.
+    #[serde(skip)]
+    pub plans: Vec<ThrowPlan>,
+}
+
+/// A point uniformly inside the planner's operating range.
+fn random_target<R: Rng + ?Sized>(planner: &Planner, rng: &mut R) -> [f64; 2] {
+    let r = planner.config().range;
+    [
+        r.x[0] + (r.x[1] - r.x[0]) * rng.random::<f64>(),
+        r.y[0] + (r.y[1] - r.y[0]) * rng.random::<f64>(),
+    ]
+}
+
+/// The share of `deviations` within `radius` of zero.
+pub fn hit_fraction(deviations: &[[f64; 2]], radius: f64) -> f64 {
+    if deviations.is_empty() {
+        return 0.0;
+    }
+    let hits = deviations
+        .iter()
+        .filter(|d| d[0].hypot(d[1]) <= radius)
+        .count();
+    hits as f64 / deviations.len() as f64
+}
+
+/// The noise ceiling of a plan: the Monte-Carlo probability that a throw of `plan` lands within
+/// `radius` of where it lands without noise (a perfect plan's hit probability), over `samples`
+/// throws.
+pub fn noise_ceiling<R: Rng + ?Sized>(
+    robot: &VirtualRobot,
+    plan: &ThrowPlan,
+    radius: f64,
+    samples: usize,
+    rng: &mut R,
+) -> Result<f64, Error> {
+    let mut data = robot.make_data();
+    let aim = robot
+        .noise_free_landing(&mut data, &plan.configuration)?
+        .true_landing;
+    let mut deviations = Vec::with_capacity(samples);
+    for _ in 0..samples {
+        let t = robot.throw_plan(&mut data, plan, rng)?;
+        deviations.push([t.true_landing[0] - aim[0], t.true_landing[1] - aim[1]]);
+    }
+    Ok(hit_fraction(&deviations, radius))
+}
+
+fn score(
+    campaign: &[CampaignTarget],
+    bins: &[[f64; 2]],
+    measured: &[[f64; 2]],
+    radius: f64,
+) -> Vec<TargetResult> {
+    campaign
+        .iter()
+        .zip(bins.iter().zip(measured))
+        .map(|(c, (&bin, &seen))| {
+            let landings: Vec<[f64; 2]> = c.throws.iter().map(|t| t.true_landing).collect();
+            let n = landings.len() as f64;
+            let mean = [
+                landings.iter().map(|l| l[0]).sum::<f64>() / n,
+                landings.iter().map(|l| l[1]).sum::<f64>() / n,
+            ];
+            let spread = (landings
+                .iter()
+                .map(|l| (l[0] - mean[0]).powi(2) + (l[1] - mean[1]).powi(2))
+                .sum::<f64>()
+                / n)
+                .sqrt();
+            let hits = landings
+                .iter()
+                .filter(|l| (l[0] - bin[0]).hypot(l[1] - bin[1]) <= radius)
+                .count();
+            TargetResult {
+                target: bin,
+                measured_target: seen,
+                plan_miss: c.plan_miss,
+                mean_landing: mean,
+                spread,
+                hits,
+                throws: landings.len(),
+                landings,
+            }
+        })
+        .collect()
+}
+
+fn rate(results: &[TargetResult]) -> f64 {
+    let hits: usize = results.iter().map(|r| r.hits).sum();
+    let throws: usize = results.iter().map(|r| r.throws).sum();
+    hits as f64 / throws as f64
+}
+
+/// Runs the paper's experiment with `planner` (the user's forward model, uncorrected, no
+/// templates) on `robot`, all randomness from `rng`.
+///
+/// 1. Training: `training_throws` random targets over the operating range, each planned and
+///    thrown once, logged.
+/// 2. The correction is trained on the log (`config.correction`, the paper's form by default),
+///    and, with `config.templates`, a template library grown from it (§6).
+/// 3. Evaluation: `targets` random bins; the vision system locates each (the truth's measuring
+///    stage plus its landing noise) and the planner aims at that; every plan is thrown
+///    `throws_per_target` times, with the corrected and with the uncorrected planner. A hit is a
+///    true landing within [`ExperimentConfig::hit_radius`] of the bin's true centre.
+/// 4. The noise ceiling of each corrected plan ([`noise_ceiling`]), averaged.
+pub fn run_paper_experiment<R: Rng + ?Sized>(
+    preset: &str,
+    planner: &Planner,
+    robot: &VirtualRobot,
+    config: &ExperimentConfig,
+    rng: &mut R,
+) -> Result<ExperimentReport, Error> {
+    config.validate()?;
+    let training: Vec<[f64; 2]> = (0..config.training_throws)
+        .map(|_| random_target(planner, rng))
+        .collect();
+    let once = CampaignConfig {
+        repeats: 1,
+        accept_within: config.accept_within,
+    };
+    let repeated = CampaignConfig {
+        repeats: config.throws_per_target,
+        ..once
+    };
+    let mut log = ThrowLog::new();
+    run_campaign(planner, robot, &training, &once, &mut log, rng)?;
+    let correction = Correction::train(log.entries(), &config.correction, rng)?;
+    let report = correction.report().cloned().ok_or(Error::InvalidSetting {
+        what: "correction report",
+        value: f64::NAN,
+        reason: "a freshly trained correction has one",
+    })?;
+    let mut corrected = planner.clone().with_correction(correction.clone());
+    if config.templates {
+        corrected = corrected.with_templates(TemplateLibrary::from_log(&log))?;
+    }
+    let h = planner.config().bin_height;
+    let noise: &NoiseModel = &robot.truth().noise;
+    let fx = robot.forward_model().effects();
+    let range = planner.config().range;
+    let (mut bins, mut measured) = (Vec::new(), Vec::new());
+    // A bin the vision system locates outside the operating range is moved (drawn again), as
+    // an experimenter would when the planner refuses it.
+    for _ in 0..1000 * config.targets {
+        if bins.len() == config.targets {
+            break;
+        }
+        let b = random_target(planner, rng);
+        let seen = fx.measure([b[0], b[1], h], h)?;
+        let z: [f64; 2] = [
+            rng.sample(rand_distr::StandardNormal),
+            rng.sample(rand_distr::StandardNormal),
+        ];
+        let m = [
+            seen[0] + noise.landing_noise * z[0],
+            seen[1] + noise.landing_noise * z[1],
+        ];
+        if range.contains(m[0], m[1]) {
+            bins.push(b);
+            measured.push(m);
+        }
+    }
+    if bins.len() < config.targets {
+        return Err(Error::InvalidSetting {
+            what: "operating range",
+            value: bins.len() as f64,
+            reason: "the vision system locates almost no bin of the range inside it",
+        });
+    }
+    let radius = config.hit_radius();
+    let mut scratch = ThrowLog::new();
+    let with = run_campaign(&corrected, robot, &measured, &repeated, &mut scratch, rng)?;
+    let without = run_campaign(planner, robot, &measured, &repeated, &mut scratch, rng)?;
+    let mut ceiling = 0.0;
+    for c in &with {
+        ceiling += noise_ceiling(robot, &c.plan, radius, config.ceiling_samples, rng)?;
+    }
+    let targets = score(&with, &bins, &measured, radius);
+    let targets_uncorrected = score(&without, &bins, &measured, radius);
+    let repeat_spread = targets
+        .iter()
+        .chain(&targets_uncorrected)
+        .map(|t| t.spread)
+        .sum::<f64>()
+        / (2 * targets.len()) as f64;
+    Ok(ExperimentReport {
+        preset: preset.to_string(),
+        training_rms_before: report.uncorrected_rms,
+        training_rms_after: report.train_rms,
+        loo_rms: report.leave_one_out_rms,
+        success_rate: rate(&targets),
+        success_rate_uncorrected: rate(&targets_uncorrected),
+        noise_ceiling: ceiling / with.len() as f64,
+        targets,
+        targets_uncorrected,
+        repeat_spread,
+        training_log: log,
+        correction,
+        plans: with.into_iter().map(|c| c.plan).collect(),
+    })
+}

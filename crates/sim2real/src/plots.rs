@@ -1,0 +1,340 @@
+//! SVG plots of an experiment (feature `plots`): the landings around each bin (the paper's
+//! Fig. 7b), the correction over the operating range (Fig. 8), and one throw's joint curves with
+//! their control polygons (Fig. 3).
+
+use ballistic_fwd::{JointRole, ThrowConfiguration};
+use plotters::prelude::*;
+use throw_planner::{Correction, OperatingRange, ThrowLog};
+
+use crate::error::Error;
+use crate::experiment::ExperimentReport;
+
+fn plot_error(what: &'static str) -> impl Fn(String) -> Error {
+    move |reason| Error::Plot { what, reason }
+}
+
+/// Plot size and the drawing area's size inside the margins, caption and label areas \[px\].
+const SIZE: (u32, u32) = (760, 680);
+const AREA: (f64, f64) = (760.0 - 2.0 * 12.0 - 50.0, 680.0 - 2.0 * 12.0 - 40.0 - 30.0);
+
+/// Floor ranges `(y from left to right, x from bottom to top)` around `lo..hi` (x, y) padded by
+/// `pad`, widened so that a metre is as long across as up: circles stay round.
+fn floor_ranges(
+    lo: [f64; 2],
+    hi: [f64; 2],
+    pad: f64,
+) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+    let (mut x0, mut x1) = (lo[0] - pad, hi[0] + pad);
+    let (mut y0, mut y1) = (lo[1] - pad, hi[1] + pad);
+    let per_px = ((x1 - x0) / AREA.1).max((y1 - y0) / AREA.0);
+    let (wx, wy) = (per_px * AREA.1, per_px * AREA.0);
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    (x0, x1) = (cx - wx / 2.0, cx + wx / 2.0);
+    (y0, y1) = (cy - wy / 2.0, cy + wy / 2.0);
+    // y grows to the left (the robot looks up the page).
+    (y1..y0, x0..x1)
+}
+
+macro_rules! tryp {
+    ($what:expr, $e:expr) => {
+        $e.map_err(|e| plot_error($what)(e.to_string()))?
+    };
+}
+
+/// The landings around each bin: the bin's rim (radius `bin_radius`), the true landings with the
+/// corrected planner (filled) and the uncorrected one (open), the bin centre and where the
+/// vision system located it.
+pub fn landings_svg(report: &ExperimentReport, bin_radius: f64) -> Result<String, Error> {
+    const WHAT: &str = "landings";
+    let mut svg = String::new();
+    {
+        let all = report
+            .targets
+            .iter()
+            .chain(&report.targets_uncorrected)
+            .flat_map(|t| t.landings.iter().copied().chain([t.target]));
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in all {
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let (ys, xs) = floor_ranges(lo, hi, bin_radius + 0.1);
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        tryp!(WHAT, root.fill(&WHITE));
+        let mut chart = tryp!(
+            WHAT,
+            ChartBuilder::on(&root)
+                .caption(
+                    format!(
+                        "{}: landings around the bins (hits {:.0} % corrected, {:.0} % uncorrected)",
+                        report.preset,
+                        100.0 * report.success_rate,
+                        100.0 * report.success_rate_uncorrected
+                    ),
+                    ("sans-serif", 18),
+                )
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(50)
+                .build_cartesian_2d(ys, xs)
+        );
+        tryp!(
+            WHAT,
+            chart
+                .configure_mesh()
+                .x_desc("y (left) [m]")
+                .y_desc("x (ahead) [m]")
+                .draw()
+        );
+        for t in &report.targets {
+            let rim = (0..=72).map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 72.0;
+                (
+                    t.target[1] + bin_radius * a.sin(),
+                    t.target[0] + bin_radius * a.cos(),
+                )
+            });
+            tryp!(
+                WHAT,
+                chart.draw_series(LineSeries::new(rim, BLACK.stroke_width(2)))
+            );
+            tryp!(
+                WHAT,
+                chart.draw_series([Cross::new(
+                    (t.measured_target[1], t.measured_target[0]),
+                    5,
+                    RGBColor(120, 120, 120)
+                )])
+            );
+        }
+        tryp!(
+            WHAT,
+            chart
+                .draw_series(report.targets.iter().flat_map(|t| {
+                    t.landings
+                        .iter()
+                        .map(|l| Circle::new((l[1], l[0]), 3, BLUE.filled()))
+                }))
+                .map(|s| s.label("corrected").legend(|(x, y)| Circle::new(
+                    (x, y),
+                    3,
+                    BLUE.filled()
+                )))
+        );
+        tryp!(
+            WHAT,
+            chart
+                .draw_series(
+                    report.targets_uncorrected.iter().flat_map(|t| {
+                        t.landings.iter().map(|l| Circle::new((l[1], l[0]), 3, RED))
+                    })
+                )
+                .map(|s| s
+                    .label("uncorrected")
+                    .legend(|(x, y)| Circle::new((x, y), 3, RED)))
+        );
+        tryp!(
+            WHAT,
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()
+        );
+        tryp!(WHAT, root.present());
+    }
+    Ok(svg)
+}
+
+/// The correction over the operating range: arrows from predicted landings `g` on a grid to the
+/// corrected `n(g)`, coloured by the correction's size, with the training throws' arrows
+/// (predicted → measured) drawn thicker.
+pub fn correction_svg(
+    correction: &Correction,
+    range: &OperatingRange,
+    log: &ThrowLog,
+) -> Result<String, Error> {
+    const WHAT: &str = "correction";
+    let mut arrows = Vec::new();
+    for i in 0..=10 {
+        for j in 0..=12 {
+            let g = [
+                range.x[0] + (range.x[1] - range.x[0]) * i as f64 / 10.0,
+                range.y[0] + (range.y[1] - range.y[0]) * j as f64 / 12.0,
+            ];
+            let n = tryp!(WHAT, correction.apply(g));
+            arrows.push((g, n));
+        }
+    }
+    let biggest = arrows
+        .iter()
+        .map(|(g, n)| (n[0] - g[0]).hypot(n[1] - g[1]))
+        .fold(1e-9, f64::max);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        tryp!(WHAT, root.fill(&WHITE));
+        let (ys, xs) = floor_ranges([range.x[0], range.y[0]], [range.x[1], range.y[1]], 0.3);
+        let mut chart = tryp!(
+            WHAT,
+            ChartBuilder::on(&root)
+                .caption(
+                    format!("the learned correction g → n(g) (largest {biggest:.3} m)"),
+                    ("sans-serif", 18),
+                )
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(50)
+                .build_cartesian_2d(ys, xs)
+        );
+        tryp!(
+            WHAT,
+            chart
+                .configure_mesh()
+                .x_desc("y (left) [m]")
+                .y_desc("x (ahead) [m]")
+                .draw()
+        );
+        for (g, n) in &arrows {
+            let size = (n[0] - g[0]).hypot(n[1] - g[1]) / biggest;
+            let colour = HSLColor(0.66 * (1.0 - size), 0.9, 0.45);
+            tryp!(
+                WHAT,
+                chart.draw_series(LineSeries::new(
+                    [(g[1], g[0]), (n[1], n[0])],
+                    colour.stroke_width(1)
+                ))
+            );
+            tryp!(
+                WHAT,
+                chart.draw_series([Circle::new((n[1], n[0]), 2, colour.filled())])
+            );
+        }
+        for e in log.entries() {
+            let (g, m) = (e.predicted_landing, e.measured_landing);
+            tryp!(
+                WHAT,
+                chart.draw_series(LineSeries::new(
+                    [(g[1], g[0]), (m[1], m[0])],
+                    BLACK.stroke_width(3)
+                ))
+            );
+            tryp!(
+                WHAT,
+                chart.draw_series([Circle::new((m[1], m[0]), 4, BLACK.filled())])
+            );
+        }
+        tryp!(WHAT, root.present());
+    }
+    Ok(svg)
+}
+
+/// One throw's active joints: `q(t)` of each Bézier curve with its control polygon `(tᵢ, pᵢ)`,
+/// and the planned release instant as a vertical line when given.
+pub fn joint_curves_svg(
+    config: &ThrowConfiguration,
+    release_time: Option<f64>,
+) -> Result<String, Error> {
+    const WHAT: &str = "joint curves";
+    let mut curves = Vec::new();
+    for j in config.joints() {
+        if let JointRole::Active(a) = &j.role {
+            let c = tryp!(WHAT, a.curve());
+            let samples: Vec<(f64, f64)> = (0..=200)
+                .map(|k| {
+                    let t = c.end_time() * k as f64 / 200.0;
+                    (t, c.state_at(t).q)
+                })
+                .collect();
+            let s = c.time_scale();
+            let polygon: Vec<(f64, f64)> = c
+                .control_times()
+                .iter()
+                .zip(c.control_positions())
+                .map(|(t, p)| (t * s, p))
+                .collect();
+            curves.push((j.name.clone(), samples, polygon));
+        }
+    }
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (_, s, p) in &curves {
+        for &(_, q) in s.iter().chain(p) {
+            lo = lo.min(q);
+            hi = hi.max(q);
+        }
+    }
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (760, 480)).into_drawing_area();
+        tryp!(WHAT, root.fill(&WHITE));
+        let mut chart = tryp!(
+            WHAT,
+            ChartBuilder::on(&root)
+                .caption(
+                    "joint trajectories and their Bézier control polygons",
+                    ("sans-serif", 18),
+                )
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(50)
+                .build_cartesian_2d(0.0..config.duration() * 1.02, (lo - 0.1)..(hi + 0.1))
+        );
+        tryp!(
+            WHAT,
+            chart
+                .configure_mesh()
+                .x_desc("t [s]")
+                .y_desc("q [rad]")
+                .draw()
+        );
+        if let Some(t) = release_time {
+            tryp!(
+                WHAT,
+                chart
+                    .draw_series(LineSeries::new(
+                        [(t, lo - 0.1), (t, hi + 0.1)],
+                        BLACK.mix(0.6).stroke_width(1)
+                    ))
+                    .map(|s| s.label("planned release").legend(|(x, y)| {
+                        PathElement::new([(x, y), (x + 16, y)], BLACK.mix(0.6))
+                    }))
+            );
+        }
+        for (k, (name, samples, polygon)) in curves.iter().enumerate() {
+            let colour = Palette99::pick(k).to_rgba();
+            tryp!(
+                WHAT,
+                chart
+                    .draw_series(LineSeries::new(
+                        samples.iter().copied(),
+                        colour.stroke_width(2)
+                    ))
+                    .map(|s| s.label(name.clone()).legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 16, y)], colour.stroke_width(2))
+                    }))
+            );
+            tryp!(
+                WHAT,
+                chart.draw_series(LineSeries::new(polygon.iter().copied(), colour.mix(0.5)))
+            );
+            tryp!(
+                WHAT,
+                chart.draw_series(polygon.iter().map(|&p| Circle::new(p, 3, colour.filled())))
+            );
+        }
+        tryp!(
+            WHAT,
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()
+        );
+        tryp!(WHAT, root.present());
+    }
+    Ok(svg)
+}

@@ -1,0 +1,274 @@
+//! The virtual robot on the shipped robot: determinism, the ideal preset's exactness, every
+//! preset's effect in its landings, campaigns into logs, the noise ceiling, and typed errors.
+
+use ballistic_fwd::{ForwardModel, ForwardModelConfig};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use sim2real::{
+    CampaignConfig, Error, ExperimentConfig, HIDDEN_NAMES, NoiseModel, PRESET_NAMES, Preset, Truth,
+    VirtualRobot, hit_fraction, noise_ceiling, run_campaign, run_paper_experiment,
+};
+use throw_planner::{Planner, PlannerConfig, ThrowLog};
+
+use crate::ballistic::{source, throwbot};
+
+fn robot(preset: &str) -> VirtualRobot {
+    let p = Preset::named(preset, &source()).unwrap();
+    VirtualRobot::new(throwbot(), ForwardModelConfig::default(), p.truth).unwrap()
+}
+
+fn rng(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed)
+}
+
+fn planner() -> Planner {
+    Planner::new(
+        throwbot(),
+        ForwardModelConfig::default(),
+        source(),
+        PlannerConfig::default(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn the_ideal_robot_lands_exactly_where_the_forward_model_says() {
+    let r = robot("ideal");
+    let paper = ForwardModel::new(throwbot(), ForwardModelConfig::default()).unwrap();
+    let want = paper.predict(&source()).unwrap();
+    let mut data = r.make_data();
+    for seed in 0..3 {
+        let t = r.throw(&mut data, &source(), &mut rng(seed)).unwrap();
+        assert_eq!(t.measured_landing, want.landing);
+        assert_eq!(t.true_landing, want.landing);
+        assert_eq!(t.true_release, want.release);
+        assert_eq!(t.opening_error, 0.0);
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_throws() {
+    let r = robot("paper_like");
+    let mut data = r.make_data();
+    let throws = |seed| {
+        let mut g = rng(seed);
+        let mut data = r.make_data();
+        (0..4)
+            .map(|_| r.throw(&mut data, &source(), &mut g).unwrap())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(throws(11), throws(11));
+    assert_ne!(throws(11), throws(12));
+    // Repeated throws of one configuration scatter.
+    let mut g = rng(3);
+    let a = r.throw(&mut data, &source(), &mut g).unwrap();
+    let b = r.throw(&mut data, &source(), &mut g).unwrap();
+    assert_ne!(a.measured_landing, b.measured_landing);
+}
+
+/// The mean measured landing of `n` throws of the source configuration.
+fn mean_landing(r: &VirtualRobot, n: usize, seed: u64) -> [f64; 2] {
+    let mut data = r.make_data();
+    let mut g = rng(seed);
+    let mut sum = [0.0; 2];
+    for _ in 0..n {
+        let t = r.throw(&mut data, &source(), &mut g).unwrap();
+        sum[0] += t.measured_landing[0];
+        sum[1] += t.measured_landing[1];
+    }
+    [sum[0] / n as f64, sum[1] / n as f64]
+}
+
+#[test]
+fn every_preset_s_effect_shows_in_its_landings() {
+    let ideal = mean_landing(&robot("ideal"), 1, 0);
+    for name in PRESET_NAMES.iter().filter(|n| **n != "ideal") {
+        let m = mean_landing(&robot(name), 30, 5);
+        let shift = (m[0] - ideal[0]).hypot(m[1] - ideal[1]);
+        // The paper's noise scatters single throws by about 4 cm; the mean of 30 by under 1 cm.
+        assert!(shift > 0.02, "{name}: mean landing moved only {shift} m");
+    }
+    // The crosswind blows to the left (+y).
+    let wind = mean_landing(&robot("wind"), 30, 5);
+    assert!(wind[1] - ideal[1] > 0.02, "{wind:?}");
+}
+
+#[test]
+fn hidden_effects_are_outside_the_catalogue() {
+    for name in HIDDEN_NAMES {
+        let p = Preset::named(name, &source()).unwrap();
+        assert!(p.truth.effects.is_empty(), "{name}");
+        assert_eq!(p.truth.hidden[0].name(), name);
+    }
+}
+
+#[test]
+fn an_encoder_trace_records_the_executed_motion() {
+    let r = robot("tracking_lag").with_encoder_trace(500.0).unwrap();
+    let mut data = r.make_data();
+    let t = r.throw(&mut data, &source(), &mut rng(1)).unwrap();
+    let trace = t.encoder_trace.unwrap();
+    let dof = trace.joint_names.len();
+    assert_eq!(dof, 11);
+    assert_eq!(trace.positions.len(), trace.time.len() * dof);
+    // The lagging elbow is behind its command in the middle of the swing.
+    let elbow = trace
+        .joint_names
+        .iter()
+        .position(|n| n == "r_elbow")
+        .unwrap();
+    let k = trace.time.iter().position(|&x| x >= 0.5).unwrap();
+    let commanded = source().trajectory().unwrap().joints()[elbow]
+        .state_at(0.5)
+        .q;
+    let executed = trace.positions[k * dof + elbow];
+    assert!(
+        (executed - commanded).abs() > 0.01,
+        "{executed} vs {commanded}"
+    );
+    // The release observation is the true release plus a few millimetres of noise.
+    let d: f64 = (0..3)
+        .map(|i| (t.release.position[i] - t.true_release.position[i]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!(d < 0.02);
+    assert_eq!(t.release.time, t.true_release.time);
+}
+
+#[test]
+fn campaign_logs_read_back() {
+    let p = planner();
+    let r = robot("release_delay");
+    let mut log = ThrowLog::new();
+    let targets = [[1.5, 0.2], [2.0, -0.4]];
+    let config = CampaignConfig {
+        repeats: 2,
+        ..CampaignConfig::default()
+    };
+    let out = run_campaign(&p, &r, &targets, &config, &mut log, &mut rng(2)).unwrap();
+    assert_eq!(out.len(), 2);
+    assert_eq!(log.len(), 4);
+    let dir = std::env::temp_dir().join(format!("throwkit-campaign-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("campaign.jsonl");
+    log.save(&path).unwrap();
+    let back = ThrowLog::read(&path).unwrap();
+    assert_eq!(back, log);
+    for (e, c) in back.entries().iter().zip(
+        out.iter()
+            .flat_map(|c| c.throws.iter().map(move |t| (c, t))),
+    ) {
+        assert_eq!(e.measured_landing, c.1.measured_landing);
+        assert_eq!(e.predicted_landing, c.0.plan.predicted_landing);
+        assert_eq!(e.target, c.0.target);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+    // Empty campaigns are refused.
+    assert!(matches!(
+        run_campaign(&p, &r, &[], &config, &mut log, &mut rng(2)),
+        Err(Error::NoTargets { .. })
+    ));
+}
+
+#[test]
+fn the_noise_ceiling_of_isotropic_noise_is_its_closed_form() {
+    // Only an isotropic scatter σ of the true landing: the hit probability within R is the
+    // Rayleigh distribution's 1 − exp(−R²/2σ²).
+    let sigma = 0.06;
+    let truth = Truth {
+        noise: NoiseModel {
+            landing_scatter: sigma,
+            ..NoiseModel::none()
+        },
+        ..Truth::default()
+    };
+    let r = VirtualRobot::new(throwbot(), ForwardModelConfig::default(), truth).unwrap();
+    let plan = planner().plan([1.8, 0.3]).unwrap();
+    let radius = 0.14 - 0.0335;
+    let n = 4000;
+    let ceiling = noise_ceiling(&r, &plan, radius, n, &mut rng(4)).unwrap();
+    let exact = 1.0 - (-radius * radius / (2.0 * sigma * sigma)).exp();
+    // Binomial standard error √(p(1 − p)/n) ≈ 0.0064: allow four of them.
+    assert!((ceiling - exact).abs() < 0.026, "{ceiling} vs {exact}");
+    // Without noise every throw of a perfect plan hits.
+    let ideal = robot("ideal");
+    assert_eq!(
+        noise_ceiling(&ideal, &plan, radius, 10, &mut rng(4)).unwrap(),
+        1.0
+    );
+    assert_eq!(hit_fraction(&[[0.1, 0.0], [0.0, 0.2]], 0.15), 0.5);
+    assert_eq!(hit_fraction(&[], 0.15), 0.0);
+}
+
+#[test]
+fn bad_settings_are_typed_errors() {
+    assert!(matches!(
+        Preset::named("gale", &source()),
+        Err(Error::UnknownPreset { .. })
+    ));
+    let nan = Truth {
+        noise: NoiseModel {
+            release_jitter: f64::NAN,
+            ..NoiseModel::paper()
+        },
+        ..Truth::default()
+    };
+    assert!(matches!(
+        VirtualRobot::new(throwbot(), ForwardModelConfig::default(), nan),
+        Err(Error::InvalidSetting {
+            what: "release_jitter",
+            ..
+        })
+    ));
+    let negative = Truth {
+        noise: NoiseModel {
+            landing_noise: -0.01,
+            ..NoiseModel::paper()
+        },
+        ..Truth::default()
+    };
+    assert!(VirtualRobot::new(throwbot(), ForwardModelConfig::default(), negative).is_err());
+    let scene = ForwardModelConfig {
+        effects: vec![ballistic_fwd::Effect::typical("drag", &[]).unwrap()],
+        ..ForwardModelConfig::default()
+    };
+    assert!(matches!(
+        VirtualRobot::new(throwbot(), scene, Truth::default()),
+        Err(Error::InvalidSetting { .. })
+    ));
+    assert!(Truth::from_json(r#"{"noise": {"jitter": 0.1}}"#).is_err());
+    let t = Truth::from_json(r#"{"hidden": [{"wind": {"velocity": [1.0, 0.0]}}]}"#).unwrap();
+    assert_eq!(t.noise, NoiseModel::paper());
+    let config = ExperimentConfig {
+        targets: 0,
+        ..ExperimentConfig::default()
+    };
+    assert!(matches!(
+        run_paper_experiment("ideal", &planner(), &robot("ideal"), &config, &mut rng(0)),
+        Err(Error::NoTargets { .. })
+    ));
+}
+
+#[test]
+fn a_small_paper_experiment_runs_and_scores_its_bins() {
+    let config = ExperimentConfig {
+        training_throws: 6,
+        targets: 2,
+        throws_per_target: 3,
+        ceiling_samples: 50,
+        ..ExperimentConfig::default()
+    };
+    let r = robot("ideal");
+    let report = run_paper_experiment("ideal", &planner(), &r, &config, &mut rng(9)).unwrap();
+    assert_eq!(report.training_log.len(), 6);
+    // Without effects or noise the raw model is right: no gap, every throw hits, the ceiling is
+    // one.
+    assert!(report.training_rms_before < 1e-9);
+    assert_eq!(report.success_rate_uncorrected, 1.0);
+    assert_eq!(report.noise_ceiling, 1.0);
+    assert_eq!(report.targets.len(), 2);
+    for t in &report.targets_uncorrected {
+        assert_eq!((t.hits, t.throws), (3, 3));
+        assert!(t.spread < 1e-12);
+    }
+}
