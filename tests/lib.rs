@@ -3,6 +3,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // test code: a failed unwrap is a failed test
 
 mod ballistic;
+mod diagnosis;
 mod effects;
 mod fann_reference;
 mod fk_reference;

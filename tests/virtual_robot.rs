@@ -82,7 +82,11 @@ fn mean_landing(r: &VirtualRobot, n: usize, seed: u64) -> [f64; 2] {
 #[test]
 fn every_preset_s_effect_shows_in_its_landings() {
     let ideal = mean_landing(&robot("ideal"), 1, 0);
-    for name in PRESET_NAMES.iter().filter(|n| **n != "ideal") {
+    // `paper_noise` is the paper's model with its noise: no effect to show.
+    for name in PRESET_NAMES
+        .iter()
+        .filter(|n| **n != "ideal" && **n != "paper_noise")
+    {
         let m = mean_landing(&robot(name), 30, 5);
         let shift = (m[0] - ideal[0]).hypot(m[1] - ideal[1]);
         // The paper's noise scatters single throws by about 4 cm; the mean of 30 by under 1 cm.

@@ -12,11 +12,13 @@
 //!
 //! Along a Bézier curve `q̇ ds = q_u du` and `q̈ ds = (q_uu t_u − q_u t_uu)/t_u² du`, so the
 //! integrals are taken in the curve parameter `u` and need no time inversion at the nodes:
-//! composite 8-point Gauss-Legendre on panels whose ends are equally spaced in time, each at most
-//! three kernel time scales and a quarter of the motion wide, over the last 36 decay times of
-//! the kernel (its weight beyond is below e⁻³⁶ ≈ 2e-16). The panel ends move smoothly with the
-//! curve, so the result is smooth in every parameter; its error is at the level of rounding
-//! (tested against a fine Runge-Kutta integration of the ODE and against closed forms).
+//! composite 8-point Gauss-Legendre on panels placed back in time from the evaluation instant,
+//! at most a quarter of the motion wide, four of the kernel's shortest time scales next to the
+//! instant and (for kernels of decaying exponentials, whose fast part dies out) widening away
+//! from it towards four of its slowest, over the last 28 decay times of the kernel (its weight
+//! beyond is below e⁻²⁸ ≈ 7e-13). The panel ends move smoothly with the curve, so the result is
+//! smooth in every parameter; its error is near rounding (tested against a fine Runge-Kutta
+//! integration of the ODE and against closed forms).
 
 use bezier_traj::{JointCurve, JointMotion};
 
@@ -36,10 +38,11 @@ const GL_W: [f64; 4] = [
     0.101_228_536_290_376_3,
 ];
 
-/// The kernel's weight beyond this many decay times is negligible (e⁻³⁶ ≈ 2e-16).
-const WINDOW: f64 = 36.0;
-/// Widest panel in kernel time scales (8-point Gauss-Legendre on e⁻ˣ over 3 units: ~1e-15).
-const PANEL_SCALES: f64 = 3.0;
+/// The kernel's weight beyond this many decay times is negligible (e⁻²⁸ ≈ 7e-13 of the
+/// command's motion: sub-nanometre at the hand).
+const WINDOW: f64 = 28.0;
+/// Widest panel in kernel time scales (8-point Gauss-Legendre on e⁻ˣ over 4 units: ~3e-13).
+const PANEL_SCALES: f64 = 4.0;
 /// At least this many panels over a whole motion (the command's own variation).
 const PANELS_PER_MOTION: f64 = 4.0;
 /// At most this many panels per joint (a lightly damped servo over a long motion).
@@ -58,7 +61,12 @@ pub(crate) fn executed(response: Response, tau: f64, motion: &JointMotion, t: f6
         Response::Lag { delay } => {
             let te = t - delay;
             let decay = 1.0 / tau;
-            let z = -convolve(curve, te, tau, tau, |d, dt| {
+            let scales = Scales {
+                slow: tau,
+                fast: tau,
+                graded: true,
+            };
+            let z = -convolve(curve, te, scales, |d, dt| {
                 let w = (-dt * decay).exp();
                 [w * d.q_u, 0.0]
             })[0];
@@ -72,7 +80,7 @@ pub(crate) fn executed(response: Response, tau: f64, motion: &JointMotion, t: f6
         } => {
             let kernel = ServoKernel::new(omega, zeta);
             let gain = 2.0 * zeta * omega * (feed_forward - 1.0);
-            let [z1, z2] = convolve(curve, t, kernel.slow, kernel.fast, |d, dt| {
+            let [z1, z2] = convolve(curve, t, kernel.scales, |d, dt| {
                 // r du = [2ζω(k − 1) q_u − (q_uu t_u − q_u t_uu)/t_u²] du
                 let r = gain * d.q_u - (d.q_uu * d.t_u - d.q_u * d.t_uu) / (d.t_u * d.t_u);
                 let (p12, p22) = kernel.eval(dt);
@@ -90,24 +98,48 @@ fn commanded(curve: &JointCurve, t: f64) -> (f64, f64) {
     (s.q, s.qd)
 }
 
+/// The time scales of a response's kernel.
+#[derive(Clone, Copy, Debug)]
+struct Scales {
+    /// The slowest decay time \[s\]: the window's length is [`WINDOW`] of them.
+    slow: f64,
+    /// The shortest time scale \[s\]: the panels next to the evaluation time are
+    /// [`PANEL_SCALES`] of them wide.
+    fast: f64,
+    /// Whether the kernel is a sum of decaying exponentials (a lag, an overdamped servo), so
+    /// that panels may widen away from the evaluation time, where the fast part has decayed and
+    /// only the slow part is left to resolve; an oscillating kernel needs the fine panels
+    /// throughout.
+    graded: bool,
+}
+
+/// How much wider a panel of a graded kernel is per second of distance from the evaluation time.
+const GROWTH: f64 = 0.5;
+
 /// `∫ f(u) du` over the part of the curve in `[te − WINDOW·slow, te]`, where
-/// `f(d, te − t(u))` is the kernel times the integrand at curve derivatives `d`; `slow` is the
-/// kernel's slowest decay time and `fast` its shortest time scale \[s\].
+/// `f(d, te − t(u))` is the kernel times the integrand at curve derivatives `d`.
 fn convolve(
     curve: &JointCurve,
     te: f64,
-    slow: f64,
-    fast: f64,
+    scales: Scales,
     f: impl Fn(&bezier_traj::PhaseDerivatives, f64) -> [f64; 2],
 ) -> [f64; 2] {
     let (s0, s1) = (curve.start_time(), curve.end_time());
     let hi = te.min(s1);
-    let lo = s0.max(te - WINDOW * slow);
+    let lo = s0.max(te - WINDOW * scales.slow);
     if hi.is_nan() || hi <= lo {
         return [0.0; 2];
     }
-    let widest = (PANEL_SCALES * fast).min((s1 - s0) / PANELS_PER_MOTION);
-    let panels = ((hi - lo) / widest).ceil().clamp(1.0, MAX_PANELS as f64) as usize;
+    let cap = (s1 - s0) / PANELS_PER_MOTION;
+    let narrowest = (PANEL_SCALES * scales.fast).min(cap);
+    let widest = if scales.graded {
+        (PANEL_SCALES * scales.slow).min(cap)
+    } else {
+        narrowest
+    }
+    .max(narrowest)
+    // Never more than MAX_PANELS panels.
+    .max((hi - lo) / MAX_PANELS as f64);
     let phase = |time: f64, guess: f64| {
         if time <= s0 {
             0.0
@@ -117,15 +149,16 @@ fn convolve(
             curve.phase_near(time, guess)
         }
     };
-    let mut u_a = phase(lo, (lo - s0) / (s1 - s0));
+    // Panels from the upper end back: each as wide as its distance from `te` allows.
+    let (mut b, mut u_b) = (hi, phase(hi, (hi - s0) / (s1 - s0)));
     let mut sum = [0.0; 2];
-    for k in 1..=panels {
-        let time = lo + (hi - lo) * k as f64 / panels as f64;
-        let guess = u_a + (time - lo) * (hi - lo) / (panels as f64 * (s1 - s0));
-        let u_b = if k == panels {
-            phase(hi, guess)
+    while b > lo {
+        let width = (narrowest + GROWTH * (te - b)).clamp(narrowest, widest);
+        let a = (b - width).max(lo);
+        let u_a = if a <= lo {
+            phase(lo, (lo - s0) / (s1 - s0))
         } else {
-            phase(time, guess)
+            phase(a, u_b - width / (s1 - s0))
         };
         let (mid, half) = (0.5 * (u_a + u_b), 0.5 * (u_b - u_a));
         for (x, w) in GL_X.iter().zip(&GL_W) {
@@ -136,7 +169,7 @@ fn convolve(
                 sum[1] += w * half * v[1];
             }
         }
-        u_a = u_b;
+        (b, u_b) = (a, u_a);
     }
     sum
 }
@@ -148,27 +181,29 @@ struct ServoKernel {
     /// `ω²(1 − ζ²)`: the square of the damped frequency (negative when overdamped).
     mu: f64,
     /// Slowest decay time and shortest time scale \[s\].
-    slow: f64,
-    fast: f64,
+    scales: Scales,
 }
 
 impl ServoKernel {
     fn new(omega: f64, zeta: f64) -> ServoKernel {
         let sigma = zeta * omega;
         let mu = omega * omega * (1.0 - zeta * zeta);
-        let (slow, fast) = if mu >= 0.0 {
-            (1.0 / sigma, 1.0 / omega)
+        let scales = if mu >= 0.0 {
+            Scales {
+                slow: 1.0 / sigma,
+                fast: 1.0 / omega,
+                graded: false,
+            }
         } else {
             let delta = (-mu).sqrt();
             // σ − δ = ω²/(σ + δ) without cancellation.
-            ((sigma + delta) / (omega * omega), 1.0 / (sigma + delta))
+            Scales {
+                slow: (sigma + delta) / (omega * omega),
+                fast: 1.0 / (sigma + delta),
+                graded: true,
+            }
         };
-        ServoKernel {
-            sigma,
-            mu,
-            slow,
-            fast,
-        }
+        ServoKernel { sigma, mu, scales }
     }
 
     /// `(Φ₁₂(t), Φ₂₂(t))`: `e^{−σt} S(t)` and `e^{−σt}(C(t) − σ S(t))` with `S = sin(ω_d t)/ω_d`,
@@ -195,7 +230,7 @@ impl ServoKernel {
                 let e = (-sigma * t).exp();
                 (e * t * sinhc, e * x.cosh())
             } else {
-                let slow = (-t / self.slow).exp();
+                let slow = (-t / self.scales.slow).exp();
                 let fast = (-(sigma + delta) * t).exp();
                 ((slow - fast) / (2.0 * delta), 0.5 * (slow + fast))
             }

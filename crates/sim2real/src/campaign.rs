@@ -20,6 +20,13 @@ pub struct CampaignConfig {
     /// plan if that lands within this distance of the target \[m\], as an operator would (a
     /// centimetre is well inside a bin); farther, the campaign fails. Default: 0.02.
     pub accept_within: f64,
+    /// Log each throw's release observation (what an instrumented lab records; log version 2).
+    /// Default: false.
+    pub log_release: bool,
+    /// Log each throw's encoder trace, if the robot records one
+    /// ([`VirtualRobot::with_encoder_trace`](crate::VirtualRobot::with_encoder_trace)).
+    /// Default: false.
+    pub log_encoders: bool,
 }
 
 impl Default for CampaignConfig {
@@ -27,6 +34,8 @@ impl Default for CampaignConfig {
         CampaignConfig {
             repeats: 1,
             accept_within: 0.02,
+            log_release: false,
+            log_encoders: false,
         }
     }
 }
@@ -88,11 +97,12 @@ pub fn run_campaign<R: Rng + ?Sized>(
         let mut throws = Vec::with_capacity(config.repeats);
         for _ in 0..config.repeats {
             let t = robot.throw_plan(&mut data, &plan, rng)?;
-            log.push(LogEntry::new(
+            log.push(entry(
                 target,
-                plan.configuration.clone(),
+                &plan.configuration,
                 plan.predicted_landing,
-                t.measured_landing,
+                &t,
+                config,
             ))?;
             throws.push(t);
         }
@@ -106,6 +116,54 @@ pub fn run_campaign<R: Rng + ?Sized>(
     }
     progress.finish();
     Ok(out)
+}
+
+/// Throws each configuration once with `robot`, without planning (exploration throws, a test
+/// log), appending one [`LogEntry`] per throw to `log`: the planner's predicted landing as the
+/// target and the prediction, the measured landing, and the observations `config` asks for
+/// (`repeats` and `accept_within` are not used). The noise is drawn from `rng`.
+pub fn throw_configurations<R: Rng + ?Sized>(
+    planner: &Planner,
+    robot: &VirtualRobot,
+    configurations: &[ballistic_fwd::ThrowConfiguration],
+    config: &CampaignConfig,
+    log: &mut ThrowLog,
+    rng: &mut R,
+) -> Result<Vec<VirtualThrow>, Error> {
+    let mut data = robot.make_data();
+    let mut out = Vec::with_capacity(configurations.len());
+    for c in configurations {
+        let (predicted, _) = planner.predict(c)?;
+        let t = robot.throw(&mut data, c, rng)?;
+        log.push(entry(predicted.landing, c, predicted.landing, &t, config))?;
+        out.push(t);
+    }
+    Ok(out)
+}
+
+/// The log entry of a throw, with the observations `config` asks for.
+pub(crate) fn entry(
+    target: [f64; 2],
+    configuration: &ballistic_fwd::ThrowConfiguration,
+    predicted: [f64; 2],
+    throw: &VirtualThrow,
+    config: &CampaignConfig,
+) -> LogEntry {
+    let mut e = LogEntry::new(
+        target,
+        configuration.clone(),
+        predicted,
+        throw.measured_landing,
+    );
+    if config.log_release {
+        e = e.with_release(throw.release);
+    }
+    if config.log_encoders {
+        if let Some(trace) = &throw.encoder_trace {
+            e = e.with_encoders(trace.clone());
+        }
+    }
+    e
 }
 
 /// A progress bar that appears only after a second.

@@ -57,6 +57,32 @@ pub enum Error {
     /// A truth file or string is not valid JSON for its type.
     #[error("parsing a virtual robot's truth: {0}")]
     Json(#[from] serde_json::Error),
+    /// A diagnosis was given too few throws.
+    #[error(
+        "a diagnosis needs at least {need} throws, the log has {got}: log more throws, spread over the operating range"
+    )]
+    TooFewThrows {
+        /// Throws given.
+        got: usize,
+        /// Throws needed.
+        need: usize,
+    },
+    /// A log entry's configuration does not fit the robot (or cannot be predicted).
+    #[error("{log}, entry {entry}: {source}")]
+    LogEntry {
+        /// Which log.
+        log: &'static str,
+        /// The entry, 1-based (the line of a log without blank lines).
+        entry: usize,
+        /// Why.
+        source: ballistic_fwd::Error,
+    },
+    /// A name that is not a catalogue effect.
+    #[error("unknown effect {name:?} (the catalogue: {})", ballistic_fwd::EFFECT_NAMES.join(", "))]
+    UnknownEffect {
+        /// The name given.
+        name: String,
+    },
     /// Drawing a plot failed.
     #[error("plotting {what}: {reason}")]
     Plot {

@@ -273,6 +273,7 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
     let once = CampaignConfig {
         repeats: 1,
         accept_within: config.accept_within,
+        ..CampaignConfig::default()
     };
     let repeated = CampaignConfig {
         repeats: config.throws_per_target,

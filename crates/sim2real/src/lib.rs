@@ -43,32 +43,43 @@
 //! # Features
 //! - `progress` (default): a progress bar for campaigns that take longer than a second.
 //! - `plots`: SVG plots ([`plots`]) with plotters.
-//! - `rayon`: parallel evaluation in the planner.
+//! - `rayon`: parallel evaluation in the planner; the diagnosis fits its candidates in parallel.
 //!
 //! # References
 //! - `[Paper]` the throwing paper this workspace implements, §7 (the experiment, the hand's
 //!   14 ms jitter, the 0.08 m repeatability, Table 1).
 
 mod campaign;
+mod diagnosis;
 mod error;
 mod experiment;
+mod explore;
 mod hidden;
 mod noise;
 #[cfg(feature = "plots")]
 pub mod plots;
 mod preset;
 mod robot;
+mod study;
 
-pub use campaign::{CampaignConfig, CampaignTarget, run_campaign};
+pub use campaign::{CampaignConfig, CampaignTarget, run_campaign, throw_configurations};
+pub use diagnosis::{
+    BallConfig, CandidateResult, ChainGap, Diagnosis, DiagnosisConfig, FeatureDependence, Gap,
+    MIN_THROWS, NoiseFloor, NoiseParameters, NoisePrior, NoiseSource, ReleaseGap, ResidualPoint,
+    Structure, TrackingGap, Verdict, diagnose, report_text,
+};
 pub use error::Error;
 pub use experiment::{
     ExperimentConfig, ExperimentReport, TargetResult, hit_fraction, noise_ceiling,
     run_paper_experiment,
 };
+pub use explore::explore;
 pub use hidden::{BaseSway, HIDDEN_NAMES, HiddenEffect, Wind};
 pub use noise::NoiseModel;
 pub use preset::{PRESET_NAMES, Preset};
-pub use robot::{EncoderTrace, ReleaseObservation, Truth, VirtualRobot, VirtualThrow};
+pub use robot::{Truth, VirtualRobot, VirtualThrow};
+pub use study::{StudyCase, StudySetup, study_case};
+pub use throw_planner::{EncoderTrace, ReleaseObservation};
 
 #[cfg(test)]
 mod tests {

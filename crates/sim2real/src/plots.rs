@@ -6,6 +6,7 @@ use ballistic_fwd::{JointRole, ThrowConfiguration};
 use plotters::prelude::*;
 use throw_planner::{Correction, OperatingRange, ThrowLog};
 
+use crate::diagnosis::Diagnosis;
 use crate::error::Error;
 use crate::experiment::ExperimentReport;
 
@@ -334,6 +335,217 @@ pub fn joint_curves_svg(
                 .border_style(BLACK)
                 .draw()
         );
+        tryp!(WHAT, root.present());
+    }
+    Ok(svg)
+}
+
+/// A diagnosis's plots: `residual_map.svg` (arrows from each throw's predicted to its measured
+/// landing), `candidates.svg` (every candidate's held-out RMS beside the paper's model and the
+/// noise floor) and `landings.svg` (the measured landings against the predictions before and
+/// after the diagnosed effect).
+pub fn diagnosis_svgs(d: &Diagnosis) -> Result<Vec<(&'static str, String)>, Error> {
+    Ok(vec![
+        ("residual_map.svg", residual_map_svg(d)?),
+        ("candidates.svg", candidates_svg(d)?),
+        ("landings.svg", before_after_svg(d)?),
+    ])
+}
+
+fn extent(points: impl Iterator<Item = [f64; 2]>) -> ([f64; 2], [f64; 2]) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in points.filter(|p| p[0].is_finite() && p[1].is_finite()) {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    (lo, hi)
+}
+
+fn residual_map_svg(d: &Diagnosis) -> Result<String, Error> {
+    const WHAT: &str = "residual map";
+    let map = &d.gap.map;
+    let (lo, hi) = extent(map.iter().flat_map(|p| [p.predicted, p.measured]));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        tryp!(WHAT, root.fill(&WHITE));
+        let (ys, xs) = floor_ranges(lo, hi, 0.15);
+        let mut chart = tryp!(
+            WHAT,
+            ChartBuilder::on(&root)
+                .caption(
+                    format!(
+                        "residuals: predicted → measured (RMS {:.3} m, noise floor {:.3} m)",
+                        d.gap.rms, d.noise_floor
+                    ),
+                    ("sans-serif", 18),
+                )
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(50)
+                .build_cartesian_2d(ys, xs)
+        );
+        tryp!(
+            WHAT,
+            chart
+                .configure_mesh()
+                .x_desc("y (left) [m]")
+                .y_desc("x (ahead) [m]")
+                .draw()
+        );
+        for p in map {
+            tryp!(
+                WHAT,
+                chart.draw_series(LineSeries::new(
+                    [
+                        (p.predicted[1], p.predicted[0]),
+                        (p.measured[1], p.measured[0])
+                    ],
+                    RED.stroke_width(2)
+                ))
+            );
+            tryp!(
+                WHAT,
+                chart.draw_series([Circle::new((p.measured[1], p.measured[0]), 3, RED.filled())])
+            );
+        }
+        tryp!(WHAT, root.present());
+    }
+    Ok(svg)
+}
+
+fn candidates_svg(d: &Diagnosis) -> Result<String, Error> {
+    const WHAT: &str = "candidates";
+    let rows: Vec<(String, f64)> =
+        std::iter::once(("paper's model".to_string(), d.baseline_held_out_rms))
+            .chain(
+                d.effects
+                    .iter()
+                    .take(14)
+                    .map(|e| (e.name.clone(), e.held_out_rms)),
+            )
+            .collect();
+    let top = rows
+        .iter()
+        .map(|r| r.1)
+        .chain([d.noise_floor])
+        .fold(0.0, f64::max)
+        * 1.1;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (760, 480)).into_drawing_area();
+        tryp!(WHAT, root.fill(&WHITE));
+        let n = rows.len();
+        let mut chart = tryp!(
+            WHAT,
+            ChartBuilder::on(&root)
+                .caption(
+                    format!("held-out RMS per candidate (verdict: {:?})", d.verdict),
+                    ("sans-serif", 18),
+                )
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(190)
+                .build_cartesian_2d(0.0..top, 0.0..n as f64)
+        );
+        tryp!(
+            WHAT,
+            chart
+                .configure_mesh()
+                .disable_y_mesh()
+                .y_labels(n)
+                .y_label_formatter(&|y| {
+                    let k = n as isize - 1 - (*y - 0.5).round() as isize;
+                    rows.get(k.max(0) as usize)
+                        .map_or(String::new(), |r| r.0.clone())
+                })
+                .x_desc("held-out RMS [m]")
+                .draw()
+        );
+        for (k, (_, v)) in rows.iter().enumerate() {
+            let y = (n - 1 - k) as f64;
+            let colour = if k == 0 {
+                RGBColor(120, 120, 120)
+            } else {
+                BLUE
+            };
+            tryp!(
+                WHAT,
+                chart.draw_series([Rectangle::new(
+                    [(0.0, y + 0.15), (*v, y + 0.85)],
+                    colour.filled()
+                )])
+            );
+        }
+        tryp!(
+            WHAT,
+            chart.draw_series(LineSeries::new(
+                [(d.noise_floor, 0.0), (d.noise_floor, n as f64)],
+                BLACK.stroke_width(2)
+            ))
+        );
+        tryp!(WHAT, root.present());
+    }
+    Ok(svg)
+}
+
+fn before_after_svg(d: &Diagnosis) -> Result<String, Error> {
+    const WHAT: &str = "before and after";
+    let map = &d.gap.map;
+    let (lo, hi) = extent(
+        map.iter()
+            .flat_map(|p| [p.predicted, p.measured, p.with_effect]),
+    );
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        tryp!(WHAT, root.fill(&WHITE));
+        let (ys, xs) = floor_ranges(lo, hi, 0.15);
+        let mut chart = tryp!(
+            WHAT,
+            ChartBuilder::on(&root)
+                .caption(
+                    format!(
+                        "measured (black) vs the model (red) and with the effect (blue): held-out {:.3} → {:.3} m",
+                        d.baseline_held_out_rms, d.with_effect_held_out_rms
+                    ),
+                    ("sans-serif", 16),
+                )
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(50)
+                .build_cartesian_2d(ys, xs)
+        );
+        tryp!(
+            WHAT,
+            chart
+                .configure_mesh()
+                .x_desc("y (left) [m]")
+                .y_desc("x (ahead) [m]")
+                .draw()
+        );
+        for p in map {
+            for (q, c) in [(p.predicted, RED), (p.with_effect, BLUE)] {
+                tryp!(
+                    WHAT,
+                    chart.draw_series(LineSeries::new(
+                        [(p.measured[1], p.measured[0]), (q[1], q[0])],
+                        c.mix(0.6)
+                    ))
+                );
+                tryp!(WHAT, chart.draw_series([Circle::new((q[1], q[0]), 3, c)]));
+            }
+            tryp!(
+                WHAT,
+                chart.draw_series([Circle::new(
+                    (p.measured[1], p.measured[0]),
+                    3,
+                    BLACK.filled()
+                )])
+            );
+        }
         tryp!(WHAT, root.present());
     }
     Ok(svg)

@@ -14,10 +14,11 @@ use crate::hidden::{BaseSway, HiddenEffect, Wind};
 use crate::noise::NoiseModel;
 use crate::robot::Truth;
 
-/// Every preset's name: `ideal`, one per catalogue effect, `paper_like`, and the two effects
-/// outside the catalogue.
-pub const PRESET_NAMES: [&str; 12] = [
+/// Every preset's name: `ideal`, `paper_noise`, one per catalogue effect, `paper_like`, and the
+/// two effects outside the catalogue.
+pub const PRESET_NAMES: [&str; 13] = [
     "ideal",
+    "paper_noise",
     "tracking_lag",
     "servo",
     "joint_offset",
@@ -59,17 +60,18 @@ impl Preset {
     /// | preset | truth | noise |
     /// |---|---|---|
     /// | `ideal` | the paper's model | none |
+    /// | `paper_noise` | the paper's model | the paper's |
     /// | `tracking_lag` | τ = 30 ms on every joint | the paper's |
     /// | `servo` | ω_n = 30 rad/s, ζ = 0.6, velocity feed-forward 0.7 | the paper's |
-    /// | `joint_offset` | +0.03, −0.025, +0.02, … rad on the active and aiming joints in chain order | the paper's |
+    /// | `joint_offset` | +0.05, −0.04, +0.03, −0.05, +0.04, −0.03 rad on the active and aiming joints in chain order | the paper's |
     /// | `release_delay` | the hand opens 25 ms late | the paper's |
     /// | `ball_offset` | the ball 2.5 cm off along the tool's z and 1 cm along its y | the paper's |
     /// | `finger_slip` | −5 % speed, tilted 0.04 rad about the tool's y, 0.02 about its z | the paper's |
     /// | `drag` | a tennis ball (6.7 cm, 57 g, C_d 0.55, C_M 0.5) | the paper's |
     /// | `vision_bias` | the ground plane off by (4, −3) cm, turned 0.02 rad, scaled +3 % | the paper's |
-    /// | `paper_like` | τ = 25 ms, the hand 30 ms late, the ball 2 cm off, a tennis ball's drag, the ground plane off by (6, −4) cm and +6 % | the paper's, with 1.2 % speed and 0.01 rad direction repeatability |
-    /// | `wind` | a 3 m/s crosswind (to the left) on a tennis ball | the paper's |
-    /// | `base_sway` | the base pitching at 2.5 Hz, ζ = 0.08, gain 0.04 | the paper's |
+    /// | `paper_like` | τ = 40 ms, the hand 30 ms late, the ball 2.2 cm off, −5 % speed at the fingers, a tennis ball's drag, the ground plane off by (5, −5) cm and −7 % | the paper's, with 1 % speed and 0.01 rad direction repeatability |
+    /// | `wind` | a 7 m/s crosswind (to the left) on a tennis ball | the paper's |
+    /// | `base_sway` | the base pitching at 2.5 Hz, ζ = 0.08, gain 0.25 | the paper's |
     ///
     /// The paper's noise ([`NoiseModel::paper`]) is 14 ms of opening-time jitter and 1 cm of
     /// landing measurement noise.
@@ -88,6 +90,11 @@ impl Preset {
                     noise: NoiseModel::none(),
                     ..Truth::default()
                 },
+            ),
+            "paper_noise" => (
+                "paper_noise",
+                "the paper's model exactly, with the paper's noise (14 ms jitter, 1 cm measurement)",
+                Truth::default(),
             ),
             "tracking_lag" => {
                 let d = "every joint lags its command by a first-order lag, τ = 30 ms";
@@ -108,7 +115,7 @@ impl Preset {
                 ("servo", d, with(d, vec![Effect::Servo(servo)]))
             }
             "joint_offset" => {
-                let d = "zero offsets of +0.03, −0.025, +0.02, … rad on the moving joints";
+                let d = "zero offsets of +0.05, −0.04, +0.03, … rad on the moving joints";
                 let joints: Vec<&str> = source
                     .joints()
                     .iter()
@@ -121,7 +128,7 @@ impl Preset {
                         reason: "the source configuration has no active or aiming joint".into(),
                     });
                 }
-                const SIZES: [f64; 6] = [0.03, -0.025, 0.02, -0.03, 0.025, -0.02];
+                const SIZES: [f64; 6] = [0.05, -0.04, 0.03, -0.05, 0.04, -0.03];
                 let offsets = joints
                     .iter()
                     .zip(SIZES.iter().cycle())
@@ -168,7 +175,7 @@ impl Preset {
                 ("vision_bias", d, with(d, vec![e]))
             }
             "paper_like" => {
-                let d = "a mixture like the paper's robot: τ = 25 ms, the hand 30 ms late, the ball 2 cm off, drag, the ground plane off by (6, −4) cm and +6 %; 14 ms jitter, 1.2 % speed and 0.01 rad direction repeatability, 1 cm measurement noise";
+                let d = "a mixture like the paper's robot: τ = 40 ms, the hand 30 ms late, the ball 2.2 cm off, −5 % speed at the fingers, drag, the ground plane off by (5, −5) cm and −7 %; 14 ms jitter, 1 % speed and 0.01 rad direction repeatability, 1 cm measurement noise";
                 let truth = Truth {
                     effects: vec![
                         Effect::TrackingLag(TrackingLag {
@@ -203,11 +210,11 @@ impl Preset {
                 ("paper_like", d, truth)
             }
             "wind" => {
-                let d = "a steady 3 m/s crosswind blowing to the left, on a tennis ball (outside the catalogue)";
+                let d = "a steady 7 m/s crosswind blowing to the left, on a tennis ball (outside the catalogue)";
                 let truth = Truth {
                     effects: Vec::new(),
                     hidden: vec![HiddenEffect::Wind(Wind {
-                        velocity: [0.0, 3.0],
+                        velocity: [0.0, 7.0],
                         diameter: 0.067,
                         mass: 0.057,
                         drag_coefficient: 0.55,
@@ -217,13 +224,13 @@ impl Preset {
                 ("wind", d, truth)
             }
             "base_sway" => {
-                let d = "the base pitches under the throw's reaction: 2.5 Hz, ζ = 0.08, gain 0.04 (outside the catalogue)";
+                let d = "the base pitches under the throw's reaction: 2.5 Hz, ζ = 0.08, gain 0.25 (outside the catalogue)";
                 let truth = Truth {
                     effects: Vec::new(),
                     hidden: vec![HiddenEffect::BaseSway(BaseSway {
                         frequency: 2.5,
                         damping: 0.08,
-                        gain: 0.04,
+                        gain: 0.25,
                     })],
                     noise: paper,
                 };

@@ -9,7 +9,7 @@ use kinematics::Model;
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
-use throw_planner::ThrowPlan;
+use throw_planner::{EncoderTrace, ReleaseObservation, ThrowPlan};
 
 use crate::error::{Error, check_range};
 use crate::hidden::HiddenEffect;
@@ -33,30 +33,6 @@ impl Truth {
     pub fn from_json(text: &str) -> Result<Truth, Error> {
         Ok(serde_json::from_str(text)?)
     }
-}
-
-/// An observation of the release, as a high-speed camera or motion capture would record it.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ReleaseObservation {
-    /// When the ball left the hand, from the start of the throw \[s\].
-    pub time: f64,
-    /// Ball centre \[m\] (world frame).
-    pub position: [f64; 3],
-    /// Ball velocity \[m/s\].
-    pub velocity: [f64; 3],
-}
-
-/// The joints as the encoders read them during a throw, at a fixed rate from its start.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct EncoderTrace {
-    /// Sampling rate \[Hz\].
-    pub rate_hz: f64,
-    /// Joint names, in chain order.
-    pub joint_names: Vec<String>,
-    /// Sample times \[s\].
-    pub time: Vec<f64>,
-    /// Positions [rad or m], `time.len() × joint_names.len()`, joint-major within a sample.
-    pub positions: Vec<f64>,
 }
 
 /// One throw of the virtual robot.

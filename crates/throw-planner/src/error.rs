@@ -105,7 +105,7 @@ pub enum DataError {
     },
     /// A record's format version is not one this crate reads.
     #[error(
-        "throw log line {line}: unsupported version {version} (this crate reads version {supported})"
+        "throw log line {line}: unsupported version {version} (this crate reads versions 1 to {supported})"
     )]
     UnsupportedVersion {
         /// 1-based line number.
@@ -122,6 +122,12 @@ pub enum DataError {
         version: u32,
         /// The version supported.
         supported: u32,
+    },
+    /// An encoder trace whose shape or values are wrong.
+    #[error("invalid encoder trace: {reason}")]
+    InvalidTrace {
+        /// What is wrong.
+        reason: String,
     },
     /// Training a correction on no (or too few) throws.
     #[error("not enough training data: {got} throws, need at least {need}")]

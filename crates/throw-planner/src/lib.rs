@@ -52,7 +52,7 @@ pub use correction::{
     CORRECTION_VERSION, Correction, CorrectionConfig, CorrectionReport, EarlyStopping,
 };
 pub use error::{DataError, PlanError};
-pub use log::{LOG_VERSION, LogEntry, ThrowLog};
+pub use log::{EncoderTrace, LOG_VERSION, LogEntry, ReleaseObservation, ThrowLog};
 pub use plan::{Feasibility, JointMargins, OPEN_HAND, Start, ThrowPlan};
 pub use planner::{Planner, Score, Scratch};
 pub use templates::{LIBRARY_VERSION, Template, TemplateLibrary};

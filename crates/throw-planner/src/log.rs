@@ -9,14 +9,82 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::DataError;
 
-/// The log format version this crate writes and reads.
-pub const LOG_VERSION: u32 = 1;
+/// The log format version this crate writes; it reads this one and version 1 (which has no
+/// observations).
+pub const LOG_VERSION: u32 = 2;
+
+/// An observation of the release, as a high-speed camera or motion capture records it
+/// (optional, version 2).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReleaseObservation {
+    /// When the ball left the hand, from the start of the throw \[s\].
+    pub time: f64,
+    /// Ball centre \[m\] (world frame).
+    pub position: [f64; 3],
+    /// Ball velocity \[m/s\].
+    pub velocity: [f64; 3],
+}
+
+/// The joints as the encoders read them during a throw, sampled from its start (optional,
+/// version 2).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EncoderTrace {
+    /// Sampling rate \[Hz\].
+    pub rate_hz: f64,
+    /// Joint names, in chain order.
+    pub joint_names: Vec<String>,
+    /// Sample times \[s\], increasing.
+    pub time: Vec<f64>,
+    /// Positions [rad or m], `time.len() × joint_names.len()`, joint-major within a sample.
+    pub positions: Vec<f64>,
+}
+
+impl EncoderTrace {
+    /// The positions of every joint at sample `k`.
+    pub fn positions_at(&self, k: usize) -> &[f64] {
+        let n = self.joint_names.len();
+        &self.positions[k * n..(k + 1) * n]
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        let n = self.joint_names.len();
+        if n == 0 || self.time.is_empty() {
+            return Err("encoder trace without joints or samples".into());
+        }
+        if self.positions.len() != self.time.len() * n {
+            return Err(format!(
+                "encoder trace: {} positions for {} samples of {} joints",
+                self.positions.len(),
+                self.time.len(),
+                n
+            ));
+        }
+        if !(self.rate_hz.is_finite() && self.rate_hz > 0.0) {
+            return Err(format!("encoder trace: rate {} Hz", self.rate_hz));
+        }
+        if self
+            .time
+            .iter()
+            .chain(&self.positions)
+            .any(|v| !v.is_finite())
+        {
+            return Err("encoder trace: a value is not finite".into());
+        }
+        if self.time.windows(2).any(|w| w[1] <= w[0]) {
+            return Err("encoder trace: times do not increase".into());
+        }
+        Ok(())
+    }
+}
 
 /// One real throw.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LogEntry {
-    /// Format version ([`LOG_VERSION`]).
+    /// Format version: [`LOG_VERSION`] for new entries; entries read from a version-1 log keep
+    /// 1.
     pub version: u32,
     /// Where the bin was (world frame, floor) \[m\].
     pub target: [f64; 2],
@@ -29,6 +97,12 @@ pub struct LogEntry {
     /// Free text (e.g. "hit", "bounced off the rim").
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub notes: Option<String>,
+    /// An observation of the release (version 2; optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub release: Option<ReleaseObservation>,
+    /// The encoders' trace of the throw (version 2; optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encoders: Option<EncoderTrace>,
 }
 
 impl LogEntry {
@@ -46,7 +120,21 @@ impl LogEntry {
             predicted_landing,
             measured_landing,
             notes: None,
+            release: None,
+            encoders: None,
         }
+    }
+
+    /// The same entry with an observation of the release.
+    pub fn with_release(mut self, release: ReleaseObservation) -> LogEntry {
+        self.release = Some(release);
+        self
+    }
+
+    /// The same entry with the encoders' trace.
+    pub fn with_encoders(mut self, trace: EncoderTrace) -> LogEntry {
+        self.encoders = Some(trace);
+        self
     }
 
     /// The same entry with notes.
@@ -55,13 +143,35 @@ impl LogEntry {
         self
     }
 
-    /// Checks the version and that every coordinate is finite.
+    /// Checks the version, that every coordinate is finite, that a version-1 entry has no
+    /// observations and that an encoder trace is consistent.
     pub fn validate(&self) -> Result<(), DataError> {
-        if self.version != LOG_VERSION {
+        if self.version != LOG_VERSION && self.version != 1 {
             return Err(DataError::UnsupportedEntryVersion {
                 version: self.version,
                 supported: LOG_VERSION,
             });
+        }
+        if self.version == 1 && (self.release.is_some() || self.encoders.is_some()) {
+            return Err(DataError::InvalidConfig {
+                what: "version",
+                reason: "observations (release, encoders) need a version-2 entry",
+            });
+        }
+        if let Some(r) = &self.release {
+            if !std::iter::once(r.time)
+                .chain(r.position)
+                .chain(r.velocity)
+                .all(f64::is_finite)
+            {
+                return Err(DataError::NonFinite {
+                    what: "release".to_string(),
+                });
+            }
+        }
+        if let Some(t) = &self.encoders {
+            t.validate()
+                .map_err(|reason| DataError::InvalidTrace { reason })?;
         }
         for (what, v) in [
             ("target", self.target),
@@ -177,14 +287,16 @@ fn write_entry<W: Write>(w: &mut W, e: &LogEntry) -> Result<(), DataError> {
     Ok(())
 }
 
-/// The fields of a record, in the order written.
-const FIELDS: [&str; 6] = [
+/// The fields of a record, in the order written (the last two from version 2 on).
+const FIELDS: [&str; 8] = [
     "version",
     "target",
     "configuration",
     "predicted_landing",
     "measured_landing",
     "notes",
+    "release",
+    "encoders",
 ];
 
 fn parse_line(line: &str, number: usize) -> Result<LogEntry, DataError> {
@@ -201,21 +313,27 @@ fn parse_line(line: &str, number: usize) -> Result<LogEntry, DataError> {
         .ok_or_else(|| broken("no \"version\" field".to_string()))?
         .as_u64()
         .ok_or_else(|| broken("\"version\" is not a non-negative integer".to_string()))?;
-    if version != u64::from(LOG_VERSION) {
+    if version != u64::from(LOG_VERSION) && version != 1 {
         return Err(DataError::UnsupportedVersion {
             line: number,
             version: u32::try_from(version).unwrap_or(u32::MAX),
             supported: LOG_VERSION,
         });
     }
+    let version = version as u32;
     // Field by field, so that an error names the field it is in.
     let obj = value
         .as_object()
         .ok_or_else(|| broken("not a JSON object".to_string()))?;
-    if let Some(k) = obj.keys().find(|k| !FIELDS.contains(&k.as_str())) {
+    let known = if version == 1 {
+        &FIELDS[..6]
+    } else {
+        &FIELDS[..]
+    };
+    if let Some(k) = obj.keys().find(|k| !known.contains(&k.as_str())) {
         return Err(broken(format!(
-            "unknown field {k:?} (the fields are {})",
-            FIELDS.join(", ")
+            "unknown field {k:?} (the fields of version {version} are {})",
+            known.join(", ")
         )));
     }
     fn field<T: serde::de::DeserializeOwned>(
@@ -227,17 +345,24 @@ fn parse_line(line: &str, number: usize) -> Result<LogEntry, DataError> {
             .ok_or_else(|| format!("missing field {name:?}"))?;
         serde_json::from_value(v.clone()).map_err(|e| format!("field {name:?}: {e}"))
     }
-    let notes = match obj.get("notes") {
-        None | Some(serde_json::Value::Null) => None,
-        Some(_) => Some(field::<String>(obj, "notes").map_err(broken)?),
-    };
+    fn optional<T: serde::de::DeserializeOwned>(
+        obj: &serde_json::Map<String, serde_json::Value>,
+        name: &str,
+    ) -> Result<Option<T>, String> {
+        match obj.get(name) {
+            None | Some(serde_json::Value::Null) => Ok(None),
+            Some(_) => field(obj, name).map(Some),
+        }
+    }
     let entry = LogEntry {
-        version: LOG_VERSION,
+        version,
         target: field(obj, "target").map_err(broken)?,
         configuration: field(obj, "configuration").map_err(broken)?,
         predicted_landing: field(obj, "predicted_landing").map_err(broken)?,
         measured_landing: field(obj, "measured_landing").map_err(broken)?,
-        notes,
+        notes: optional(obj, "notes").map_err(broken)?,
+        release: optional(obj, "release").map_err(broken)?,
+        encoders: optional(obj, "encoders").map_err(broken)?,
     };
     entry.validate().map_err(|e| broken(e.to_string()))?;
     Ok(entry)

@@ -6,8 +6,8 @@ use ballistic_fwd::ThrowConfiguration;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use throw_planner::{
-    Correction, CorrectionConfig, DataError, EarlyStopping, LOG_VERSION, LogEntry, TemplateLibrary,
-    ThrowLog,
+    Correction, CorrectionConfig, DataError, EarlyStopping, EncoderTrace, LOG_VERSION, LogEntry,
+    ReleaseObservation, TemplateLibrary, ThrowLog,
 };
 
 fn config(end: f64) -> ThrowConfiguration {
@@ -43,7 +43,7 @@ fn a_log_round_trips_through_json_lines() {
     ];
     let text = log_text(&entries);
     assert_eq!(text.lines().count(), 2);
-    assert!(text.lines().all(|l| l.starts_with("{\"version\":1,")));
+    assert!(text.lines().all(|l| l.starts_with("{\"version\":2,")));
     let log = ThrowLog::parse(&text).unwrap();
     assert_eq!(log.entries(), &entries[..]);
     // Blank lines are skipped; the notes field is optional.
@@ -51,6 +51,64 @@ fn a_log_round_trips_through_json_lines() {
     assert_eq!(log.len(), 2);
     assert_eq!(log.entries()[1].notes, None);
     assert_eq!(log.entries()[0].notes.as_deref(), Some("hit"));
+}
+
+#[test]
+fn version_1_logs_are_still_read_and_version_2_carries_observations() {
+    // A line written by the version-1 format (no observations).
+    let v2 = log_text(&[entry([1.5, 0.1], [1.45, 0.12])]);
+    let v1 = v2.replacen("\"version\":2", "\"version\":1", 1);
+    let log = ThrowLog::parse(&v1).unwrap();
+    assert_eq!(log.entries()[0].version, 1);
+    assert_eq!(log.entries()[0].measured_landing, [1.45, 0.12]);
+    // Written back, it stays version 1.
+    assert_eq!(log_text(log.entries()), v1);
+    // Version 2 with a release observation and an encoder trace round-trips.
+    let release = ReleaseObservation {
+        time: 0.41,
+        position: [0.4, -0.2, 1.1],
+        velocity: [3.0, 0.5, 1.9],
+    };
+    let trace = EncoderTrace {
+        rate_hz: 500.0,
+        joint_names: vec!["swing".into()],
+        time: vec![0.0, 0.002, 0.004],
+        positions: vec![0.5, 0.5, 0.49],
+    };
+    let e = entry([1.5, 0.1], [1.45, 0.12])
+        .with_release(release)
+        .with_encoders(trace.clone());
+    let text = log_text(std::slice::from_ref(&e));
+    let back = ThrowLog::parse(&text).unwrap();
+    assert_eq!(back.entries()[0], e);
+    assert_eq!(
+        back.entries()[0].encoders.as_ref().unwrap().positions_at(2),
+        &[0.49]
+    );
+    // Observations in a version-1 line are unknown fields of that version.
+    let bad = text.replacen("\"version\":2", "\"version\":1", 1);
+    match ThrowLog::parse(&bad) {
+        Err(DataError::BrokenLine { line: 1, reason }) => {
+            assert!(reason.contains("version 1"), "{reason}")
+        }
+        other => panic!("expected BrokenLine, got {other:?}"),
+    }
+    // An inconsistent trace is refused, naming what is wrong.
+    let short = EncoderTrace {
+        positions: vec![0.5],
+        ..trace
+    };
+    let mut log = ThrowLog::new();
+    assert!(matches!(
+        log.push(entry([1.5, 0.1], [1.45, 0.12]).with_encoders(short)),
+        Err(DataError::InvalidTrace { .. })
+    ));
+    let mut nan = e.clone();
+    nan.release = Some(ReleaseObservation {
+        time: f64::NAN,
+        ..release
+    });
+    assert!(matches!(log.push(nan), Err(DataError::NonFinite { .. })));
 }
 
 #[test]
@@ -92,11 +150,11 @@ fn a_broken_line_is_reported_by_number_and_nothing_is_kept() {
             other => panic!("{bad}: expected BrokenLine, got {other:?}"),
         }
     }
-    let newer = good.replacen("\"version\":1", "\"version\":2", 1);
+    let newer = good.replacen("\"version\":2", "\"version\":3", 1);
     match ThrowLog::parse(&format!("{good}\n{newer}\n")) {
         Err(DataError::UnsupportedVersion {
             line: 2,
-            version: 2,
+            version: 3,
             supported,
         }) => assert_eq!(supported, LOG_VERSION),
         other => panic!("expected UnsupportedVersion, got {other:?}"),

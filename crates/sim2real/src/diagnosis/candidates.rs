@@ -1,0 +1,162 @@
+//! The candidate models a diagnosis fits: each catalogue effect with the parameters landings can
+//! tell apart, and its starting points.
+
+use std::collections::BTreeMap;
+
+use ballistic_fwd::{
+    BallOffset, Drag, Effect, FingerSlip, JointOffset, ReleaseDelay, Servo, Stage, TrackingLag,
+    VisionBias,
+};
+
+use super::BallConfig;
+
+/// One effect as a candidate: its instance at neutral size, the parameters fitted (by name
+/// suffix after `"<effect>."`), and the starting values of those.
+#[derive(Clone, Debug)]
+pub(crate) struct Candidate {
+    pub(crate) name: &'static str,
+    pub(crate) stage: Stage,
+    pub(crate) effect: Effect,
+    /// Full parameter names fitted.
+    pub(crate) free: Vec<String>,
+    /// Starting points, one value per free parameter each.
+    pub(crate) starts: Vec<Vec<f64>>,
+    /// Bounds of the fit for each free parameter, within the catalogue's (`None`: the
+    /// catalogue's).
+    pub(crate) bounds: Vec<Option<(f64, f64)>>,
+}
+
+/// The candidate for the effect `name`, fitting offsets of `moving` joints, with `ball` for drag.
+/// `None` for a name that is not a catalogue effect.
+pub(crate) fn candidate(name: &str, moving: &[String], ball: &BallConfig) -> Option<Candidate> {
+    let c = |name: &'static str, effect: Effect, free: &[&str], starts: Vec<Vec<f64>>| Candidate {
+        name,
+        stage: effect.stage(),
+        effect,
+        free: free.iter().map(|f| format!("{name}.{f}")).collect(),
+        starts,
+        bounds: vec![None; free.len()],
+    };
+    Some(match name {
+        // τ alone: a pure delay looks exactly like an early release (docs/effects.md), and
+        // per-joint time constants are more than 17-40 landings can tell apart.
+        "tracking_lag" => c(
+            "tracking_lag",
+            Effect::TrackingLag(TrackingLag {
+                tau: 0.0,
+                joints: BTreeMap::new(),
+                delay: 0.0,
+            }),
+            &["tau"],
+            vec![vec![0.02]],
+        ),
+        // Servos of joints that throw: 1-25 Hz, damped enough to be used (lighter damping and
+        // stiffer servos cost the response's convolution many more nodes; a servo stiffer than
+        // 150 rad/s tracks a throw within a millimetre, and no arm throws with ζ < 0.3).
+        "servo" => {
+            let mut s = c(
+                "servo",
+                Effect::Servo(Servo {
+                    omega_n: 40.0,
+                    zeta: 0.7,
+                    feed_forward: 1.0,
+                }),
+                &["omega_n", "zeta", "feed_forward"],
+                vec![vec![30.0, 0.7, 0.8]],
+            );
+            s.bounds = vec![Some((6.0, 150.0)), Some((0.3, 2.0)), Some((0.0, 1.5))];
+            s
+        }
+        "joint_offset" => {
+            if moving.is_empty() {
+                return None;
+            }
+            let offsets = moving.iter().map(|j| (j.clone(), 0.0)).collect();
+            let free: Vec<String> = moving.iter().map(|j| format!("offset[{j}]")).collect();
+            let refs: Vec<&str> = free.iter().map(String::as_str).collect();
+            c(
+                "joint_offset",
+                Effect::JointOffset(JointOffset { offsets }),
+                &refs,
+                vec![vec![0.0; moving.len()]],
+            )
+        }
+        "release_delay" => c(
+            "release_delay",
+            Effect::ReleaseDelay(ReleaseDelay { delay: 0.0 }),
+            &["delay"],
+            vec![vec![0.0]],
+        ),
+        "ball_offset" => c(
+            "ball_offset",
+            Effect::BallOffset(BallOffset { offset: [0.0; 3] }),
+            &["x", "y", "z"],
+            vec![vec![0.0; 3]],
+        ),
+        // The tilt about the aperture axis (tool x) does not turn a velocity along it.
+        "finger_slip" => c(
+            "finger_slip",
+            Effect::FingerSlip(FingerSlip {
+                speed_change: 0.0,
+                tilt: [0.0; 3],
+                spin: [0.0; 3],
+            }),
+            &["speed_change", "tilt_y", "tilt_z"],
+            vec![vec![0.0; 3]],
+        ),
+        "drag" => c(
+            "drag",
+            Effect::Drag(Drag {
+                diameter: ball.diameter,
+                mass: ball.mass,
+                drag_coefficient: 0.0,
+                air_density: ball.air_density,
+                magnus_coefficient: 0.0,
+            }),
+            &["drag_coefficient"],
+            vec![vec![0.3]],
+        ),
+        // The planar calibration error; a camera's pose error maps the plane projectively,
+        // which over a bin's range is close to it.
+        "vision_bias" => c(
+            "vision_bias",
+            Effect::VisionBias(VisionBias::default()),
+            &["offset_x", "offset_y", "rotation", "scale_change"],
+            vec![vec![0.0; 4]],
+        ),
+        _ => return None,
+    })
+}
+
+/// What would tell two confounded effects apart, for the report.
+pub(crate) fn separating_observation(a: &Candidate, b: &Candidate) -> String {
+    use Stage::*;
+    let pair =
+        |x: Stage, y: Stage| (a.stage == x && b.stage == y) || (a.stage == y && b.stage == x);
+    let names = [a.name, b.name];
+    let has = |n: &str| names.contains(&n);
+    if has("release_delay") && (a.stage == Tracking || b.stage == Tracking) {
+        "a release-time measurement (a high-speed camera on the hand) or encoder traces: a \
+         tracking lag shows in the joints, a late opening does not"
+            .into()
+    } else if pair(Tracking, Tracking) {
+        "encoder traces of a few throws: a first-order lag and a servo's overshoot differ in the \
+         joints' response"
+            .into()
+    } else if pair(Tracking, Kinematics) || pair(Tracking, Release) {
+        "encoder traces (the executed joint motion) and an observation of the release (position \
+         and velocity)"
+            .into()
+    } else if pair(Flight, Measuring) || pair(Release, Measuring) || pair(Kinematics, Measuring) {
+        "an observation of the release (position and velocity, e.g. motion capture): with it the \
+         landing predicted from the observed release separates the flight and the camera from \
+         what happens before"
+            .into()
+    } else if pair(Release, Flight) || pair(Kinematics, Flight) {
+        "an observation of the release (position and velocity): the flight starts from it".into()
+    } else {
+        "throws that differ more (other release speeds, elevations and flight times) and an \
+         observation of the release"
+            .into()
+    }
+}

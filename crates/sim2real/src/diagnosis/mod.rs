@@ -1,0 +1,347 @@
+//! The diagnosis of a sim-to-real gap from a throw log: where it lies, which effect causes it,
+//! how far it shrinks once that effect is added.
+//!
+//! 1. Every logged configuration is re-predicted with the user's forward model; the residuals
+//!    `m − g` are the gap. Each throw's noise is the hand's opening-time jitter carried through
+//!    its own landing-versus-release-time curve (which moves some throws ten times as far as
+//!    others, and shifts their mean: over ±14 ms the curve is far from straight), plus an
+//!    isotropic part — from repeated throws when the log has them, else from the configured hand
+//!    jitter and measurement noise, the isotropic part re-estimated from what the best model
+//!    leaves.
+//! 2. Each catalogue effect (and pairs of the best ones) is added to the model and fitted by
+//!    weighted least squares on the prepared throws; candidates are ranked by held-out error
+//!    (leave-one-out on the log, or the test log) plus a penalty per parameter.
+//! 3. The verdict: `none` when no effect beats the paper's model by a margin, `unexplained` when
+//!    the best leaves more than the noise floor or a structure a linear black box on the throws'
+//!    features finds, `confounded` when several effects explain the log equally well (with the
+//!    observation that would separate them), `identified` otherwise.
+
+mod candidates;
+mod engine;
+mod fit;
+mod noise;
+mod observations;
+mod report;
+mod workspace;
+
+use std::collections::BTreeMap;
+
+use ballistic_fwd::{Effect, Stage};
+use serde::{Deserialize, Serialize};
+use throw_planner::CorrectionConfig;
+
+use crate::error::Error;
+pub use engine::diagnose;
+pub use noise::NoiseParameters;
+pub use observations::{ChainGap, ReleaseGap, TrackingGap};
+pub use report::text as report_text;
+pub use workspace::{FeatureDependence, ResidualPoint};
+
+/// The fewest throws a diagnosis accepts.
+pub const MIN_THROWS: usize = 8;
+
+/// The ball, for the `drag` candidate (only `ρ C_d A / 2m` matters: a wrong ball changes the
+/// fitted `C_d`, not the fit).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BallConfig {
+    /// Diameter \[m\]. Default: 0.067 (a tennis ball).
+    pub diameter: f64,
+    /// Mass \[kg\]. Default: 0.057.
+    pub mass: f64,
+    /// Air density \[kg/m³\]. Default: 1.2.
+    pub air_density: f64,
+}
+
+impl Default for BallConfig {
+    fn default() -> Self {
+        BallConfig {
+            diameter: 0.067,
+            mass: 0.057,
+            air_density: 1.2,
+        }
+    }
+}
+
+/// What is known of the noise before looking at the log.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NoisePrior {
+    /// The hand's opening-time jitter \[s\] (`None`: estimate it from the log). Measure it as
+    /// the paper did (§7.1: 50 openings, 0.014 s). Default: 0.014.
+    pub release_jitter: Option<f64>,
+    /// The landing measurement's noise per coordinate \[m\]: the noise floor's isotropic part
+    /// and the least the diagnosis assumes. Default: 0.01.
+    pub measurement_noise: f64,
+    /// A release observation's position noise per coordinate \[m\]. Default: 0.002.
+    pub release_position_noise: f64,
+    /// A release observation's velocity noise per coordinate \[m/s\]. Default: 0.02.
+    pub release_velocity_noise: f64,
+}
+
+impl Default for NoisePrior {
+    fn default() -> Self {
+        NoisePrior {
+            release_jitter: Some(0.014),
+            measurement_noise: 0.01,
+            release_position_noise: 0.002,
+            release_velocity_noise: 0.02,
+        }
+    }
+}
+
+/// How a diagnosis decides.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DiagnosisConfig {
+    /// The noise known beforehand.
+    pub noise: NoisePrior,
+    /// The effects tried, by catalogue name. Default: all of `ballistic_fwd::EFFECT_NAMES`.
+    pub candidates: Vec<String>,
+    /// Pairs of the this many best single effects are tried too (0: none). Default: 4.
+    pub pairs_of_best: usize,
+    /// The ball, for `drag`.
+    pub ball: BallConfig,
+    /// Added to a candidate's held-out χ² per fitted parameter (`None`: `ln(2n) − 2` for `n`
+    /// throws, what turns the leave-one-out χ², which already pays about 2 per parameter, into
+    /// the Bayesian information criterion's `ln(2n)`). Default: `None`.
+    pub parameter_penalty: Option<f64>,
+    /// The paper's model stands (`none`) unless the best effect lowers the penalised held-out
+    /// χ² by more than this. Default: 12.
+    pub none_margin: f64,
+    /// Effects whose penalised held-out χ² is within this of the best's are confounded with it.
+    /// Default: 4.
+    pub confounded_margin: f64,
+    /// A pair of effects ranks above its better part only if its penalised held-out χ² is lower
+    /// by more than this (Occam's razor beyond the parameter penalty). Default: 6.
+    pub pair_margin: f64,
+    /// The best model leaves more than the noise floor when its held-out χ² under the floor's
+    /// noise exceeds `2n` by this many of its standard deviations `√(4n)`. Default: 4.
+    pub excess_sigmas: f64,
+    /// A structure is left when a linear model of the features lowers the best model's
+    /// penalised held-out χ² by more than this. Default: 12.
+    pub structure_margin: f64,
+    /// The residual correction trained on top of the identified effect. Default:
+    /// `CorrectionConfig::default()` (a residual 2-5-2 network).
+    pub correction: CorrectionConfig,
+    /// Seed of the correction's initial weights.
+    pub seed: u64,
+}
+
+impl Default for DiagnosisConfig {
+    fn default() -> Self {
+        DiagnosisConfig {
+            noise: NoisePrior::default(),
+            candidates: ballistic_fwd::EFFECT_NAMES
+                .iter()
+                .map(|n| n.to_string())
+                .collect(),
+            pairs_of_best: 4,
+            ball: BallConfig::default(),
+            parameter_penalty: None,
+            none_margin: 12.0,
+            confounded_margin: 4.0,
+            pair_margin: 6.0,
+            excess_sigmas: 4.0,
+            structure_margin: 12.0,
+            correction: CorrectionConfig::default(),
+            seed: 0,
+        }
+    }
+}
+
+impl DiagnosisConfig {
+    /// The penalty per parameter for a log of `n` throws.
+    pub fn penalty(&self, n: usize) -> f64 {
+        self.parameter_penalty
+            .unwrap_or(((2 * n) as f64).ln() - 2.0)
+            .max(0.0)
+    }
+
+    /// Checks every setting.
+    pub fn validate(&self) -> Result<(), Error> {
+        let check = |what: &'static str, v: f64, lo: f64, hi: f64| {
+            crate::error::check_range(what, v, (lo, hi), "outside its documented range")
+        };
+        if let Some(j) = self.noise.release_jitter {
+            check("noise.release_jitter", j, 0.0, 0.2)?;
+        }
+        check(
+            "noise.measurement_noise",
+            self.noise.measurement_noise,
+            1e-4,
+            0.5,
+        )?;
+        check(
+            "noise.release_position_noise",
+            self.noise.release_position_noise,
+            1e-5,
+            0.5,
+        )?;
+        check(
+            "noise.release_velocity_noise",
+            self.noise.release_velocity_noise,
+            1e-4,
+            5.0,
+        )?;
+        if let Some(p) = self.parameter_penalty {
+            check("parameter_penalty", p, 0.0, 100.0)?;
+        }
+        check("none_margin", self.none_margin, 0.0, 1e4)?;
+        check("confounded_margin", self.confounded_margin, 0.0, 1e4)?;
+        check("pair_margin", self.pair_margin, 0.0, 1e4)?;
+        check("excess_sigmas", self.excess_sigmas, 0.0, 100.0)?;
+        check("structure_margin", self.structure_margin, 0.0, 1e4)?;
+        check("ball.diameter", self.ball.diameter, 1e-4, 1.0)?;
+        check("ball.mass", self.ball.mass, 1e-4, 10.0)?;
+        check("ball.air_density", self.ball.air_density, 1e-4, 2.0)?;
+        for c in &self.candidates {
+            if !ballistic_fwd::EFFECT_NAMES.contains(&c.as_str()) {
+                return Err(Error::UnknownEffect { name: c.clone() });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Where the noise floor comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NoiseSource {
+    /// Measured from repeated throws of the same configurations in the log.
+    Repeats,
+    /// The configured hand jitter and measurement noise.
+    Configured,
+    /// The hand jitter estimated from what the best model leaves (no jitter configured).
+    BestModel,
+}
+
+/// The noise floor: what noise alone would leave.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NoiseFloor {
+    /// The RMS landing error of pure noise over the log's throws \[m\].
+    pub rms: f64,
+    /// Its standard error \[m\] (0 when configured).
+    pub uncertainty: f64,
+    /// The noise's parameters.
+    pub parameters: NoiseParameters,
+    /// Where they come from.
+    pub source: NoiseSource,
+    /// The isotropic noise the best model leaves, estimated from its residuals \[m\].
+    pub best_model_isotropic: f64,
+}
+
+/// The gap between the user's model and the log.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Gap {
+    /// Throws.
+    pub throws: usize,
+    /// RMS of `|measured − predicted|` \[m\].
+    pub rms: f64,
+    /// Mean of `measured − predicted` \[m\].
+    pub mean: [f64; 2],
+    /// The residuals' spread about their mean along and across their principal direction \[m\].
+    pub spread: [f64; 2],
+    /// The principal direction's angle from the x axis \[rad\].
+    pub spread_direction: f64,
+    /// The noise floor.
+    pub noise_floor: NoiseFloor,
+    /// How the residual depends on the throws' features.
+    pub workspace: Vec<FeatureDependence>,
+    /// Every throw: target, predicted and measured landing.
+    pub map: Vec<ResidualPoint>,
+}
+
+/// One candidate model: an effect (or a pair) added to the user's model and fitted.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CandidateResult {
+    /// The effect's stable name, or two joined by `+`.
+    pub name: String,
+    /// Its stage (two joined by `+` for a pair).
+    pub stage: String,
+    /// The fitted parameters by name (`"<effect>.<parameter>"`), in SI units (see `units`).
+    pub parameters: BTreeMap<String, f64>,
+    /// Their 95 % confidence intervals, clipped to each parameter's range.
+    pub interval: BTreeMap<String, [f64; 2]>,
+    /// Their units.
+    pub units: BTreeMap<String, String>,
+    /// Held-out RMS of `|measured − predicted|` \[m\] (leave-one-out, or on the test log; the
+    /// prediction is the expected landing under the hand's jitter).
+    pub held_out_rms: f64,
+    /// The effects' names.
+    pub effects: Vec<String>,
+    /// Their stages.
+    pub stages: Vec<Stage>,
+    /// The effects as fitted, in their serde form (`docs/effects.md`): add them to a forward
+    /// model's `effects`.
+    pub fitted: Vec<Effect>,
+    /// Held-out `−2 log likelihood` (each throw's opening error integrated out).
+    pub held_out_chi2: f64,
+    /// `held_out_chi2 + penalty × parameters`: the ranking's key.
+    pub score: f64,
+    /// RMS over the log's throws of how far the fitted effect moves the landing \[m\]: its
+    /// size, with the part the parameters' uncertainty adds removed (`√(shift² − tr GCGᵀ)`: a
+    /// six-parameter fit to pure noise moves landings too).
+    pub landing_shift_rms: f64,
+}
+
+/// What the diagnosis concludes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// One effect (or pair) explains the gap down to the noise floor.
+    Identified,
+    /// Several explain it equally well: see `confounded_with` and `separating_observations`.
+    Confounded,
+    /// The paper's model is already at the noise floor.
+    None,
+    /// Nothing in the catalogue brings the residual down to the noise floor, or it keeps a
+    /// structure.
+    Unexplained,
+}
+
+/// The residual structure the best model leaves.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Structure {
+    /// The best model's held-out χ² under the noise floor's noise, and what noise alone would
+    /// give (`2n`).
+    pub chi2_vs_floor: [f64; 2],
+    /// How many standard deviations `√(4n)` above `2n` it is.
+    pub excess_sigmas: f64,
+    /// Held-out χ² of the best model, and of it plus a linear model of the features.
+    pub black_box_chi2: [f64; 2],
+    /// How the best model's residual depends on the features.
+    pub workspace: Vec<FeatureDependence>,
+}
+
+/// A diagnosis (serde): see `docs/diagnosis.md` for the fields.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Diagnosis {
+    /// The conclusion.
+    pub verdict: Verdict,
+    /// The candidates, best first.
+    pub effects: Vec<CandidateResult>,
+    /// With `confounded`: the names explaining the log as well as the best (the best first).
+    pub confounded_with: Vec<String>,
+    /// With `confounded`: what would tell them apart.
+    pub separating_observations: Vec<String>,
+    /// The noise floor's RMS over the held-out throws (the test log's, or the log's) \[m\].
+    pub noise_floor: f64,
+    /// Held-out RMS of the user's model \[m\].
+    pub baseline_held_out_rms: f64,
+    /// Held-out RMS with the identified (or best) effect \[m\].
+    pub with_effect_held_out_rms: f64,
+    /// Held-out RMS with it and a residual correction trained on its residuals \[m\].
+    pub with_correction_held_out_rms: f64,
+    /// Whether the held-out figures come from a separate test log (else leave-one-out).
+    pub tested_on_separate_log: bool,
+    /// The gap.
+    pub gap: Gap,
+    /// Where along the chain it lies, by what the log observed (encoder traces, release
+    /// observations; empty for a log of landings only).
+    pub chain: ChainGap,
+    /// What the best model leaves.
+    pub structure: Structure,
+    /// What to do next, for a person.
+    pub advice: Vec<String>,
+}

@@ -1,0 +1,288 @@
+//! The noise model of a log's throws: the hand's opening-time jitter `σ_t` carried through each
+//! throw's own landing-versus-release-time curve, plus an isotropic part `σ_m` (measurement and
+//! everything else). Over ±14 ms the landing is far from linear in the release time (the hand's
+//! aperture axis turns fast near the speed peak), so the jitter's effect is not `σ_t·∂landing/∂t`
+//! but its moments, by Gauss-Hermite quadrature: the jitter moves the *expected* landing by about
+//! `½σ_t² ∂²landing/∂t²` and spreads it by a covariance `Jᵢ`; a throw's covariance is
+//! `Σᵢ = Jᵢ + σ_m² I`.
+
+use ballistic_fwd::{Effects, ForwardData, ForwardModel, PreparedThrow};
+use serde::{Deserialize, Serialize};
+
+/// A 2×2 matrix, rows first.
+pub(crate) type Mat2 = [[f64; 2]; 2];
+
+/// The noise's parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NoiseParameters {
+    /// The hand's opening-time jitter \[s\].
+    pub release_jitter: f64,
+    /// The isotropic part, per coordinate \[m\].
+    pub isotropic: f64,
+}
+
+/// The 3-point Gauss-Hermite rule for a normal variable: nodes `0, ±√3 σ`, weights `2/3, 1/6,
+/// 1/6`; exact for polynomials of degree 5, so for the mean of a landing curved to fourth order
+/// and the covariance of one curved to second.
+const NODES: [(f64, f64); 3] = [
+    (0.0, 2.0 / 3.0),
+    (-1.732_050_807_568_877_2, 1.0 / 6.0),
+    (1.732_050_807_568_877_2, 1.0 / 6.0),
+];
+
+/// A throw's landing under jitter: its expected value and the jitter's covariance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Moments {
+    pub(crate) mean: [f64; 2],
+    pub(crate) jitter: Mat2,
+}
+
+/// The landing's moments for a prepared throw under `effects` with the opening time jittered by
+/// `σ_t`.
+pub(crate) fn moments(
+    model: &ForwardModel,
+    data: &mut ForwardData,
+    throw: &PreparedThrow,
+    effects: &Effects,
+    sigma_t: f64,
+) -> Result<Moments, ballistic_fwd::Error> {
+    if sigma_t == 0.0 {
+        let l = model.predict_prepared(data, throw, effects)?.landing;
+        return Ok(Moments {
+            mean: l,
+            jitter: [[0.0; 2]; 2],
+        });
+    }
+    let mut l = [[0.0; 2]; 3];
+    for (k, (x, _)) in NODES.iter().enumerate() {
+        l[k] = model
+            .predict_prepared_shifted(data, throw, effects, x * sigma_t)?
+            .landing;
+    }
+    let mut mean = [0.0; 2];
+    for (k, (_, w)) in NODES.iter().enumerate() {
+        mean[0] += w * l[k][0];
+        mean[1] += w * l[k][1];
+    }
+    let mut c = [[0.0; 2]; 2];
+    for (k, (_, w)) in NODES.iter().enumerate() {
+        let d = [l[k][0] - mean[0], l[k][1] - mean[1]];
+        for i in 0..2 {
+            for j in 0..2 {
+                c[i][j] += w * d[i] * d[j];
+            }
+        }
+    }
+    Ok(Moments { mean, jitter: c })
+}
+
+/// `(J + m² I)^(−1/2)` for a symmetric positive semi-definite `J`: `ẽ = W e` has unit
+/// covariance.
+pub(crate) fn whitener(jitter: &Mat2, isotropic: f64) -> Mat2 {
+    let m2 = isotropic * isotropic;
+    let (a, b, d) = (
+        jitter[0][0] + m2,
+        0.5 * (jitter[0][1] + jitter[1][0]),
+        jitter[1][1] + m2,
+    );
+    // Eigen-decomposition of [[a, b], [b, d]].
+    let mean = 0.5 * (a + d);
+    let r = (0.25 * (a - d) * (a - d) + b * b).sqrt();
+    let (l1, l2) = (mean + r, (mean - r).max(m2.max(1e-300)));
+    let theta = 0.5 * (2.0 * b).atan2(a - d);
+    let (s, c) = theta.sin_cos();
+    let (w1, w2) = (1.0 / l1.sqrt(), 1.0 / l2.sqrt());
+    // W = w1 u uᵀ + w2 v vᵀ with u = (c, s), v = (−s, c).
+    [
+        [w1 * c * c + w2 * s * s, (w1 - w2) * c * s],
+        [(w1 - w2) * c * s, w1 * s * s + w2 * c * c],
+    ]
+}
+
+pub(crate) fn apply(w: &Mat2, e: [f64; 2]) -> [f64; 2] {
+    [
+        w[0][0] * e[0] + w[0][1] * e[1],
+        w[1][0] * e[0] + w[1][1] * e[1],
+    ]
+}
+
+/// The expected squared landing error of one throw, `tr(J + m² I)` \[m²\].
+pub(crate) fn variance(jitter: &Mat2, isotropic: f64) -> f64 {
+    jitter[0][0] + jitter[1][1] + 2.0 * isotropic * isotropic
+}
+
+/// The noise floor: the RMS landing error pure noise leaves over throws with jitter
+/// covariances `jitter` \[m\].
+pub(crate) fn floor(jitter: &[Mat2], isotropic: f64) -> f64 {
+    (jitter.iter().map(|j| variance(j, isotropic)).sum::<f64>() / jitter.len().max(1) as f64).sqrt()
+}
+
+/// `−log likelihood` (up to a constant) of residuals `e` with covariances
+/// `factor·(k² Jᵢ + m² I)`.
+fn nll(k: f64, m: f64, e: &[[f64; 2]], jitter: &[Mat2], factors: &[f64]) -> f64 {
+    let mut total = 0.0;
+    for ((ei, ji), f) in e.iter().zip(jitter).zip(factors) {
+        let a = f * (k * k * ji[0][0] + m * m);
+        let b = f * k * k * 0.5 * (ji[0][1] + ji[1][0]);
+        let d = f * (k * k * ji[1][1] + m * m);
+        let det = (a * d - b * b).max(1e-300);
+        let q = (d * ei[0] * ei[0] - 2.0 * b * ei[0] * ei[1] + a * ei[1] * ei[1]) / det;
+        total += 0.5 * (det.ln() + q);
+    }
+    total
+}
+
+/// Maximum-likelihood noise for residuals `e` whose jitter covariances are `jitter` at the
+/// jitter `at`: the isotropic part (at least `floor`) and, unless `jitter_known`, the jitter (its
+/// covariances scaled by `(σ_t/at)²`). `factors` scale each residual's covariance (1, or
+/// `1 − 1/n` for deviations from a group mean). Also returns the standard errors.
+pub(crate) fn estimate(
+    e: &[[f64; 2]],
+    jitter: &[Mat2],
+    at: f64,
+    factors: &[f64],
+    jitter_known: bool,
+    floor: f64,
+) -> (NoiseParameters, [f64; 2]) {
+    let eval = |lm: f64, k: f64| nll(k, lm.exp().max(floor), e, jitter, factors);
+    let (lm_lo, lm_hi) = (floor.max(1e-4).ln(), 2.0_f64.ln());
+    let k_hi = if jitter_known {
+        1.0
+    } else {
+        0.2 / at.max(1e-6)
+    };
+    let (nm, nk) = (60, if jitter_known { 1 } else { 41 });
+    let mut best = (f64::INFINITY, lm_lo, 1.0);
+    for i in 0..nm {
+        let lm = lm_lo + (lm_hi - lm_lo) * i as f64 / (nm - 1) as f64;
+        for j in 0..nk {
+            let k = if nk == 1 {
+                1.0
+            } else {
+                k_hi * j as f64 / (nk - 1) as f64
+            };
+            let v = eval(lm, k);
+            if v < best.0 {
+                best = (v, lm, k);
+            }
+        }
+    }
+    let (mut lm, mut k) = (best.1, best.2);
+    let (mut dm, mut dk) = ((lm_hi - lm_lo) / (nm - 1) as f64, k_hi / 40.0);
+    for _ in 0..4 {
+        lm = golden(|x| eval(x, k), (lm - dm).max(lm_lo), (lm + dm).min(lm_hi));
+        if !jitter_known {
+            k = golden(|x| eval(lm, x), (k - dk).max(0.0), (k + dk).min(k_hi));
+        }
+        dm *= 0.5;
+        dk *= 0.5;
+    }
+    let m = lm.exp().max(floor);
+    let p = NoiseParameters {
+        release_jitter: k * at,
+        isotropic: m,
+    };
+    // Standard errors from the likelihood's curvature in (σ_t, σ_m).
+    let f = |kk: f64, mm: f64| nll(kk.max(0.0), mm.max(1e-6), e, jitter, factors);
+    let curvature = |h: f64, dir: [f64; 2]| {
+        let g = |s: f64| f(k + s * h * dir[0], m + s * h * dir[1]);
+        (g(1.0) - 2.0 * g(0.0) + g(-1.0)) / (h * h)
+    };
+    let se = |c: f64| {
+        if c > 0.0 {
+            1.0 / c.sqrt()
+        } else {
+            f64::INFINITY
+        }
+    };
+    let se_t = if jitter_known {
+        0.0
+    } else {
+        at * se(curvature(1e-3 + 1e-3 * k, [1.0, 0.0]))
+    };
+    let se_m = se(curvature(1e-3 * m, [0.0, 1.0]));
+    (p, [se_t, se_m])
+}
+
+/// The minimum of a unimodal `f` on `[a, b]` by golden-section search.
+fn golden(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+    let r = 0.5 * (5.0_f64.sqrt() - 1.0);
+    let mut c = b - r * (b - a);
+    let mut d = a + r * (b - a);
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..40 {
+        if fc < fd {
+            b = d;
+            (d, fd) = (c, fc);
+            c = b - r * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            (c, fc) = (d, fd);
+            d = a + r * (b - a);
+            fd = f(d);
+        }
+    }
+    0.5 * (a + b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, StandardNormal};
+
+    #[test]
+    fn the_whitener_is_the_inverse_square_root_of_the_covariance() {
+        let j = [[4e-4, -1.5e-4], [-1.5e-4, 2e-4]];
+        let m = 0.01;
+        let w = whitener(&j, m);
+        let sigma = |i: usize, k: usize| j[i][k] + if i == k { m * m } else { 0.0 };
+        for i in 0..2 {
+            for l in 0..2 {
+                let mut v = 0.0;
+                for a in 0..2 {
+                    for b in 0..2 {
+                        v += w[i][a] * sigma(a, b) * w[l][b];
+                    }
+                }
+                assert_relative_eq!(v, if i == l { 1.0 } else { 0.0 }, epsilon = 1e-12);
+            }
+        }
+        assert_relative_eq!(variance(&j, m), 6e-4 + 2e-4, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn maximum_likelihood_recovers_the_noise_of_simulated_residuals() {
+        // 400 throws whose jitter spreads vary tenfold, σ_t = 14 ms, σ_m = 2 cm.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let (mut e, mut j) = (Vec::new(), Vec::new());
+        for k in 0..400 {
+            let a = 0.3 * (k % 10 + 1) as f64;
+            let s = [a, 0.3 * a];
+            let z: [f64; 3] = std::array::from_fn(|_| StandardNormal.sample(&mut rng));
+            e.push([
+                0.02 * z[0] + 0.014 * s[0] * z[2],
+                0.02 * z[1] + 0.014 * s[1] * z[2],
+            ]);
+            // The jitter covariance at σ_t = 10 ms: the estimate scales it.
+            j.push([
+                [1e-4 * s[0] * s[0], 1e-4 * s[0] * s[1]],
+                [1e-4 * s[0] * s[1], 1e-4 * s[1] * s[1]],
+            ]);
+        }
+        let ones = vec![1.0; e.len()];
+        let (p, se) = estimate(&e, &j, 0.01, &ones, false, 1e-3);
+        assert!(
+            (p.release_jitter - 0.014).abs() < 3.0 * se[0],
+            "{p:?} ± {se:?}"
+        );
+        assert!((p.isotropic - 0.02).abs() < 3.0 * se[1], "{p:?} ± {se:?}");
+        assert!(se[0] < 0.003 && se[1] < 0.002, "{se:?}");
+        // With the jitter known, only the isotropic part is estimated, never below its floor.
+        let (q, _) = estimate(&e, &j, 0.014, &ones, true, 0.05);
+        assert_eq!(q.release_jitter, 0.014);
+        assert!(q.isotropic >= 0.05 && q.isotropic - 0.05 < 1e-9, "{q:?}");
+    }
+}

@@ -1,0 +1,254 @@
+//! Where along the chain the gap lies, from what an instrumented lab also logs (log version 2):
+//! encoder traces show the tracking stage, release observations the release, and the landing
+//! flown from an observed release what happens after it. They also tell confounded effects apart.
+
+use std::collections::BTreeMap;
+
+use ballistic_fwd::{Effect, Effects, ForwardModel, Stage, TrackingLag};
+use bezier_traj::JointMotion;
+use serde::{Deserialize, Serialize};
+use throw_planner::ThrowLog;
+
+use super::NoisePrior;
+use crate::error::Error;
+
+/// The tracking stage, from encoder traces.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrackingGap {
+    /// Throws with a trace.
+    pub throws: usize,
+    /// RMS of encoder − command over the traced motion, per active joint [rad or m].
+    pub rms: BTreeMap<String, f64>,
+    /// The first-order lag that best explains the traces \[s\], and its 95 % interval.
+    pub lag: f64,
+    /// The 95 % interval of `lag` \[s\].
+    pub lag_interval: [f64; 2],
+    /// RMS of encoder − command with that lag: what the lag leaves [rad or m].
+    pub rms_with_lag: f64,
+}
+
+/// The release stage, from release observations.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ReleaseGap {
+    /// Throws with an observed release.
+    pub throws: usize,
+    /// Mean of observed minus planned release time \[s\] (a late opening), with its standard
+    /// error.
+    pub time_offset: [f64; 2],
+    /// The release times' spread about that mean: the hand's jitter as observed \[s\].
+    pub time_spread: f64,
+    /// RMS of observed − predicted release position \[m\] and velocity \[m/s\].
+    pub state_rms: [f64; 2],
+    /// RMS of the measured landing − the landing of the observed release flown by the model
+    /// \[m\]: the gap after the release (flight, measurement).
+    pub after_release_rms: f64,
+    /// What the observation noise and the measurement alone would leave of it \[m\].
+    pub after_release_floor: f64,
+}
+
+/// Where along the chain the gap lies, by what was observed.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ChainGap {
+    /// From encoder traces, if the log has any.
+    pub tracking: Option<TrackingGap>,
+    /// From release observations, if the log has any.
+    pub release: Option<ReleaseGap>,
+}
+
+impl ChainGap {
+    /// Whether the observations support an effect of `stage` named `name`: `None` when they
+    /// cannot tell.
+    pub(crate) fn supports(&self, name: &str, stage: Stage) -> Option<bool> {
+        match stage {
+            Stage::Tracking => self.tracking.as_ref().map(|t| t.lag_interval[0] > 0.0),
+            Stage::Release if name == "release_delay" => self.release.as_ref().map(|r| {
+                r.time_offset[0].abs() > 3.0 * r.time_offset[1] && r.time_offset[0].abs() > 1e-3
+            }),
+            Stage::Flight | Stage::Measuring => self
+                .release
+                .as_ref()
+                .map(|r| r.after_release_rms > 1.5 * r.after_release_floor),
+            _ => None,
+        }
+    }
+}
+
+/// Samples taken from each trace for the lag fit.
+const SAMPLES_PER_TRACE: usize = 24;
+/// Traces used for the lag fit (the first ones).
+const TRACES: usize = 12;
+
+/// The chain's gaps from the log's observations (none when it has none), with the noise of the
+/// landing measurement and of the release observations.
+pub(crate) fn chain_gap(
+    model: &ForwardModel,
+    log: &ThrowLog,
+    noise: &NoisePrior,
+) -> Result<ChainGap, Error> {
+    Ok(ChainGap {
+        tracking: tracking_gap(model, log)?,
+        release: release_gap(model, log, noise)?,
+    })
+}
+
+fn tracking_gap(model: &ForwardModel, log: &ThrowLog) -> Result<Option<TrackingGap>, Error> {
+    /// (prepared throw, time, [(joint index, encoder reading)]).
+    type Sample = (usize, f64, Vec<(usize, f64)>);
+    let traced: Vec<_> = log
+        .entries()
+        .iter()
+        .filter_map(|e| e.encoders.as_ref().map(|t| (e, t)))
+        .collect();
+    if traced.is_empty() {
+        return Ok(None);
+    }
+    let chain: Vec<&str> = model.model().joints().iter().map(|j| j.name()).collect();
+    let mut data = model.make_data();
+    // The samples: (prepared throw, time, [(joint index, encoder reading)]), active joints only.
+    let mut samples: Vec<Sample> = Vec::new();
+    let mut sums: BTreeMap<String, (f64, usize)> = BTreeMap::new();
+    let mut prepared = Vec::new();
+    for (e, trace) in traced.iter().take(TRACES) {
+        let p = model.prepare(&mut data, &e.configuration)?;
+        let columns: Vec<Option<usize>> = chain
+            .iter()
+            .map(|name| trace.joint_names.iter().position(|n| n == name))
+            .collect();
+        let step = (trace.time.len() / SAMPLES_PER_TRACE).max(1);
+        for k in (0..trace.time.len()).step_by(step) {
+            let t = trace.time[k];
+            let mut readings = Vec::new();
+            for (j, m) in p.motions().iter().enumerate() {
+                let (JointMotion::Curve(c), Some(col)) = (m, columns[j]) else {
+                    continue;
+                };
+                let enc = trace.positions_at(k)[col];
+                let d = enc - c.state_at(t).q;
+                let entry = sums.entry(chain[j].to_string()).or_insert((0.0, 0));
+                entry.0 += d * d;
+                entry.1 += 1;
+                readings.push((j, enc));
+            }
+            if !readings.is_empty() {
+                samples.push((prepared.len(), t, readings));
+            }
+        }
+        prepared.push(p);
+    }
+    if samples.is_empty() {
+        return Ok(None);
+    }
+    let lag = |tau: f64| -> Result<Effects, Error> {
+        Ok(Effects::new(
+            model.model(),
+            vec![Effect::TrackingLag(TrackingLag {
+                tau,
+                joints: BTreeMap::new(),
+                delay: 0.0,
+            })],
+        )?)
+    };
+    let n = model.model().dof();
+    let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
+    let mut sse = |tau: f64| -> Result<f64, Error> {
+        let fx = lag(tau)?;
+        let mut s = 0.0;
+        for (p, t, readings) in &samples {
+            model.executed_joints(&prepared[*p], &fx, *t, &mut q, &mut qd)?;
+            s += readings
+                .iter()
+                .map(|&(j, enc)| (q[j] - enc).powi(2))
+                .sum::<f64>();
+        }
+        Ok(s)
+    };
+    // Golden section on τ ∈ [0, 0.2].
+    let (mut a, mut b) = (0.0_f64, 0.2_f64);
+    let r = 0.5 * (5.0_f64.sqrt() - 1.0);
+    let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
+    let (mut fc, mut fd) = (sse(c)?, sse(d)?);
+    for _ in 0..30 {
+        if fc < fd {
+            b = d;
+            (d, fd) = (c, fc);
+            c = b - r * (b - a);
+            fc = sse(c)?;
+        } else {
+            a = c;
+            (c, fc) = (d, fd);
+            d = a + r * (b - a);
+            fd = sse(d)?;
+        }
+    }
+    let tau = 0.5 * (a + b);
+    let m = samples.iter().map(|s| s.2.len()).sum::<usize>() as f64;
+    let s0 = sse(tau)?;
+    // Interval from the curvature of the sum of squares (σ² from the residual).
+    let h = 1e-3_f64.max(0.05 * tau);
+    let curvature = (sse(tau + h)? - 2.0 * s0 + sse((tau - h).max(0.0))?) / (h * h);
+    let sigma2 = s0 / (m - 1.0).max(1.0);
+    let se = if curvature > 0.0 {
+        (2.0 * sigma2 / curvature).sqrt()
+    } else {
+        f64::INFINITY
+    };
+    Ok(Some(TrackingGap {
+        throws: traced.len(),
+        rms: sums
+            .into_iter()
+            .map(|(k, (s, c))| (k, (s / c as f64).sqrt()))
+            .collect(),
+        lag: tau,
+        lag_interval: [(tau - 1.96 * se).max(0.0), tau + 1.96 * se],
+        rms_with_lag: (s0 / m).sqrt(),
+    }))
+}
+
+fn release_gap(
+    model: &ForwardModel,
+    log: &ThrowLog,
+    noise: &NoisePrior,
+) -> Result<Option<ReleaseGap>, Error> {
+    let observed: Vec<_> = log
+        .entries()
+        .iter()
+        .filter_map(|e| e.release.as_ref().map(|r| (e, r)))
+        .collect();
+    if observed.len() < 3 {
+        return Ok(None);
+    }
+    let mut data = model.make_data();
+    let (mut dt, mut dp, mut dv, mut after) = (Vec::new(), 0.0, 0.0, 0.0);
+    let mut floor = 0.0;
+    for (e, r) in &observed {
+        let pred = model.predict_with(&mut data, &e.configuration)?;
+        dt.push(r.time - pred.release.planned_time);
+        let d2 = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>();
+        dp += d2(r.position, pred.release.position);
+        dv += d2(r.velocity, pred.release.velocity);
+        // The observed release, flown by the model (with the hand's spin).
+        let mut state = pred.release;
+        state.time = r.time;
+        state.position = r.position;
+        state.velocity = r.velocity;
+        let flown = model.fly(model.effects(), &state)?;
+        after += (flown.landing[0] - e.measured_landing[0]).powi(2)
+            + (flown.landing[1] - e.measured_landing[1]).powi(2);
+        // The observation's velocity error moves the landing by it times the flight time, its
+        // position error by itself; the measurement adds its own.
+        floor += 2.0 * noise.measurement_noise.powi(2)
+            + 2.0 * (noise.release_velocity_noise * flown.flight.time).powi(2)
+            + 2.0 * noise.release_position_noise.powi(2);
+    }
+    let n = observed.len() as f64;
+    let mean = dt.iter().sum::<f64>() / n;
+    let spread = (dt.iter().map(|t| (t - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    Ok(Some(ReleaseGap {
+        throws: observed.len(),
+        time_offset: [mean, spread / n.sqrt()],
+        time_spread: spread,
+        state_rms: [(dp / n).sqrt(), (dv / n).sqrt()],
+        after_release_rms: (after / n).sqrt(),
+        after_release_floor: (floor / n).sqrt(),
+    }))
+}

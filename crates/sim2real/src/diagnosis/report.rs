@@ -1,0 +1,220 @@
+//! The diagnosis in words: advice, and the text report for people.
+
+use super::{Diagnosis, NoiseSource, Verdict};
+
+/// What to do next.
+pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
+    let mut out = Vec::new();
+    match d.verdict {
+        Verdict::Identified => {
+            if let Some(e) = d.effects.first() {
+                out.push(format!(
+                    "Add the effect {} with the fitted parameters to the forward model (the \
+                     diagnosis's `fitted` list is in the format of ForwardModelConfig::effects): \
+                     held-out error {:.3} m instead of {:.3} m.",
+                    e.name, e.held_out_rms, d.baseline_held_out_rms
+                ));
+            }
+        }
+        Verdict::Confounded => {
+            let observed = d.chain.tracking.is_some() || d.chain.release.is_some();
+            out.push(format!(
+                "{} explain the log equally well. Either will predict throws like these; to know \
+                 which is real, record: {}{}.",
+                d.confounded_with.join(" and "),
+                d.separating_observations.join("; "),
+                if observed {
+                    " (the observations in this log did not settle it: log more of them)"
+                } else {
+                    ""
+                }
+            ));
+        }
+        Verdict::None => out.push(
+            "The paper's model is at the noise floor: no effect improves it on held-out throws. \
+             A correction would only fit noise."
+                .to_string(),
+        ),
+        Verdict::Unexplained => {
+            out.push(
+                "No catalogue effect brings the residual down to the noise floor. Look at the \
+                 residual's dependence on the workspace (below) for a cause outside the model \
+                 (wind, a compliant base, an unmodelled joint), and log encoder traces and \
+                 release observations."
+                    .to_string(),
+            );
+        }
+    }
+    if d.gap.noise_floor.source != NoiseSource::Repeats && repeat_groups == 0 {
+        out.push(
+            "Repeat a few plans 3-5 times each: the scatter of repeated throws measures the noise \
+             floor directly instead of assuming it."
+                .to_string(),
+        );
+    }
+    if d.gap.throws < 30 {
+        out.push(format!(
+            "{} throws is few: effects with similar signatures separate better with 40 or more, \
+             spread over the operating range.",
+            d.gap.throws
+        ));
+    }
+    out
+}
+
+/// The report for a person who has never seen the code.
+pub fn text(d: &Diagnosis) -> String {
+    let mut s = String::new();
+    let g = &d.gap;
+    let nf = &g.noise_floor;
+    let source = match nf.source {
+        NoiseSource::Repeats => "measured from repeated throws",
+        NoiseSource::Configured => "from the configured hand jitter and measurement noise",
+        NoiseSource::BestModel => "estimated from what the best model leaves",
+    };
+    s += &format!(
+        "THE GAP ({} throws)\n  The model misses by {:.3} m RMS; on average the ball lands ({:+.3}, \
+         {:+.3}) m from where it predicts,\n  scattered {:.3} m along {:.0}° and {:.3} m across.\n  \
+         Noise alone would leave {:.3} m{} ({source}: {:.1} ms hand jitter, {:.1} cm isotropic).\n",
+        g.throws,
+        g.rms,
+        g.mean[0],
+        g.mean[1],
+        g.spread[0],
+        g.spread_direction.to_degrees(),
+        g.spread[1],
+        nf.rms,
+        if nf.uncertainty > 0.0 {
+            format!(" ± {:.3}", nf.uncertainty)
+        } else {
+            String::new()
+        },
+        1e3 * nf.parameters.release_jitter,
+        1e2 * nf.parameters.isotropic,
+    );
+    s += "\nWHERE IN THE WORKSPACE (slope of the residual per unit of each feature, correlation)\n";
+    for w in &g.workspace {
+        s += &format!(
+            "  {:<18} {:>7.3}..{:<7.3} {:<4} x: {:+.3} m/{} (r {:+.2})   y: {:+.3} m/{} (r {:+.2})\n",
+            w.feature,
+            w.span[0],
+            w.span[1],
+            w.unit,
+            w.slope[0],
+            w.unit,
+            w.correlation[0],
+            w.slope[1],
+            w.unit,
+            w.correlation[1]
+        );
+    }
+    if d.chain.tracking.is_some() || d.chain.release.is_some() {
+        s += "\nWHERE ALONG THE CHAIN (from what the log observed)\n";
+        if let Some(t) = &d.chain.tracking {
+            let worst = t
+                .rms
+                .iter()
+                .max_by(|a, b| a.1.total_cmp(b.1))
+                .map_or(String::new(), |(j, v)| format!("{j} {:.4} rad", v));
+            s += &format!(
+                "  tracking ({} encoder traces): the joints miss their command by up to {worst} \
+                 RMS; a first-order lag of {:.1} ms [{:.1}, {:.1}] explains the traces down to {:.4} rad\n",
+                t.throws,
+                1e3 * t.lag,
+                1e3 * t.lag_interval[0],
+                1e3 * t.lag_interval[1],
+                t.rms_with_lag
+            );
+        }
+        if let Some(r) = &d.chain.release {
+            s += &format!(
+                "  release ({} observed): the ball leaves {:+.1} ± {:.1} ms after the planned \
+                 instant (scatter {:.1} ms), {:.3} m and {:.3} m/s from the model's release state\n  \
+                 after the release: the landing flown from the observed release misses the \
+                 measured one by {:.3} m RMS (observation and measurement noise alone: {:.3} m)\n",
+                r.throws,
+                1e3 * r.time_offset[0],
+                1e3 * r.time_offset[1],
+                1e3 * r.time_spread,
+                r.state_rms[0],
+                r.state_rms[1],
+                r.after_release_rms,
+                r.after_release_floor
+            );
+        }
+    }
+    s += "\nWHICH EFFECT (each added to the model and fitted; held-out error, best first)\n";
+    for (k, e) in d.effects.iter().take(8).enumerate() {
+        let params: Vec<String> = e
+            .parameters
+            .iter()
+            .map(|(name, v)| {
+                let i = e.interval.get(name).copied().unwrap_or([f64::NAN; 2]);
+                let unit = e.units.get(name).map_or("", String::as_str);
+                format!("{name} = {v:.4} {unit} [{:.4}, {:.4}]", i[0], i[1])
+            })
+            .collect();
+        s += &format!(
+            "  {}. {:<26} {}: held-out {:.3} m (score {:.1}), moves landings {:.3} m\n     {}\n",
+            k + 1,
+            e.name,
+            e.stage,
+            e.held_out_rms,
+            e.score,
+            e.landing_shift_rms,
+            params.join(", ")
+        );
+    }
+    s += &format!(
+        "\nVERDICT: {}\n",
+        match d.verdict {
+            Verdict::Identified => format!(
+                "identified — {}",
+                d.effects.first().map_or("?", |e| e.name.as_str())
+            ),
+            Verdict::Confounded => format!(
+                "confounded — {} explain the log equally well",
+                d.confounded_with.join(", ")
+            ),
+            Verdict::None => "none — the model is already at the noise floor".to_string(),
+            Verdict::Unexplained => {
+                let [with, without] =
+                    [d.structure.black_box_chi2[1], d.structure.black_box_chi2[0]];
+                let structure = if with < without {
+                    format!(
+                        "a linear model of the throws' features lowers its held-out χ² from \
+                         {without:.0} to {with:.0}: the residual keeps a structure in the workspace"
+                    )
+                } else {
+                    "a linear model of the throws' features finds no further structure".to_string()
+                };
+                format!(
+                    "unexplained — the best ({}) leaves χ² {:.0} where noise would leave {:.0} \
+                     ({:+.1} σ); {structure}",
+                    d.effects.first().map_or("?", |e| e.name.as_str()),
+                    d.structure.chi2_vs_floor[0],
+                    d.structure.chi2_vs_floor[1],
+                    d.structure.excess_sigmas,
+                )
+            }
+        }
+    );
+    s += &format!(
+        "\nHOW FAR IT SHRINKS ({}): the model {:.3} m → with the effect {:.3} m → plus a residual \
+         correction {:.3} m (noise floor {:.3} m)\n",
+        if d.tested_on_separate_log {
+            "on the test log"
+        } else {
+            "leave-one-out"
+        },
+        d.baseline_held_out_rms,
+        d.with_effect_held_out_rms,
+        d.with_correction_held_out_rms,
+        d.noise_floor
+    );
+    s += "\nWHAT TO DO NEXT\n";
+    for a in &d.advice {
+        s += &format!("  - {a}\n");
+    }
+    s
+}

@@ -1,0 +1,61 @@
+//! Exploration throws: configurations spread over the operating range around a planner's source
+//! configuration, without planning — the quick way to a training or test log.
+
+use ballistic_fwd::{ParameterKind, ThrowConfiguration};
+use rand::Rng;
+use throw_planner::Planner;
+
+use crate::error::Error;
+
+/// How far exploration moves each kind of parameter from the source: aiming angles by up to
+/// ±0.6 rad, active joints' end positions by ±0.35 rad and durations by ±25 %.
+const AIM: f64 = 0.6;
+const END: f64 = 0.35;
+const DURATION: f64 = 0.25;
+
+/// `n` throw configurations of the planner's family, each drawn around its source (aiming
+/// angles, end positions and durations uniformly within fixed spans, the rest as in the source)
+/// and kept when it is feasible (zero Eq. 10 penalty) and the planner's model predicts a landing
+/// inside the operating range: a spread of throws like the paper's training throws (§7.3), with
+/// no CMA-ES. Fails when fewer than `n` are found in `1000 n` draws.
+pub fn explore<R: Rng + ?Sized>(
+    planner: &Planner,
+    n: usize,
+    rng: &mut R,
+) -> Result<Vec<ThrowConfiguration>, Error> {
+    let enc = planner.encoding();
+    let source = enc.encode(planner.source())?;
+    let params = enc.parameters();
+    let range = planner.config().range;
+    let mut scratch = planner.make_scratch();
+    let mut out = Vec::with_capacity(n);
+    let mut x = source.clone();
+    for _ in 0..1000 * n.max(1) {
+        if out.len() == n {
+            break;
+        }
+        for (k, p) in params.iter().enumerate() {
+            let u: f64 = 2.0 * rng.random::<f64>() - 1.0;
+            let v = source[k];
+            x[k] = match p.kind {
+                ParameterKind::AimAngle => v + AIM * u,
+                ParameterKind::Position if p.name.ends_with(".end") => v + END * u,
+                ParameterKind::Duration => v * (1.0 + DURATION * u),
+                _ => v,
+            };
+        }
+        let score = planner.objective(&mut scratch, [0.0, 0.0], &x)?;
+        let l = score.landing;
+        if score.penalty == 0.0 && l[0].is_finite() && range.contains(l[0], l[1]) {
+            out.push(enc.decode(&x)?);
+        }
+    }
+    if out.len() < n {
+        return Err(Error::InvalidSetting {
+            what: "exploration throws found",
+            value: out.len() as f64,
+            reason: "too few feasible throws land in the operating range around the source",
+        });
+    }
+    Ok(out)
+}

@@ -1,0 +1,175 @@
+//! Checking the diagnosis on withheld-effect data: logs of a virtual robot whose truth the
+//! diagnosis is not told, and whether it names the truth.
+
+use ballistic_fwd::{ForwardData, ForwardModel, ForwardModelConfig, ThrowConfiguration};
+use kinematics::Model;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use throw_planner::{Planner, PlannerConfig, ThrowLog};
+
+use crate::campaign::{CampaignConfig, throw_configurations};
+
+use crate::diagnosis::{Diagnosis, DiagnosisConfig, Verdict, diagnose};
+use crate::error::Error;
+use crate::explore::explore;
+use crate::preset::Preset;
+use crate::robot::VirtualRobot;
+
+/// One diagnosis of one virtual robot's logs, scored against its truth.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StudyCase {
+    /// The preset (the truth).
+    pub preset: String,
+    /// The truth's catalogue effects (empty for the paper's model and for effects outside the
+    /// catalogue).
+    pub truth: Vec<String>,
+    /// Whether the truth has effects outside the catalogue.
+    pub hidden: bool,
+    /// Training throws.
+    pub throws: usize,
+    /// The seed.
+    pub seed: u64,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// The names the verdict gives: the identified effect, or the confounded set.
+    pub named: Vec<String>,
+    /// Whether that is right: the truth identified or in a confounded set of at most two; `none`
+    /// for no effect; `unexplained` for an effect outside the catalogue.
+    pub correct: bool,
+    /// The named truth's size (RMS landing shift) over the true effect's, when named.
+    pub size_ratio: Option<f64>,
+    /// Held-out RMS of the paper's model, with the diagnosed effect, and the noise floor \[m\].
+    pub held_out: [f64; 3],
+}
+
+/// RMS over `configs` of how far the truth's catalogue effects move the landing from the paper's
+/// model's.
+fn true_shift(
+    truth: &ForwardModel,
+    paper: &ForwardModel,
+    configs: &[ThrowConfiguration],
+) -> Result<f64, Error> {
+    let (mut a, mut b): (ForwardData, ForwardData) = (truth.make_data(), paper.make_data());
+    let mut sum = 0.0;
+    for c in configs {
+        let t = truth.predict_with(&mut a, c)?.landing;
+        let p = paper.predict_with(&mut b, c)?.landing;
+        sum += (t[0] - p[0]).powi(2) + (t[1] - p[1]).powi(2);
+    }
+    Ok((sum / configs.len() as f64).sqrt())
+}
+
+/// The logs of a study case.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StudySetup {
+    /// Training throws.
+    pub throws: usize,
+    /// Test throws (0: no test log; the diagnosis validates by leave-one-out).
+    pub test_throws: usize,
+    /// The seed of the exploration throws and the robot's noise.
+    pub seed: u64,
+    /// Log the release observations and 500 Hz encoder traces (log version 2).
+    pub observe: bool,
+}
+
+/// Diagnoses logs of `setup.throws` training and `setup.test_throws` test throws (exploration
+/// throws around `source`) of the virtual robot `preset`, and scores the verdict against its
+/// truth.
+pub fn study_case(
+    model: &Model,
+    source: &ThrowConfiguration,
+    preset: &str,
+    setup: &StudySetup,
+    config: &DiagnosisConfig,
+) -> Result<(StudyCase, Diagnosis), Error> {
+    let p = Preset::named(preset, source)?;
+    let mut robot = VirtualRobot::new(
+        model.clone(),
+        ForwardModelConfig::default(),
+        p.truth.clone(),
+    )?;
+    if setup.observe {
+        robot = robot.with_encoder_trace(500.0)?;
+    }
+    let planner = Planner::new(
+        model.clone(),
+        ForwardModelConfig::default(),
+        source.clone(),
+        PlannerConfig::default(),
+    )?;
+    let mut rng = ChaCha8Rng::seed_from_u64(setup.seed);
+    let configs = explore(&planner, setup.throws + setup.test_throws, &mut rng)?;
+    let (train_c, test_c) = configs.split_at(setup.throws);
+    let campaign = CampaignConfig {
+        log_release: setup.observe,
+        log_encoders: setup.observe,
+        ..CampaignConfig::default()
+    };
+    let mut train = ThrowLog::new();
+    throw_configurations(&planner, &robot, train_c, &campaign, &mut train, &mut rng)?;
+    let test = if test_c.is_empty() {
+        None
+    } else {
+        let mut test = ThrowLog::new();
+        throw_configurations(&planner, &robot, test_c, &campaign, &mut test, &mut rng)?;
+        Some(test)
+    };
+    let paper = planner.forward_model();
+    let d = diagnose(&train, test.as_ref(), paper, config)?;
+    let truth: Vec<String> = p
+        .truth
+        .effects
+        .iter()
+        .map(|e| e.name().to_string())
+        .collect();
+    let hidden = !p.truth.hidden.is_empty();
+    let named: Vec<String> = match d.verdict {
+        Verdict::Identified => d
+            .effects
+            .first()
+            .map(|e| e.effects.clone())
+            .unwrap_or_default(),
+        Verdict::Confounded => d.confounded_with.clone(),
+        _ => Vec::new(),
+    };
+    let correct = if hidden {
+        d.verdict == Verdict::Unexplained
+    } else if truth.is_empty() {
+        d.verdict == Verdict::None
+    } else {
+        match d.verdict {
+            Verdict::Identified => named == truth,
+            Verdict::Confounded => {
+                named.len() <= 2 && truth.len() == 1 && named.contains(&truth[0])
+            }
+            _ => false,
+        }
+    };
+    let size_ratio = if correct && !truth.is_empty() {
+        let want = true_shift(robot.forward_model(), paper, train_c)?;
+        d.effects
+            .iter()
+            .find(|e| e.effects == truth)
+            .map(|e| e.landing_shift_rms / want)
+    } else {
+        None
+    };
+    let case = StudyCase {
+        preset: preset.to_string(),
+        truth,
+        hidden,
+        throws: setup.throws,
+        seed: setup.seed,
+        verdict: d.verdict,
+        named,
+        correct,
+        size_ratio,
+        held_out: [
+            d.baseline_held_out_rms,
+            d.with_effect_held_out_rms,
+            d.noise_floor,
+        ],
+    };
+    Ok((case, d))
+}

@@ -1,0 +1,220 @@
+//! `diagnose`: what makes a robot miss — the sim-to-real gap of a throw log, where it lies, which
+//! effect causes it and how far it shrinks once that effect is added.
+//!
+//! ```text
+//! cargo run --release --example diagnose -- TRAIN.jsonl [--test TEST.jsonl]
+//!     [--urdf FILE --base LINK --tip LINK --tool X,Y,Z] [--source CONFIG.json]
+//!     [--config DIAGNOSIS.json] [--json] [--plots DIR]
+//! cargo run --release --example diagnose -- --virtual PRESET [--throws N] [--test-throws N]
+//!     [--observe] [--seed N] [--save-logs DIR] [--json] [--plots DIR]
+//! ```
+//!
+//! Reads a throw log (`docs/throw-log.md`) of the robot — by default the shipped one
+//! (`robots/throwbot.urdf`, chain `base_link` → `r_hand`, tool frame at the ball) — re-predicts
+//! every throw with the paper's model and fits every effect of the catalogue to it
+//! (`docs/effects.md`); prints the report (`docs/diagnosis.md`). With `--virtual PRESET` it first
+//! throws `--throws` (default 40) exploration throws with a virtual robot whose truth is the
+//! preset (`sim2real::PRESET_NAMES`), and `--test-throws` (default 0) more for a test log, and
+//! says at the end what the truth was; with `--observe` its log also holds what an instrumented
+//! lab records (encoder traces at 500 Hz, release observations); `--save-logs DIR` writes the
+//! logs there (`train.jsonl`, `test.jsonl`), to diagnose again as a file. `--config` reads a
+//! `sim2real::DiagnosisConfig` (JSON; e.g. `{"noise": {"release_jitter": 0.005}}` for a hand
+//! that opens to within 5 ms).
+//!
+//! With `--json` it prints the `Diagnosis` as one JSON object instead, whose first fields are
+//! `verdict`, `effects` (ranked: each with `name`, `stage`, `parameters`, `interval`, `units`,
+//! `held_out_rms`, …), `confounded_with`, `separating_observations`, `noise_floor`,
+//! `baseline_held_out_rms`, `with_effect_held_out_rms`, `with_correction_held_out_rms`
+//! (SI units; `docs/diagnosis.md`). `--plots DIR` writes `residual_map.svg`, `candidates.svg` and `landings.svg`.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use ballistic_fwd::{ForwardModel, ForwardModelConfig, ThrowConfiguration};
+use kinematics::{Pose, Urdf};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use sim2real::{
+    CampaignConfig, DiagnosisConfig, Preset, VirtualRobot, diagnose, explore, report_text,
+    throw_configurations,
+};
+use throw_planner::{Planner, PlannerConfig, ThrowLog};
+
+struct Args {
+    train: Option<PathBuf>,
+    test: Option<PathBuf>,
+    urdf: PathBuf,
+    base: String,
+    tip: String,
+    tool: [f64; 3],
+    source: PathBuf,
+    config: Option<PathBuf>,
+    json: bool,
+    plots: Option<PathBuf>,
+    virtual_preset: Option<String>,
+    throws: usize,
+    test_throws: usize,
+    observe: bool,
+    seed: u64,
+    save_logs: Option<PathBuf>,
+}
+
+fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
+    let mut a = Args {
+        train: None,
+        test: None,
+        urdf: root.join("robots/throwbot.urdf"),
+        base: "base_link".into(),
+        tip: "r_hand".into(),
+        tool: [0.045, 0.0, -0.07],
+        source: root.join("robots/throwbot_source.json"),
+        config: None,
+        json: false,
+        plots: None,
+        virtual_preset: None,
+        throws: 40,
+        test_throws: 0,
+        observe: false,
+        seed: 1,
+        save_logs: None,
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(flag) = it.next() {
+        let mut value = || it.next().with_context(|| format!("{flag} needs a value"));
+        match flag.as_str() {
+            "--test" => a.test = Some(value()?.into()),
+            "--urdf" => a.urdf = value()?.into(),
+            "--base" => a.base = value()?,
+            "--tip" => a.tip = value()?,
+            "--tool" => {
+                let v: Vec<f64> = value()?
+                    .split(',')
+                    .map(str::parse)
+                    .collect::<Result<_, _>>()
+                    .context("--tool takes X,Y,Z in m")?;
+                let [x, y, z] = v[..] else {
+                    bail!("--tool takes 3 numbers")
+                };
+                a.tool = [x, y, z];
+            }
+            "--source" => a.source = value()?.into(),
+            "--config" => a.config = Some(value()?.into()),
+            "--json" => a.json = true,
+            "--plots" => a.plots = Some(value()?.into()),
+            "--virtual" => a.virtual_preset = Some(value()?),
+            "--throws" => a.throws = value()?.parse().context("--throws")?,
+            "--test-throws" => a.test_throws = value()?.parse().context("--test-throws")?,
+            "--seed" => a.seed = value()?.parse().context("--seed")?,
+            "--observe" => a.observe = true,
+            "--save-logs" => a.save_logs = Some(value()?.into()),
+            "-h" | "--help" => {
+                println!(
+                    "usage: diagnose TRAIN.jsonl [--test TEST.jsonl] [--urdf FILE --base LINK \
+                     --tip LINK --tool X,Y,Z] [--source CONFIG.json] [--config DIAGNOSIS.json] \
+                     [--json] [--plots DIR]\n       diagnose --virtual PRESET [--throws N] \
+                     [--test-throws N] [--observe] [--seed N] [--save-logs DIR] [--json] [--plots DIR]"
+                );
+                std::process::exit(0);
+            }
+            other if other.starts_with("--") => bail!("unknown option {other:?} (try --help)"),
+            path => a.train = Some(path.into()),
+        }
+    }
+    Ok(a)
+}
+
+fn main() -> anyhow::Result<()> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let args = parse_args(root)?;
+    let model = Urdf::from_file(&args.urdf)?
+        .chain(&args.base, &args.tip)?
+        .with_tool(Pose::from_xyz_rpy(args.tool, [0.0; 3]))?;
+    let config = match &args.config {
+        Some(p) => serde_json::from_str::<DiagnosisConfig>(
+            &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
+        )
+        .with_context(|| format!("{}: not a diagnosis configuration", p.display()))?,
+        None => DiagnosisConfig::default(),
+    };
+    let paper = ForwardModel::new(model.clone(), ForwardModelConfig::default())?;
+    let (train, test, truth) = match (&args.virtual_preset, &args.train) {
+        (Some(name), _) => {
+            let source = ThrowConfiguration::from_file(&args.source)?;
+            let preset = Preset::named(name, &source)?;
+            let mut robot = VirtualRobot::new(
+                model.clone(),
+                ForwardModelConfig::default(),
+                preset.truth.clone(),
+            )?;
+            if args.observe {
+                robot = robot.with_encoder_trace(500.0)?;
+            }
+            let planner = Planner::new(
+                model.clone(),
+                ForwardModelConfig::default(),
+                source,
+                PlannerConfig::default(),
+            )?;
+            let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
+            let configs = explore(&planner, args.throws + args.test_throws, &mut rng)?;
+            let (a, b) = configs.split_at(args.throws);
+            let campaign = CampaignConfig {
+                log_release: args.observe,
+                log_encoders: args.observe,
+                ..CampaignConfig::default()
+            };
+            let mut train = ThrowLog::new();
+            throw_configurations(&planner, &robot, a, &campaign, &mut train, &mut rng)?;
+            let test = if b.is_empty() {
+                None
+            } else {
+                let mut test = ThrowLog::new();
+                throw_configurations(&planner, &robot, b, &campaign, &mut test, &mut rng)?;
+                Some(test)
+            };
+            if let Some(dir) = &args.save_logs {
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("creating {}", dir.display()))?;
+                let logs = [("train.jsonl", Some(&train)), ("test.jsonl", test.as_ref())];
+                for (name, log) in logs {
+                    if let Some(log) = log {
+                        let path = dir.join(name);
+                        let file = std::fs::File::create(&path)
+                            .with_context(|| format!("creating {}", path.display()))?;
+                        log.write_to(std::io::BufWriter::new(file))?;
+                    }
+                }
+            }
+            (train, test, Some(preset))
+        }
+        (None, Some(path)) => {
+            let read =
+                |p: &PathBuf| ThrowLog::read(p).with_context(|| format!("reading {}", p.display()));
+            let train = read(path)?;
+            let test = args.test.as_ref().map(read).transpose()?;
+            (train, test, None)
+        }
+        (None, None) => bail!("give a throw log (or --virtual PRESET; try --help)"),
+    };
+    let clock = Instant::now();
+    let d = diagnose(&train, test.as_ref(), &paper, &config)?;
+    let seconds = clock.elapsed().as_secs_f64();
+    if args.json {
+        println!("{}", serde_json::to_string(&d)?);
+    } else {
+        print!("{}", report_text(&d));
+        println!("\n(diagnosed in {seconds:.2} s)");
+        if let Some(p) = &truth {
+            println!("the virtual robot's truth: {} — {}", p.name, p.description);
+        }
+    }
+    if let Some(dir) = &args.plots {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        for (name, svg) in sim2real::plots::diagnosis_svgs(&d)? {
+            let path = dir.join(name);
+            std::fs::write(&path, svg).with_context(|| format!("writing {}", path.display()))?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,325 @@
+//! The diagnosis on logs of the virtual robot whose truth it is not told (a small sample of the
+//! `diagnosis_quality` bench's study), its JSON interface, its report, and its typed errors.
+
+use ballistic_fwd::{ForwardModel, ForwardModelConfig};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use sim2real::{
+    CampaignConfig, Diagnosis, DiagnosisConfig, Error, MIN_THROWS, NoiseSource, Preset, StudyCase,
+    StudySetup, Verdict, VirtualRobot, diagnose, explore, report_text, study_case,
+    throw_configurations,
+};
+use throw_planner::{LogEntry, Planner, PlannerConfig, ThrowLog};
+
+use crate::ballistic::{source, throwbot};
+
+fn planner() -> Planner {
+    Planner::new(
+        throwbot(),
+        ForwardModelConfig::default(),
+        source(),
+        PlannerConfig::default(),
+    )
+    .unwrap()
+}
+
+/// A log of `n` exploration throws of the virtual robot `preset`.
+fn log(preset: &str, n: usize, seed: u64) -> ThrowLog {
+    let p = planner();
+    let truth = Preset::named(preset, &source()).unwrap().truth;
+    let robot = VirtualRobot::new(throwbot(), ForwardModelConfig::default(), truth).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let configs = explore(&p, n, &mut rng).unwrap();
+    let mut log = ThrowLog::new();
+    let campaign = CampaignConfig::default();
+    throw_configurations(&p, &robot, &configs, &campaign, &mut log, &mut rng).unwrap();
+    log
+}
+
+fn case(preset: &str, throws: usize, test_throws: usize, seed: u64) -> (StudyCase, Diagnosis) {
+    let setup = StudySetup {
+        throws,
+        test_throws,
+        seed,
+        observe: false,
+    };
+    study_case(
+        &throwbot(),
+        &source(),
+        preset,
+        &setup,
+        &DiagnosisConfig::default(),
+    )
+    .unwrap()
+}
+
+fn paper_model() -> ForwardModel {
+    ForwardModel::new(throwbot(), ForwardModelConfig::default()).unwrap()
+}
+
+#[test]
+fn the_paper_s_model_with_only_noise_is_at_the_noise_floor() {
+    let (c, d) = case("paper_noise", 40, 0, 1);
+    assert_eq!(d.verdict, Verdict::None, "{}", report_text(&d));
+    assert!(c.correct);
+    // Leave-one-out: the paper's model's held-out error is the noise floor's, give or take.
+    assert!(!d.tested_on_separate_log);
+    assert!(
+        d.baseline_held_out_rms < 1.3 * d.noise_floor,
+        "{} vs floor {}",
+        d.baseline_held_out_rms,
+        d.noise_floor
+    );
+    assert_eq!(d.gap.noise_floor.source, NoiseSource::Configured);
+}
+
+#[test]
+fn a_late_hand_is_identified_with_its_size_and_the_gap_shrinks_to_the_floor() {
+    let (c, d) = case("release_delay", 40, 50, 2);
+    assert_eq!(d.verdict, Verdict::Identified, "{}", report_text(&d));
+    assert!(c.correct);
+    let best = &d.effects[0];
+    assert_eq!(best.name, "release_delay");
+    assert_eq!(best.stage, "release");
+    // The truth is 25 ms late; the 95 % interval holds it.
+    let delay = best.parameters["release_delay.delay"];
+    let [lo, hi] = best.interval["release_delay.delay"];
+    assert!(lo < 0.025 && 0.025 < hi, "{delay} in [{lo}, {hi}]");
+    assert!((delay - 0.025).abs() < 0.005, "{delay}");
+    assert_eq!(best.units["release_delay.delay"], "s");
+    let ratio = c.size_ratio.unwrap();
+    assert!((ratio - 1.0).abs() <= 0.2, "size ratio {ratio}");
+    // Tested on the 50-throw test log: the effect takes the error down to the floor.
+    assert!(d.tested_on_separate_log);
+    assert!(
+        d.baseline_held_out_rms > 1.5 * d.noise_floor,
+        "{} vs floor {}",
+        d.baseline_held_out_rms,
+        d.noise_floor
+    );
+    assert!(
+        d.with_effect_held_out_rms <= 1.2 * d.noise_floor,
+        "{} vs floor {}",
+        d.with_effect_held_out_rms,
+        d.noise_floor
+    );
+    // The fitted effect, added to the paper's model, predicts the log as the diagnosis says.
+    let config = ForwardModelConfig {
+        effects: best.fitted.clone(),
+        ..ForwardModelConfig::default()
+    };
+    let fitted = ForwardModel::new(throwbot(), config).unwrap();
+    let train = log("release_delay", 40, 2);
+    let miss = |m: &ForwardModel| {
+        let s: f64 = train
+            .entries()
+            .iter()
+            .map(|e| {
+                let l = m.predict(&e.configuration).unwrap().landing;
+                (l[0] - e.measured_landing[0])
+                    .hypot(l[1] - e.measured_landing[1])
+                    .powi(2)
+            })
+            .sum();
+        (s / train.len() as f64).sqrt()
+    };
+    assert!(miss(&fitted) < 0.7 * miss(&paper_model()));
+}
+
+#[test]
+fn a_biased_camera_is_identified_at_the_measuring_stage() {
+    let (c, d) = case("vision_bias", 40, 0, 3);
+    assert_eq!(d.verdict, Verdict::Identified, "{}", report_text(&d));
+    assert_eq!(d.effects[0].name, "vision_bias");
+    assert_eq!(d.effects[0].stage, "measuring");
+    assert!(c.correct);
+    assert!(d.with_effect_held_out_rms < d.baseline_held_out_rms);
+}
+
+#[test]
+fn a_crosswind_is_not_given_a_catalogue_name() {
+    let (c, d) = case("wind", 40, 0, 1);
+    assert_eq!(d.verdict, Verdict::Unexplained, "{}", report_text(&d));
+    assert!(c.correct);
+    assert!(d.confounded_with.is_empty());
+    // The report says so and shows the structure.
+    let text = report_text(&d);
+    assert!(text.contains("VERDICT: unexplained"), "{text}");
+}
+
+#[test]
+fn encoder_traces_tell_a_tracking_lag_from_a_late_hand() {
+    let setup = StudySetup {
+        throws: 17,
+        test_throws: 0,
+        seed: 2,
+        observe: true,
+    };
+    let config = DiagnosisConfig::default();
+    let (c, d) = study_case(&throwbot(), &source(), "tracking_lag", &setup, &config).unwrap();
+    assert_eq!(d.verdict, Verdict::Identified, "{}", report_text(&d));
+    assert_eq!(d.effects[0].name, "tracking_lag");
+    assert!(c.correct);
+    // The traces show the lag directly: 30 ms, within a few ms.
+    let tracking = d.chain.tracking.as_ref().unwrap();
+    assert!((tracking.lag - 0.03).abs() < 0.005, "{tracking:?}");
+    // The release observations show the hand opening on time.
+    let release = d.chain.release.as_ref().unwrap();
+    assert!(release.time_offset[0].abs() < 0.01, "{release:?}");
+}
+
+#[test]
+fn the_json_interface_has_the_documented_fields_and_round_trips() {
+    let (_, d) = case("finger_slip", 17, 0, 4);
+    let text = serde_json::to_string(&d).unwrap();
+    // The documented fields come first, in this order (serde writes them in declaration order).
+    assert!(text.starts_with(r#"{"verdict":"#), "{text}");
+    let at = |k: &str| text.find(&format!(r#""{k}":"#)).unwrap();
+    let order = [
+        "verdict",
+        "effects",
+        "confounded_with",
+        "separating_observations",
+        "noise_floor",
+        "baseline_held_out_rms",
+        "with_effect_held_out_rms",
+        "with_correction_held_out_rms",
+    ];
+    assert!(order.windows(2).all(|w| at(w[0]) < at(w[1])), "{text}");
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let first = json["effects"][0].as_object().unwrap();
+    for k in ["name", "stage", "parameters", "interval", "held_out_rms"] {
+        assert!(first.contains_key(k), "{k} missing from {first:?}");
+    }
+    // Every catalogue effect was tried, each with finite figures.
+    for name in ballistic_fwd::EFFECT_NAMES {
+        let e = d.effects.iter().find(|e| e.name == *name).unwrap();
+        assert!(e.held_out_rms.is_finite() && e.score.is_finite(), "{e:?}");
+    }
+    let back: Diagnosis = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, d);
+}
+
+#[test]
+fn the_diagnosis_is_deterministic() {
+    let l = log("drag", MIN_THROWS + 2, 5);
+    let config = DiagnosisConfig::default();
+    let a = diagnose(&l, None, &paper_model(), &config).unwrap();
+    let b = diagnose(&l, None, &paper_model(), &config).unwrap();
+    assert_eq!(a, b);
+    // Few throws: the report says to log more.
+    assert!(a.advice.iter().any(|s| s.contains("few")), "{:?}", a.advice);
+}
+
+#[test]
+fn too_few_throws_say_how_many_are_needed() {
+    let l = log("paper_noise", MIN_THROWS - 1, 1);
+    let err = diagnose(&l, None, &paper_model(), &DiagnosisConfig::default()).unwrap_err();
+    assert!(
+        matches!(err, Error::TooFewThrows { got: 7, need: 8 }),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("at least 8"), "{err}");
+    let err = diagnose(
+        &ThrowLog::new(),
+        None,
+        &paper_model(),
+        &DiagnosisConfig::default(),
+    )
+    .unwrap_err();
+    assert!(matches!(err, Error::TooFewThrows { got: 0, .. }), "{err:?}");
+    // An empty test log is refused too.
+    let l = log("paper_noise", MIN_THROWS, 1);
+    let err = diagnose(
+        &l,
+        Some(&ThrowLog::new()),
+        &paper_model(),
+        &DiagnosisConfig::default(),
+    )
+    .unwrap_err();
+    assert!(matches!(err, Error::TooFewThrows { got: 0, .. }), "{err:?}");
+}
+
+#[test]
+fn a_log_of_another_robot_names_the_entry_that_does_not_fit() {
+    let l = log("paper_noise", MIN_THROWS, 1);
+    let panda = kinematics::Urdf::from_file(crate::repo("robots/panda.urdf"))
+        .unwrap()
+        .chain("panda_link0", "panda_link8")
+        .unwrap();
+    let other = ForwardModel::new(panda, ForwardModelConfig::default()).unwrap();
+    let err = diagnose(&l, None, &other, &DiagnosisConfig::default()).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Error::LogEntry {
+                log: "training log",
+                entry: 1,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    assert!(
+        err.to_string().starts_with("training log, entry 1:"),
+        "{err}"
+    );
+    // The same in the test log.
+    let mut test = ThrowLog::new();
+    let mut bad = l.entries()[0].clone();
+    let json = source()
+        .to_json()
+        .unwrap()
+        .replace("r_elbow", "no_such_joint");
+    bad.configuration = ballistic_fwd::ThrowConfiguration::from_json(&json).unwrap();
+    test.push(l.entries()[1].clone()).unwrap();
+    test.push(bad).unwrap();
+    let err = diagnose(&l, Some(&test), &paper_model(), &DiagnosisConfig::default()).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Error::LogEntry {
+                log: "test log",
+                entry: 2,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+}
+
+#[test]
+fn bad_settings_are_refused_before_any_work() {
+    let l = log("paper_noise", MIN_THROWS, 1);
+    let run = |config: DiagnosisConfig| diagnose(&l, None, &paper_model(), &config).unwrap_err();
+    let err = run(DiagnosisConfig {
+        candidates: vec!["release_delay".into(), "gremlins".into()],
+        ..DiagnosisConfig::default()
+    });
+    assert!(
+        matches!(&err, Error::UnknownEffect { name } if name == "gremlins"),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("tracking_lag"), "{err}");
+    let mut config = DiagnosisConfig::default();
+    config.noise.measurement_noise = f64::NAN;
+    assert!(matches!(run(config), Error::InvalidSetting { .. }));
+    let mut config = DiagnosisConfig::default();
+    config.noise.release_jitter = Some(-0.01);
+    assert!(matches!(run(config), Error::InvalidSetting { .. }));
+    let config = DiagnosisConfig {
+        none_margin: f64::INFINITY,
+        ..DiagnosisConfig::default()
+    };
+    assert!(matches!(run(config), Error::InvalidSetting { .. }));
+    // A configuration with unknown fields is a parse error, not a silent default.
+    assert!(serde_json::from_str::<DiagnosisConfig>(r#"{"noise": {"jitter": 0.01}}"#).is_err());
+}
+
+#[test]
+fn a_log_entry_with_a_non_finite_landing_is_refused_when_logged() {
+    let l = log("paper_noise", 1, 1);
+    let mut e: LogEntry = l.entries()[0].clone();
+    e.measured_landing = [f64::NAN, 0.0];
+    assert!(ThrowLog::new().push(e).is_err());
+}
