@@ -3,15 +3,17 @@
 //!
 //! ```text
 //! cargo run --release --example diagnose -- TRAIN.jsonl [--test TEST.jsonl]
-//!     [--urdf FILE --base LINK --tip LINK --tool X,Y,Z] [--source CONFIG.json]
-//!     [--config DIAGNOSIS.json] [--json] [--plots DIR]
+//!     [--urdf FILE --base LINK --tip LINK --tool X,Y,Z [--tool-rpy R,P,Y]] [--model MODEL.json]
+//!     [--source CONFIG.json] [--config DIAGNOSIS.json] [--json] [--plots DIR]
 //! cargo run --release --example diagnose -- --virtual PRESET [--throws N] [--test-throws N]
 //!     [--observe] [--seed N] [--save-logs DIR] [--json] [--plots DIR]
 //! ```
 //!
 //! Reads a throw log (`docs/throw-log.md`) of the robot — by default the shipped one
 //! (`robots/throwbot.urdf`, chain `base_link` → `r_hand`, tool frame at the ball) — re-predicts
-//! every throw with the paper's model and fits every effect of the catalogue to it
+//! every throw with the paper's model — or with `--model`, a `ballistic_fwd::ForwardModelConfig`
+//! (JSON: `gravity`, `bin_height`, `aperture_axis`, `search`, and `effects` you already model,
+//! which are then not tried again) — and fits every effect of the catalogue to it
 //! (`docs/effects.md`); prints the report (`docs/diagnosis.md`). With `--virtual PRESET` it first
 //! throws `--throws` (default 40) exploration throws with a virtual robot whose truth is the
 //! preset (`sim2real::PRESET_NAMES`), and `--test-throws` (default 0) more for a test log, and
@@ -48,6 +50,8 @@ struct Args {
     base: String,
     tip: String,
     tool: [f64; 3],
+    tool_rpy: [f64; 3],
+    model: Option<PathBuf>,
     source: PathBuf,
     config: Option<PathBuf>,
     json: bool,
@@ -68,6 +72,8 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
         base: "base_link".into(),
         tip: "r_hand".into(),
         tool: [0.045, 0.0, -0.07],
+        tool_rpy: [0.0; 3],
+        model: None,
         source: root.join("robots/throwbot_source.json"),
         config: None,
         json: false,
@@ -87,17 +93,9 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
             "--urdf" => a.urdf = value()?.into(),
             "--base" => a.base = value()?,
             "--tip" => a.tip = value()?,
-            "--tool" => {
-                let v: Vec<f64> = value()?
-                    .split(',')
-                    .map(str::parse)
-                    .collect::<Result<_, _>>()
-                    .context("--tool takes X,Y,Z in m")?;
-                let [x, y, z] = v[..] else {
-                    bail!("--tool takes 3 numbers")
-                };
-                a.tool = [x, y, z];
-            }
+            "--tool" => a.tool = triple(&value()?, "--tool takes X,Y,Z in m")?,
+            "--tool-rpy" => a.tool_rpy = triple(&value()?, "--tool-rpy takes R,P,Y in rad")?,
+            "--model" => a.model = Some(value()?.into()),
             "--source" => a.source = value()?.into(),
             "--config" => a.config = Some(value()?.into()),
             "--json" => a.json = true,
@@ -111,8 +109,8 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
             "-h" | "--help" => {
                 println!(
                     "usage: diagnose TRAIN.jsonl [--test TEST.jsonl] [--urdf FILE --base LINK \
-                     --tip LINK --tool X,Y,Z] [--source CONFIG.json] [--config DIAGNOSIS.json] \
-                     [--json] [--plots DIR]\n       diagnose --virtual PRESET [--throws N] \
+                     --tip LINK --tool X,Y,Z [--tool-rpy R,P,Y]] [--model MODEL.json] \
+                     [--source CONFIG.json] [--config DIAGNOSIS.json] [--json] [--plots DIR]\n       diagnose --virtual PRESET [--throws N] \
                      [--test-throws N] [--observe] [--seed N] [--save-logs DIR] [--json] [--plots DIR]"
                 );
                 std::process::exit(0);
@@ -124,12 +122,25 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
     Ok(a)
 }
 
+/// Three comma-separated numbers.
+fn triple(text: &str, what: &'static str) -> anyhow::Result<[f64; 3]> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|x| x.trim().parse())
+        .collect::<Result<_, _>>()
+        .context(what)?;
+    match v[..] {
+        [x, y, z] if v.iter().all(|x| x.is_finite()) => Ok([x, y, z]),
+        _ => bail!(what),
+    }
+}
+
 fn main() -> anyhow::Result<()> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let args = parse_args(root)?;
     let model = Urdf::from_file(&args.urdf)?
         .chain(&args.base, &args.tip)?
-        .with_tool(Pose::from_xyz_rpy(args.tool, [0.0; 3]))?;
+        .with_tool(Pose::from_xyz_rpy(args.tool, args.tool_rpy))?;
     let config = match &args.config {
         Some(p) => serde_json::from_str::<DiagnosisConfig>(
             &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
@@ -137,25 +148,28 @@ fn main() -> anyhow::Result<()> {
         .with_context(|| format!("{}: not a diagnosis configuration", p.display()))?,
         None => DiagnosisConfig::default(),
     };
-    let paper = ForwardModel::new(model.clone(), ForwardModelConfig::default())?;
+    let model_config: ForwardModelConfig = match &args.model {
+        Some(p) => serde_json::from_str(
+            &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
+        )
+        .with_context(|| format!("{}: not a forward model configuration", p.display()))?,
+        None => ForwardModelConfig::default(),
+    };
+    // The scene without the effects: what a virtual robot and its planner throw in.
+    let scene = ForwardModelConfig {
+        effects: Vec::new(),
+        ..model_config.clone()
+    };
+    let paper = ForwardModel::new(model.clone(), model_config)?;
     let (train, test, truth) = match (&args.virtual_preset, &args.train) {
         (Some(name), _) => {
             let source = ThrowConfiguration::from_file(&args.source)?;
             let preset = Preset::named(name, &source)?;
-            let mut robot = VirtualRobot::new(
-                model.clone(),
-                ForwardModelConfig::default(),
-                preset.truth.clone(),
-            )?;
+            let mut robot = VirtualRobot::new(model.clone(), scene.clone(), preset.truth.clone())?;
             if args.observe {
                 robot = robot.with_encoder_trace(500.0)?;
             }
-            let planner = Planner::new(
-                model.clone(),
-                ForwardModelConfig::default(),
-                source,
-                PlannerConfig::default(),
-            )?;
+            let planner = Planner::new(model.clone(), scene, source, PlannerConfig::default())?;
             let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
             let configs = explore(&planner, args.throws + args.test_throws, &mut rng)?;
             let (a, b) = configs.split_at(args.throws);
