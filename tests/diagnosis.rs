@@ -127,6 +127,33 @@ fn a_late_hand_is_identified_with_its_size_and_the_gap_shrinks_to_the_floor() {
 }
 
 #[test]
+fn effects_already_in_the_user_s_model_are_kept_and_not_tried_again() {
+    // The truth's lag in the user's model: the other tracking model cannot be added beside it,
+    // nor the lag again, and what is left is noise.
+    let truth = Preset::named("tracking_lag", &source()).unwrap().truth;
+    let config = ForwardModelConfig {
+        effects: truth.effects.clone(),
+        ..ForwardModelConfig::default()
+    };
+    let model = ForwardModel::new(throwbot(), config).unwrap();
+    let d = diagnose(
+        &log("tracking_lag", 30, 4),
+        None,
+        &model,
+        &DiagnosisConfig::default(),
+    )
+    .unwrap();
+    assert_eq!(d.verdict, Verdict::None, "{}", report_text(&d));
+    assert!(
+        d.effects
+            .iter()
+            .all(|e| e.stages.iter().all(|s| s.name() != "tracking")),
+        "{:?}",
+        d.effects.iter().map(|e| &e.name).collect::<Vec<_>>()
+    );
+}
+
+#[test]
 fn a_biased_camera_is_identified_at_the_measuring_stage() {
     let (c, d) = case("vision_bias", 40, 0, 3);
     assert_eq!(d.verdict, Verdict::Identified, "{}", report_text(&d));
@@ -166,6 +193,28 @@ fn encoder_traces_tell_a_tracking_lag_from_a_late_hand() {
     // The release observations show the hand opening on time.
     let release = d.chain.release.as_ref().unwrap();
     assert!(release.time_offset[0].abs() < 0.01, "{release:?}");
+}
+
+#[test]
+fn encoder_traces_rule_out_a_lag_for_a_servo() {
+    // A servo's traces overshoot where a first-order lag cannot: no candidate with a lag is left.
+    let setup = StudySetup {
+        throws: 17,
+        test_throws: 0,
+        seed: 2,
+        observe: true,
+    };
+    let config = DiagnosisConfig::default();
+    let (_, d) = study_case(&throwbot(), &source(), "servo", &setup, &config).unwrap();
+    let names: Vec<&str> = d.effects.iter().map(|e| e.name.as_str()).collect();
+    assert!(names.iter().any(|n| n.contains("servo")), "{names:?}");
+    assert!(
+        !names.iter().any(|n| n.contains("tracking_lag")),
+        "{names:?}"
+    );
+    // The lag fitted to the traces leaves far more than the encoders' noise (1e-4 rad).
+    let tracking = d.chain.tracking.as_ref().unwrap();
+    assert!(tracking.rms_with_lag > 1e-3, "{tracking:?}");
 }
 
 #[test]

@@ -10,7 +10,7 @@ use throw_planner::{Correction, LogEntry, ThrowLog};
 use super::candidates::{Candidate, candidate, separating_observation};
 use super::fit::{Fit, Problem, fit, profile_chi2, profile_terms};
 use super::noise::{Mat2, apply, estimate, floor, moments, whitener};
-use super::observations::{ChainGap, chain_gap};
+use super::observations::{ChainGap, Traces, chain_gap};
 use super::workspace::{Features, black_box_loo, dependences};
 use super::{
     CandidateResult, Diagnosis, DiagnosisConfig, Gap, MIN_THROWS, NoiseFloor, NoiseParameters,
@@ -469,11 +469,18 @@ pub fn diagnose(
     // The candidates.
     let moving = moving_joints(model, log);
     let present: Vec<&str> = model.effects().effects().iter().map(|e| e.name()).collect();
+    // A tracking model in the user's excludes the other (a joint follows one response).
+    let tracked = model
+        .effects()
+        .effects()
+        .iter()
+        .any(|e| e.stage() == Stage::Tracking);
     let singles: Vec<Candidate> = config
         .candidates
         .iter()
         .filter(|c| !present.contains(&c.as_str()))
         .filter_map(|c| candidate(c, &moving, &config.ball))
+        .filter(|c| !(tracked && c.stage == Stage::Tracking))
         .collect();
 
     // Pass 1 under the floor's noise: which effect fits best? (Not the servo: its response costs
@@ -550,6 +557,36 @@ pub fn diagnose(
     };
     if scored.iter().any(agreed) {
         scored.retain(agreed);
+    }
+    // Encoder traces also tell tracking models apart. Each tracking model is fitted to the
+    // traces (from its start and from its fit to the landings): one that cannot explain them
+    // within twice the best one's RMS (and 1e-4, an encoder's noise) is contradicted by them;
+    // one that explains them no better than a model with fewer parameters (a servo's
+    // overdamped limit is a lag) adds nothing the traces can see.
+    if let Some(traces) = Traces::from_log(model, log)? {
+        let mut family: Vec<(&'static str, f64, usize)> = Vec::new();
+        for s in scored.iter().filter(|s| s.model.parts.len() == 1) {
+            let c = &s.model.parts[0];
+            if c.stage != Stage::Tracking {
+                continue;
+            }
+            let mut starts = s.model.starts.clone();
+            starts.push(s.free_values());
+            let (effects, free, bounds) = (&s.model.effects, &s.model.free, &s.model.bounds);
+            let rms = traces.best_rms(model, effects, free, bounds, &starts)?;
+            family.push((c.name, rms, free.len()));
+        }
+        let best = family.iter().map(|f| f.1).fold(f64::INFINITY, f64::min);
+        let dropped: Vec<&str> = family
+            .iter()
+            .filter(|f| {
+                let contradicted = f.1 > 2.0 * best + 1e-4;
+                let superfluous = family.iter().any(|g| g.2 < f.2 && g.1 <= 1.1 * f.1 + 1e-6);
+                contradicted || superfluous
+            })
+            .map(|f| f.0)
+            .collect();
+        scored.retain(|s| !s.model.parts.iter().any(|c| dropped.contains(&c.name)));
     }
     scored.sort_by(|a, b| a.score.total_cmp(&b.score));
     // Occam: a pair ranks above its better part only if it beats it by `pair_margin`.

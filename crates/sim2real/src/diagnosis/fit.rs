@@ -65,7 +65,8 @@ const R: usize = 4;
 struct Profiled {
     r: [f64; R],
     landing: [f64; 2],
-    speed: [f64; 2],
+    /// `∂L/∂δ` (x, y) and the Laplace term's `∂r₄/∂δ`.
+    speed: [f64; 3],
 }
 
 /// The Laplace term as a residual component: `√log(1 + σ_t²|g|²/σ_m²)` for the landing's speed
@@ -91,7 +92,7 @@ impl Problem<'_> {
         let failed = Profiled {
             r: [FAILED; R],
             landing: [f64::NAN; 2],
-            speed: [0.0; 2],
+            speed: [0.0; 3],
         };
         let at = |data: &mut ForwardData, d: f64| {
             self.model
@@ -103,7 +104,7 @@ impl Problem<'_> {
                 Ok(l) => Profiled {
                     r: [(l[0] - m[0]) / sm, (l[1] - m[1]) / sm, 0.0, 0.0],
                     landing: l,
-                    speed: [0.0; 2],
+                    speed: [0.0; 3],
                 },
                 Err(_) => failed,
             };
@@ -160,7 +161,16 @@ impl Problem<'_> {
             return failed;
         };
         *delta = d;
-        let g = at(data, d + h).map_or([0.0; 2], |l1| [(l1[0] - l[0]) / h, (l1[1] - l[1]) / h]);
+        // The landing's speed in the opening time at δ*, and how the Laplace term changes with δ
+        // there (its share of the parameters' effect through δ*).
+        let (g, r4_slope) = match (at(data, d + h), at(data, d + 2.0 * h)) {
+            (Ok(l1), Ok(l2)) => {
+                let g = [(l1[0] - l[0]) / h, (l1[1] - l[1]) / h];
+                let g2 = [(l2[0] - l1[0]) / h, (l2[1] - l1[1]) / h];
+                (g, (speed_term(g2, st, sm) - speed_term(g, st, sm)) / h)
+            }
+            _ => ([0.0; 2], 0.0),
+        };
         Profiled {
             r: [
                 (l[0] - m[0]) / sm,
@@ -169,7 +179,7 @@ impl Problem<'_> {
                 speed_term(g, st, sm),
             ],
             landing: l,
-            speed: g,
+            speed: [g[0], g[1], r4_slope],
         }
     }
 
@@ -181,7 +191,7 @@ impl Problem<'_> {
         data: &mut ForwardData,
         effects: &Effects,
         delta: &mut [f64],
-        speed: &mut [[f64; 2]],
+        speed: &mut [[f64; 3]],
         out: &mut [[f64; R]],
     ) -> f64 {
         let mut chi2 = 0.0;
@@ -207,7 +217,7 @@ impl Problem<'_> {
         free: &[usize],
         bounds: &[(f64, f64)],
         delta: &[f64],
-        speed: &[[f64; 2]],
+        speed: &[[f64; 3]],
         r0: &[[f64; R]],
     ) -> DMatrix<f64> {
         let mut jac = self.raw_jacobian(data, effects, free, bounds, delta, r0);
@@ -217,16 +227,11 @@ impl Problem<'_> {
 
     /// Projects each throw's rows of `jac` off the direction its opening error absorbs: the
     /// opening error follows the parameters, `∂δ*/∂θ = −aᵀJ/|a|²` for `a = ∂(r₁, r₂, r₃)/∂δ`
-    /// (it minimises the first three components), so those rows lose `a aᵀJ/|a|²`.
-    ///
-    /// The Laplace term's row keeps its derivative at fixed opening error: its change through
-    /// `δ*` is left out (a Gauss-Newton approximation). Measured on the virtual robot, adding it
-    /// lets the fit follow the Laplace approximation where that approximation is poorest —
-    /// throws released near the speed peak, where the landing is quadratic in the opening time
-    /// and its distribution one-sided — and a tracking lag was then named a late release in 3
-    /// of 10 runs at 40 throws (1 of 10 without it); the exact one-dimensional marginal over the
-    /// opening time is the cure, not yet built.
-    fn project(&self, jac: &mut DMatrix<f64>, speed: &[[f64; 2]]) {
+    /// (it minimises the first three components), so those rows lose `a aᵀJ/|a|²` and the
+    /// Laplace term's row gains `∂r₄/∂δ · ∂δ*/∂θ`. Without that last part the step does not
+    /// follow the objective: fits stalled short of their optimum (a servo at its start, six
+    /// joint offsets at twice the noise's χ² on a few throws).
+    fn project(&self, jac: &mut DMatrix<f64>, speed: &[[f64; 3]]) {
         let (st, sm) = (self.sigma_t, self.sigma_m);
         if st <= 0.0 {
             return;
@@ -236,9 +241,11 @@ impl Problem<'_> {
             let a2: f64 = a.iter().map(|x| x * x).sum();
             for k in 0..jac.ncols() {
                 let dot: f64 = (0..3).map(|c| a[c] * jac[(R * t + c, k)]).sum();
+                let d_delta = -dot / a2;
                 for c in 0..3 {
-                    jac[(R * t + c, k)] -= a[c] * dot / a2;
+                    jac[(R * t + c, k)] += a[c] * d_delta;
                 }
+                jac[(R * t + 3, k)] += g[2] * d_delta;
             }
         }
     }
@@ -332,7 +339,7 @@ pub(crate) fn profile_terms(
 pub(crate) fn profile_chi2(problem: &Problem<'_>, effects: &Effects) -> (f64, f64) {
     let mut data = problem.model.make_data();
     let n = problem.throws.len();
-    let (mut delta, mut speed, mut r) = (vec![0.0; n], vec![[0.0; 2]; n], vec![[0.0; R]; n]);
+    let (mut delta, mut speed, mut r) = (vec![0.0; n], vec![[0.0; 3]; n], vec![[0.0; R]; n]);
     let total = problem.profile(&mut data, effects, &mut delta, &mut speed, &mut r);
     let chi2 = r
         .iter()
@@ -380,7 +387,7 @@ pub(crate) fn fit(
     let (_, values, mut delta) = best.unwrap_or((0.0, base, vec![0.0; n]));
     // The set was built from these values, so they are in range.
     effects.set_values(&values).ok();
-    let (mut r, mut speed) = (vec![[0.0; R]; n], vec![[0.0; 2]; n]);
+    let (mut r, mut speed) = (vec![[0.0; R]; n], vec![[0.0; 3]; n]);
     problem.profile(&mut data, effects, &mut delta, &mut speed, &mut r);
     let quadratic = r
         .iter()
@@ -453,14 +460,14 @@ fn levenberg_marquardt(
     delta: &mut [f64],
 ) -> f64 {
     let n = problem.throws.len();
-    let (mut r, mut speed) = (vec![[0.0; R]; n], vec![[0.0; 2]; n]);
+    let (mut r, mut speed) = (vec![[0.0; R]; n], vec![[0.0; 3]; n]);
     let mut chi2 = problem.profile(data, effects, delta, &mut speed, &mut r);
     if free.is_empty() {
         return chi2;
     }
     let p = free.len();
     let mut mu = 1e-3;
-    let (mut trial_r, mut trial_speed) = (vec![[0.0; R]; n], vec![[0.0; 2]; n]);
+    let (mut trial_r, mut trial_speed) = (vec![[0.0; R]; n], vec![[0.0; 3]; n]);
     let mut trial_delta = delta.to_vec();
     for _ in 0..25 {
         let jac = problem.jacobian(data, effects, free, bounds, delta, &speed, &r);

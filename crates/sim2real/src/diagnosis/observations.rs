@@ -4,8 +4,9 @@
 
 use std::collections::BTreeMap;
 
-use ballistic_fwd::{Effect, Effects, ForwardModel, Stage, TrackingLag};
+use ballistic_fwd::{Effect, Effects, ForwardModel, PreparedThrow, Stage, TrackingLag};
 use bezier_traj::JointMotion;
+use kinematics::nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 use throw_planner::ThrowLog;
 
@@ -91,53 +92,186 @@ pub(crate) fn chain_gap(
     })
 }
 
-fn tracking_gap(model: &ForwardModel, log: &ThrowLog) -> Result<Option<TrackingGap>, Error> {
-    /// (prepared throw, time, [(joint index, encoder reading)]).
-    type Sample = (usize, f64, Vec<(usize, f64)>);
-    let traced: Vec<_> = log
-        .entries()
-        .iter()
-        .filter_map(|e| e.encoders.as_ref().map(|t| (e, t)))
-        .collect();
-    if traced.is_empty() {
-        return Ok(None);
-    }
-    let chain: Vec<&str> = model.model().joints().iter().map(|j| j.name()).collect();
-    let mut data = model.make_data();
-    // The samples: (prepared throw, time, [(joint index, encoder reading)]), active joints only.
-    let mut samples: Vec<Sample> = Vec::new();
-    let mut sums: BTreeMap<String, (f64, usize)> = BTreeMap::new();
-    let mut prepared = Vec::new();
-    for (e, trace) in traced.iter().take(TRACES) {
-        let p = model.prepare(&mut data, &e.configuration)?;
-        let columns: Vec<Option<usize>> = chain
+/// One encoder sample: (prepared throw, time, [(joint index, encoder reading)]).
+type Sample = (usize, f64, Vec<(usize, f64)>);
+
+/// Encoder samples of the log's first traced throws, to compare tracking models with.
+pub(crate) struct Traces {
+    /// Each traced throw, prepared.
+    prepared: Vec<PreparedThrow>,
+    /// The samples, active joints only.
+    samples: Vec<Sample>,
+    /// Per active joint: Σ (encoder − command)² and the count.
+    sums: BTreeMap<String, (f64, usize)>,
+    /// Throws with a trace.
+    throws: usize,
+}
+
+impl Traces {
+    /// The samples of the log's traces; `None` when it has none.
+    pub(crate) fn from_log(model: &ForwardModel, log: &ThrowLog) -> Result<Option<Traces>, Error> {
+        let traced: Vec<_> = log
+            .entries()
             .iter()
-            .map(|name| trace.joint_names.iter().position(|n| n == name))
+            .filter_map(|e| e.encoders.as_ref().map(|t| (e, t)))
             .collect();
-        let step = (trace.time.len() / SAMPLES_PER_TRACE).max(1);
-        for k in (0..trace.time.len()).step_by(step) {
-            let t = trace.time[k];
-            let mut readings = Vec::new();
-            for (j, m) in p.motions().iter().enumerate() {
-                let (JointMotion::Curve(c), Some(col)) = (m, columns[j]) else {
-                    continue;
-                };
-                let enc = trace.positions_at(k)[col];
-                let d = enc - c.state_at(t).q;
-                let entry = sums.entry(chain[j].to_string()).or_insert((0.0, 0));
-                entry.0 += d * d;
-                entry.1 += 1;
-                readings.push((j, enc));
+        let chain: Vec<&str> = model.model().joints().iter().map(|j| j.name()).collect();
+        let mut data = model.make_data();
+        let mut t = Traces {
+            prepared: Vec::new(),
+            samples: Vec::new(),
+            sums: BTreeMap::new(),
+            throws: traced.len(),
+        };
+        for (e, trace) in traced.iter().take(TRACES) {
+            let p = model.prepare(&mut data, &e.configuration)?;
+            let columns: Vec<Option<usize>> = chain
+                .iter()
+                .map(|name| trace.joint_names.iter().position(|n| n == name))
+                .collect();
+            let step = (trace.time.len() / SAMPLES_PER_TRACE).max(1);
+            for k in (0..trace.time.len()).step_by(step) {
+                let time = trace.time[k];
+                let mut readings = Vec::new();
+                for (j, m) in p.motions().iter().enumerate() {
+                    let (JointMotion::Curve(c), Some(col)) = (m, columns[j]) else {
+                        continue;
+                    };
+                    let enc = trace.positions_at(k)[col];
+                    let d = enc - c.state_at(time).q;
+                    let entry = t.sums.entry(chain[j].to_string()).or_insert((0.0, 0));
+                    entry.0 += d * d;
+                    entry.1 += 1;
+                    readings.push((j, enc));
+                }
+                if !readings.is_empty() {
+                    t.samples.push((t.prepared.len(), time, readings));
+                }
             }
-            if !readings.is_empty() {
-                samples.push((prepared.len(), t, readings));
-            }
+            t.prepared.push(p);
         }
-        prepared.push(p);
+        Ok((!t.samples.is_empty()).then_some(t))
     }
-    if samples.is_empty() {
+
+    /// Σ (executed − encoder)² over the samples with the joints following `effects`, and the
+    /// number of readings.
+    pub(crate) fn sse(
+        &self,
+        model: &ForwardModel,
+        effects: &Effects,
+    ) -> Result<(f64, usize), Error> {
+        let n = model.model().dof();
+        let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
+        let (mut s, mut m) = (0.0, 0);
+        for (p, t, readings) in &self.samples {
+            model.executed_joints(&self.prepared[*p], effects, *t, &mut q, &mut qd)?;
+            s += readings
+                .iter()
+                .map(|&(j, enc)| (q[j] - enc).powi(2))
+                .sum::<f64>();
+            m += readings.len();
+        }
+        Ok((s, m))
+    }
+
+    /// Every reading's executed − encoder with the joints following `effects`, into `out`.
+    fn residuals(
+        &self,
+        model: &ForwardModel,
+        effects: &Effects,
+        out: &mut Vec<f64>,
+    ) -> Result<(), Error> {
+        let n = model.model().dof();
+        let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
+        out.clear();
+        for (p, t, readings) in &self.samples {
+            model.executed_joints(&self.prepared[*p], effects, *t, &mut q, &mut qd)?;
+            out.extend(readings.iter().map(|&(j, enc)| q[j] - enc));
+        }
+        Ok(())
+    }
+
+    /// The least RMS of executed − encoder [rad or m] over the `free` parameters of `effects`
+    /// (within `bounds`), by Levenberg-Marquardt from each of `starts`: how well a tracking
+    /// model can explain the traces at all.
+    pub(crate) fn best_rms(
+        &self,
+        model: &ForwardModel,
+        effects: &Effects,
+        free: &[usize],
+        bounds: &[(f64, f64)],
+        starts: &[Vec<f64>],
+    ) -> Result<f64, Error> {
+        let mut fx = effects.clone();
+        let (mut r, mut trial) = (Vec::new(), Vec::new());
+        let mut best = f64::INFINITY;
+        for start in starts {
+            let mut values = fx.values().to_vec();
+            for (k, &i) in free.iter().enumerate() {
+                values[i] = start[k].clamp(bounds[k].0, bounds[k].1);
+            }
+            if fx.set_values(&values).is_err() {
+                continue;
+            }
+            self.residuals(model, &fx, &mut r)?;
+            let mut sse: f64 = r.iter().map(|x| x * x).sum();
+            let mut mu = 1e-3;
+            for _ in 0..30 {
+                // Forward-difference Jacobian, one column per free parameter.
+                let mut jac = DMatrix::zeros(r.len(), free.len());
+                for (k, &i) in free.iter().enumerate() {
+                    let h = 1e-4 * fx.parameters()[i].typical.max(1e-6);
+                    let h = if values[i] + h > bounds[k].1 { -h } else { h };
+                    fx.set_value(i, values[i] + h)?;
+                    self.residuals(model, &fx, &mut trial)?;
+                    fx.set_value(i, values[i])?;
+                    for (row, (a, b)) in trial.iter().zip(&r).enumerate() {
+                        jac[(row, k)] = (a - b) / h;
+                    }
+                }
+                let a = jac.transpose() * &jac;
+                let g = jac.transpose() * DVector::from_column_slice(&r);
+                let mut improved = false;
+                for _ in 0..8 {
+                    let mut m = a.clone();
+                    for k in 0..free.len() {
+                        m[(k, k)] += mu * a[(k, k)].max(1e-18);
+                    }
+                    let Some(step) = m.lu().solve(&(-&g)) else {
+                        break;
+                    };
+                    let mut next = values.clone();
+                    for (k, &i) in free.iter().enumerate() {
+                        next[i] = (values[i] + step[k]).clamp(bounds[k].0, bounds[k].1);
+                    }
+                    fx.set_values(&next)?;
+                    self.residuals(model, &fx, &mut trial)?;
+                    let s: f64 = trial.iter().map(|x| x * x).sum();
+                    if s < sse {
+                        let gain = sse - s;
+                        (values, sse) = (next, s);
+                        std::mem::swap(&mut r, &mut trial);
+                        mu = (mu / 3.0).max(1e-12);
+                        improved = gain > 1e-6 * sse;
+                        break;
+                    }
+                    fx.set_values(&values)?;
+                    mu *= 8.0;
+                }
+                if !improved {
+                    break;
+                }
+            }
+            best = best.min((sse / r.len().max(1) as f64).sqrt());
+        }
+        Ok(best)
+    }
+}
+
+fn tracking_gap(model: &ForwardModel, log: &ThrowLog) -> Result<Option<TrackingGap>, Error> {
+    let Some(traces) = Traces::from_log(model, log)? else {
         return Ok(None);
-    }
+    };
     let lag = |tau: f64| -> Result<Effects, Error> {
         Ok(Effects::new(
             model.model(),
@@ -148,20 +282,7 @@ fn tracking_gap(model: &ForwardModel, log: &ThrowLog) -> Result<Option<TrackingG
             })],
         )?)
     };
-    let n = model.model().dof();
-    let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
-    let mut sse = |tau: f64| -> Result<f64, Error> {
-        let fx = lag(tau)?;
-        let mut s = 0.0;
-        for (p, t, readings) in &samples {
-            model.executed_joints(&prepared[*p], &fx, *t, &mut q, &mut qd)?;
-            s += readings
-                .iter()
-                .map(|&(j, enc)| (q[j] - enc).powi(2))
-                .sum::<f64>();
-        }
-        Ok(s)
-    };
+    let sse = |tau: f64| -> Result<f64, Error> { Ok(traces.sse(model, &lag(tau)?)?.0) };
     // Golden section on τ ∈ [0, 0.2].
     let (mut a, mut b) = (0.0_f64, 0.2_f64);
     let r = 0.5 * (5.0_f64.sqrt() - 1.0);
@@ -181,7 +302,7 @@ fn tracking_gap(model: &ForwardModel, log: &ThrowLog) -> Result<Option<TrackingG
         }
     }
     let tau = 0.5 * (a + b);
-    let m = samples.iter().map(|s| s.2.len()).sum::<usize>() as f64;
+    let m = traces.sse(model, &lag(0.0)?)?.1 as f64;
     let s0 = sse(tau)?;
     // Interval from the curvature of the sum of squares (σ² from the residual).
     let h = 1e-3_f64.max(0.05 * tau);
@@ -193,10 +314,11 @@ fn tracking_gap(model: &ForwardModel, log: &ThrowLog) -> Result<Option<TrackingG
         f64::INFINITY
     };
     Ok(Some(TrackingGap {
-        throws: traced.len(),
-        rms: sums
-            .into_iter()
-            .map(|(k, (s, c))| (k, (s / c as f64).sqrt()))
+        throws: traces.throws,
+        rms: traces
+            .sums
+            .iter()
+            .map(|(k, &(s, c))| (k.clone(), (s / c as f64).sqrt()))
             .collect(),
         lag: tau,
         lag_interval: [(tau - 1.96 * se).max(0.0), tau + 1.96 * se],
