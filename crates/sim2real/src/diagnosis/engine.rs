@@ -9,6 +9,7 @@ use throw_planner::{Correction, LogEntry, ThrowLog};
 
 use super::candidates::{Candidate, candidate, separating_observation};
 use super::fit::{Fit, Problem, fit, profile_chi2, profile_terms};
+use super::golden;
 use super::noise::{Mat2, apply, estimate, floor, moments, whitener};
 use super::observations::{ChainGap, Traces, chain_gap};
 use super::workspace::{Features, black_box_loo, dependences};
@@ -353,28 +354,6 @@ fn estimate_noise(
         }
     }
     p
-}
-
-/// The minimum of a unimodal `f` on `[a, b]` by golden-section search, `iterations` steps.
-fn golden(mut f: impl FnMut(f64) -> f64, mut a: f64, mut b: f64, iterations: usize) -> f64 {
-    let r = 0.5 * (5.0_f64.sqrt() - 1.0);
-    let mut c = b - r * (b - a);
-    let mut d = a + r * (b - a);
-    let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..iterations {
-        if fc < fd {
-            b = d;
-            (d, fd) = (c, fc);
-            c = b - r * (b - a);
-            fc = f(c);
-        } else {
-            a = c;
-            (c, fc) = (d, fd);
-            d = a + r * (b - a);
-            fd = f(d);
-        }
-    }
-    0.5 * (a + b)
 }
 
 /// `m − (p + shift)` per throw (a failed prediction gives a large error).

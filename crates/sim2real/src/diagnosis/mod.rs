@@ -345,3 +345,30 @@ pub struct Diagnosis {
     /// What to do next, for a person.
     pub advice: Vec<String>,
 }
+
+/// The minimum of a unimodal `f` on `[a, b]` by golden-section search, `iterations` steps.
+pub(crate) fn golden(
+    mut f: impl FnMut(f64) -> f64,
+    mut a: f64,
+    mut b: f64,
+    iterations: usize,
+) -> f64 {
+    let r = 0.5 * (5.0_f64.sqrt() - 1.0);
+    let mut c = b - r * (b - a);
+    let mut d = a + r * (b - a);
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..iterations {
+        if fc < fd {
+            b = d;
+            (d, fd) = (c, fc);
+            c = b - r * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            (c, fc) = (d, fd);
+            d = a + r * (b - a);
+            fd = f(d);
+        }
+    }
+    0.5 * (a + b)
+}

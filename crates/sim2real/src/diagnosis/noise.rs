@@ -9,6 +9,8 @@
 use ballistic_fwd::{Effects, ForwardData, ForwardModel, PreparedThrow};
 use serde::{Deserialize, Serialize};
 
+use super::golden;
+
 /// A 2×2 matrix, rows first.
 pub(crate) type Mat2 = [[f64; 2]; 2];
 
@@ -170,9 +172,14 @@ pub(crate) fn estimate(
     let (mut lm, mut k) = (best.1, best.2);
     let (mut dm, mut dk) = ((lm_hi - lm_lo) / (nm - 1) as f64, k_hi / 40.0);
     for _ in 0..4 {
-        lm = golden(|x| eval(x, k), (lm - dm).max(lm_lo), (lm + dm).min(lm_hi));
+        lm = golden(
+            |x| eval(x, k),
+            (lm - dm).max(lm_lo),
+            (lm + dm).min(lm_hi),
+            40,
+        );
         if !jitter_known {
-            k = golden(|x| eval(lm, x), (k - dk).max(0.0), (k + dk).min(k_hi));
+            k = golden(|x| eval(lm, x), (k - dk).max(0.0), (k + dk).min(k_hi), 40);
         }
         dm *= 0.5;
         dk *= 0.5;
@@ -202,28 +209,6 @@ pub(crate) fn estimate(
     };
     let se_m = se(curvature(1e-3 * m, [0.0, 1.0]));
     (p, [se_t, se_m])
-}
-
-/// The minimum of a unimodal `f` on `[a, b]` by golden-section search.
-fn golden(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
-    let r = 0.5 * (5.0_f64.sqrt() - 1.0);
-    let mut c = b - r * (b - a);
-    let mut d = a + r * (b - a);
-    let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..40 {
-        if fc < fd {
-            b = d;
-            (d, fd) = (c, fc);
-            c = b - r * (b - a);
-            fc = f(c);
-        } else {
-            a = c;
-            (c, fc) = (d, fd);
-            d = a + r * (b - a);
-            fd = f(d);
-        }
-    }
-    0.5 * (a + b)
 }
 
 #[cfg(test)]

@@ -10,7 +10,7 @@ use kinematics::nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 use throw_planner::ThrowLog;
 
-use super::NoisePrior;
+use super::{NoisePrior, golden};
 use crate::error::Error;
 
 /// The tracking stage, from encoder traces.
@@ -283,25 +283,8 @@ fn tracking_gap(model: &ForwardModel, log: &ThrowLog) -> Result<Option<TrackingG
         )?)
     };
     let sse = |tau: f64| -> Result<f64, Error> { Ok(traces.sse(model, &lag(tau)?)?.0) };
-    // Golden section on τ ∈ [0, 0.2].
-    let (mut a, mut b) = (0.0_f64, 0.2_f64);
-    let r = 0.5 * (5.0_f64.sqrt() - 1.0);
-    let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
-    let (mut fc, mut fd) = (sse(c)?, sse(d)?);
-    for _ in 0..30 {
-        if fc < fd {
-            b = d;
-            (d, fd) = (c, fc);
-            c = b - r * (b - a);
-            fc = sse(c)?;
-        } else {
-            a = c;
-            (c, fc) = (d, fd);
-            d = a + r * (b - a);
-            fd = sse(d)?;
-        }
-    }
-    let tau = 0.5 * (a + b);
+    // Golden section on τ ∈ [0, 0.2] (a failed evaluation ranks last; it fails again below).
+    let tau = golden(|t| sse(t).unwrap_or(f64::INFINITY), 0.0, 0.2, 30);
     let m = traces.sse(model, &lag(0.0)?)?.1 as f64;
     let s0 = sse(tau)?;
     // Interval from the curvature of the sum of squares (σ² from the residual).
