@@ -74,7 +74,7 @@ fn main() -> anyhow::Result<()> {
         raw.len(),
         |net| {
             seed += 1;
-            net.init_uniform(0.1, &mut ChaCha8Rng::seed_from_u64(seed));
+            net.init_uniform(0.1, &mut ChaCha8Rng::seed_from_u64(seed))
         },
     )?;
     println!("{} throws from {}", raw.len(), path.display());

@@ -204,7 +204,8 @@ fn the_planners_objective_does_not_allocate_after_the_first_call() {
     net.init_uniform(
         0.1,
         &mut <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(2),
-    );
+    )
+    .unwrap();
     let corrected = plain
         .clone()
         .with_correction(Correction::from_network(net, true).unwrap());
@@ -259,7 +260,8 @@ fn rprop_epoch_does_not_allocate() {
     let targets: Vec<f64> = (0..34).map(|i| 0.5 * (i as f64 * 0.11).cos()).collect();
     let data = rprop_mlp::Dataset::new(2, 2, inputs, targets).unwrap();
     let mut net = rprop_mlp::Mlp::new(&[2, 5, 2], rprop_mlp::OutputActivation::Tanh).unwrap();
-    net.init_uniform(0.1, &mut rand_chacha::ChaCha8Rng::seed_from_u64(1));
+    net.init_uniform(0.1, &mut rand_chacha::ChaCha8Rng::seed_from_u64(1))
+        .unwrap();
     let mut trainer = rprop_mlp::Rprop::new(&rprop_mlp::RpropConfig::default(), &net).unwrap();
     let mut ws = net.make_workspace();
     let mut out = [0.0; 2];
@@ -287,7 +289,8 @@ fn rprop_epoch_does_not_allocate() {
     let targets: Vec<f64> = (0..2 * k).map(|i| 0.5 * (i as f64 * 0.11).cos()).collect();
     let big = rprop_mlp::Dataset::new(2, 2, inputs, targets).unwrap();
     let mut net = rprop_mlp::Mlp::new(&[2, 16, 8, 2], rprop_mlp::OutputActivation::Tanh).unwrap();
-    net.init_uniform(0.3, &mut rand_chacha::ChaCha8Rng::seed_from_u64(2));
+    net.init_uniform(0.3, &mut rand_chacha::ChaCha8Rng::seed_from_u64(2))
+        .unwrap();
     let mut trainer = rprop_mlp::Rprop::new(&rprop_mlp::RpropConfig::default(), &net).unwrap();
     let mut ws = net.make_workspace();
     trainer.step(&mut net, &mut ws, &big).unwrap();

@@ -32,7 +32,7 @@ pub struct CvReport {
     pub folds: usize,
 }
 
-/// Trains `template` (after `init`, on data normalised with the training part of each fold) on
+/// Trains `template` (after `init`, whose error is passed on, on data normalised with the training part of each fold) on
 /// every fold but one, predicts the held-out fold, and reports the pooled held-out RMS error.
 /// `folds = raw.len()` is leave-one-out (the right choice for the paper's 17 throws); samples go to
 /// fold `i mod folds`. Also trains once on everything for the training RMS.
@@ -42,7 +42,7 @@ pub fn cross_validate(
     rprop: &RpropConfig,
     config: &TrainConfig,
     folds: usize,
-    mut init: impl FnMut(&mut Mlp),
+    mut init: impl FnMut(&mut Mlp) -> Result<(), Error>,
 ) -> Result<CvReport, Error> {
     if raw.len() < 2 {
         return Err(Error::EmptyData);
@@ -53,9 +53,11 @@ pub fn cross_validate(
             reason: "need 2 <= folds <= number of samples",
         });
     }
-    let fit = |train_raw: &Dataset, init: &mut dyn FnMut(&mut Mlp)| -> Result<Mlp, Error> {
+    let fit = |train_raw: &Dataset,
+               init: &mut dyn FnMut(&mut Mlp) -> Result<(), Error>|
+     -> Result<Mlp, Error> {
         let mut net = template.clone();
-        init(&mut net);
+        init(&mut net)?;
         let data = net.normalise(train_raw)?;
         let mut t = Rprop::new(rprop, &net)?;
         train(&mut t, &mut net, &data, config, |_| {})?;

@@ -9,12 +9,30 @@ use crate::mlp::Normalisation;
 /// `k` samples of `n_inputs` inputs and `n_outputs` targets, row-major, in the network's
 /// scalar type (`f64` by default, `f32` for single-precision networks).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(bound = "")]
+#[serde(bound = "", try_from = "DatasetData<T>")]
 pub struct Dataset<T: Float = f64> {
     n_inputs: usize,
     n_outputs: usize,
     inputs: Vec<T>,
     targets: Vec<T>,
+}
+
+/// A [`Dataset`] as stored, before [`Dataset::new`]'s checks.
+#[derive(Deserialize)]
+#[serde(bound = "", deny_unknown_fields)]
+struct DatasetData<T: Float> {
+    n_inputs: usize,
+    n_outputs: usize,
+    inputs: Vec<T>,
+    targets: Vec<T>,
+}
+
+impl<T: Float> TryFrom<DatasetData<T>> for Dataset<T> {
+    type Error = Error;
+
+    fn try_from(d: DatasetData<T>) -> Result<Dataset<T>, Error> {
+        Dataset::new(d.n_inputs, d.n_outputs, d.inputs, d.targets)
+    }
 }
 
 impl<T: Float> Dataset<T> {
@@ -32,15 +50,16 @@ impl<T: Float> Dataset<T> {
         if inputs.len() % n_inputs != 0 {
             return Err(Error::DimensionMismatch {
                 what: "inputs (not a multiple of n_inputs)",
-                expected: n_inputs * (inputs.len() / n_inputs + 1),
+                expected: n_inputs.saturating_mul(inputs.len() / n_inputs + 1),
                 got: inputs.len(),
             });
         }
         let k = inputs.len() / n_inputs;
-        if targets.len() != k * n_outputs {
+        let expected = k.saturating_mul(n_outputs);
+        if targets.len() != expected {
             return Err(Error::DimensionMismatch {
                 what: "targets",
-                expected: k * n_outputs,
+                expected,
                 got: targets.len(),
             });
         }

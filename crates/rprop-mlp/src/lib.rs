@@ -29,7 +29,7 @@
 //! // XOR on ±1 with a 2-3-1 network.
 //! let data = Dataset::new(2, 1, vec![-1., -1., -1., 1., 1., -1., 1., 1.], vec![-0.9, 0.9, 0.9, -0.9])?;
 //! let mut net = Mlp::new(&[2, 3, 1], OutputActivation::Tanh)?.with_steepness(1.0)?;
-//! net.init_uniform(0.5, &mut rand_chacha::ChaCha8Rng::seed_from_u64(2));
+//! net.init_uniform(0.5, &mut rand_chacha::ChaCha8Rng::seed_from_u64(2))?;
 //! let mut trainer = Rprop::new(&RpropConfig::default(), &net)?;
 //! let config = TrainConfig { max_epochs: 1000, target_mse: Some(1e-4) };
 //! let last = train(&mut trainer, &mut net, &data, &config, |_| {})?;
@@ -63,7 +63,7 @@ pub use ensemble::Ensemble;
 pub use error::Error;
 pub use fann::{FannEpoch, FannRprop, FannRpropConfig};
 pub use float::Float;
-pub use mlp::{BATCH_MIN, Mlp, Normalisation, OutputActivation, Workspace};
+pub use mlp::{BATCH_MIN, MAX_WEIGHTS, Mlp, Normalisation, OutputActivation, Workspace};
 pub use rprop::{
     EarlyStopReport, EpochReport, Rprop, RpropConfig, TrainConfig, Variant, train,
     train_early_stopping,

@@ -93,7 +93,7 @@ pub enum OutputActivation {
 /// pass through the stored [`Normalisation`]s in [`Mlp::predict`]; the training functions work in
 /// normalised units (the [`Dataset`] is normalised once by [`Mlp::normalise`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(bound = "")]
+#[serde(bound = "", try_from = "MlpData<T>")]
 pub struct Mlp<T: Float = f64> {
     layers: Vec<usize>,
     weights: Vec<T>,
@@ -102,6 +102,97 @@ pub struct Mlp<T: Float = f64> {
     output: OutputActivation,
     input_norm: Normalisation<T>,
     output_norm: Normalisation<T>,
+}
+
+/// The most weights a network may have (2²⁴, 128 MiB in double precision): a stored network
+/// with more is refused when read rather than allocated.
+pub const MAX_WEIGHTS: usize = 1 << 24;
+
+/// An [`Mlp`] as stored, before its checks.
+#[derive(Deserialize)]
+#[serde(bound = "", deny_unknown_fields)]
+struct MlpData<T: Float> {
+    layers: Vec<usize>,
+    weights: Vec<T>,
+    steepness: T,
+    output: OutputActivation,
+    input_norm: Normalisation<T>,
+    output_norm: Normalisation<T>,
+}
+
+impl<T: Float> TryFrom<MlpData<T>> for Mlp<T> {
+    type Error = Error;
+
+    /// A stored network is checked as a built one: its layers, the number of its weights, every
+    /// value finite, the steepness positive, the normalisations of the right sizes with finite,
+    /// non-zero scales.
+    fn try_from(d: MlpData<T>) -> Result<Mlp<T>, Error> {
+        let expected = weight_count(&d.layers)?;
+        if d.weights.len() != expected {
+            return Err(Error::DimensionMismatch {
+                what: "weights",
+                expected,
+                got: d.weights.len(),
+            });
+        }
+        check_finite("weights", &d.weights)?;
+        let net = Mlp {
+            weights: d.weights,
+            output: d.output,
+            input_norm: d.input_norm,
+            output_norm: d.output_norm,
+            steepness: T::ONE,
+            layers: d.layers,
+        }
+        .with_steepness(d.steepness)?;
+        let (n_in, n_out) = (net.n_inputs(), net.n_outputs());
+        check_normalisation("input normalisation", &net.input_norm, n_in)?;
+        check_normalisation("output normalisation", &net.output_norm, n_out)?;
+        Ok(net)
+    }
+}
+
+/// The number of weights of a network with these layers, checked.
+fn weight_count(layers: &[usize]) -> Result<usize, Error> {
+    if layers.len() < 2 || layers.contains(&0) {
+        return Err(Error::InvalidLayers(layers.to_vec()));
+    }
+    layers
+        .windows(2)
+        .try_fold(0usize, |sum, w| {
+            w[0].checked_add(1)
+                .and_then(|a| a.checked_mul(w[1]))
+                .and_then(|n| sum.checked_add(n))
+        })
+        .filter(|&n| n <= MAX_WEIGHTS)
+        .ok_or(Error::InvalidConfig {
+            field: "layers",
+            reason: "more weights than MAX_WEIGHTS (2^24)",
+        })
+}
+
+fn check_normalisation<T: Float>(
+    what: &'static str,
+    n: &Normalisation<T>,
+    len: usize,
+) -> Result<(), Error> {
+    for v in [&n.offset, &n.scale] {
+        if v.len() != len {
+            return Err(Error::DimensionMismatch {
+                what,
+                expected: len,
+                got: v.len(),
+            });
+        }
+        check_finite(what, v)?;
+    }
+    if n.scale.contains(&T::ZERO) {
+        return Err(Error::InvalidConfig {
+            field: "normalisation scale",
+            reason: "must not be zero",
+        });
+    }
+    Ok(())
 }
 
 /// Scratch for forward and backward passes; make one with [`Mlp::make_workspace`].
@@ -132,10 +223,7 @@ impl Mlp {
 impl<T: Float> Mlp<T> {
     /// [`Mlp::new`] for either scalar: `Mlp::<f32>::with_scalar(&[2, 5, 2], OutputActivation::Tanh)`.
     pub fn with_scalar(layers: &[usize], output: OutputActivation) -> Result<Mlp<T>, Error> {
-        if layers.len() < 2 || layers.contains(&0) {
-            return Err(Error::InvalidLayers(layers.to_vec()));
-        }
-        let n_weights = layers.windows(2).map(|w| (w[0] + 1) * w[1]).sum();
+        let n_weights = weight_count(layers)?;
         Ok(Mlp {
             layers: layers.to_vec(),
             weights: vec![T::ZERO; n_weights],
@@ -198,11 +286,19 @@ impl<T: Float> Mlp<T> {
     }
 
     /// Every weight uniform in `[-a, a]` (FANN's `fann_randomize_weights`, default `a = 0.1`),
-    /// drawn in double precision and rounded to the network's scalar.
-    pub fn init_uniform<R: Rng + ?Sized>(&mut self, a: f64, rng: &mut R) {
+    /// drawn in double precision and rounded to the network's scalar; `a` must be finite and
+    /// ≥ 0.
+    pub fn init_uniform<R: Rng + ?Sized>(&mut self, a: f64, rng: &mut R) -> Result<(), Error> {
+        if !(a.is_finite() && a >= 0.0) {
+            return Err(Error::InvalidConfig {
+                field: "init range",
+                reason: "must be finite and >= 0",
+            });
+        }
         for w in &mut self.weights {
             *w = T::from_f64(rng.random_range(-a..=a));
         }
+        Ok(())
     }
 
     /// Widrow-Nguyen initialisation: per hidden layer, weights uniform in `[-1, 1]` rescaled so

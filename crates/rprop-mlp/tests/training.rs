@@ -45,7 +45,7 @@ proptest! {
         let out = if linear { OutputActivation::Linear } else { OutputActivation::Tanh };
         for layers in [&[2usize, 5, 2][..], &[2, 4, 3, 2][..]] {
             let mut net = Mlp::new(layers, out).unwrap().with_steepness(s).unwrap();
-            net.init_uniform(0.8, &mut ChaCha8Rng::seed_from_u64(seed));
+            net.init_uniform(0.8, &mut ChaCha8Rng::seed_from_u64(seed)).unwrap();
             let data = data_2x2(9, seed + 1);
             let mut ws = net.make_workspace();
             let mut g = vec![0.0; net.weights().len()];
@@ -70,7 +70,7 @@ proptest! {
         let k = 3 * BATCH_MIN + 17;
         for layers in [&[2usize, 5, 2][..], &[2, 7, 4, 2][..]] {
             let mut net = Mlp::new(layers, out).unwrap().with_steepness(s).unwrap();
-            net.init_uniform(0.8, &mut ChaCha8Rng::seed_from_u64(seed));
+            net.init_uniform(0.8, &mut ChaCha8Rng::seed_from_u64(seed)).unwrap();
             let data = data_2x2(k, seed + 1);
             let mut ws = net.make_workspace();
             let mut g = vec![0.0; net.weights().len()];
@@ -102,7 +102,7 @@ proptest! {
         let variant = [Variant::RpropPlus, Variant::RpropMinus, Variant::IRpropPlus, Variant::IRpropMinus][variant];
         let config = RpropConfig { variant, delta_max: 2.0, delta_min: 1e-4, ..Default::default() };
         let mut net = Mlp::new(&[2, 5, 2], OutputActivation::Tanh).unwrap();
-        net.init_uniform(0.1, &mut ChaCha8Rng::seed_from_u64(seed));
+        net.init_uniform(0.1, &mut ChaCha8Rng::seed_from_u64(seed)).unwrap();
         let data = data_2x2(17, seed);
         let mut t = Rprop::new(&config, &net).unwrap();
         let mut ws = net.make_workspace();
@@ -124,7 +124,8 @@ fn every_variant_fits_a_smooth_map() {
     ] {
         let data = data_2x2(17, 4);
         let mut net = Mlp::new(&[2, 5, 2], OutputActivation::Tanh).unwrap();
-        net.init_uniform(0.1, &mut ChaCha8Rng::seed_from_u64(5));
+        net.init_uniform(0.1, &mut ChaCha8Rng::seed_from_u64(5))
+            .unwrap();
         let mut t = Rprop::new(
             &RpropConfig {
                 variant,
@@ -327,7 +328,7 @@ fn leave_one_out_measures_generalisation_in_raw_units() {
         17,
         |n| {
             seed += 1;
-            n.init_uniform(0.1, &mut ChaCha8Rng::seed_from_u64(seed));
+            n.init_uniform(0.1, &mut ChaCha8Rng::seed_from_u64(seed))
         },
     )
     .unwrap();
@@ -353,7 +354,7 @@ fn leave_one_out_measures_generalisation_in_raw_units() {
             &RpropConfig::default(),
             &TrainConfig::default(),
             1,
-            |_| {}
+            |_| Ok(())
         ),
         Err(Error::InvalidConfig { .. })
     ));
@@ -364,7 +365,8 @@ fn weight_decay_shrinks_the_weights() {
     let data = data_2x2(17, 9);
     let fit = |decay: f64| {
         let mut net = Mlp::new(&[2, 5, 2], OutputActivation::Tanh).unwrap();
-        net.init_uniform(0.1, &mut ChaCha8Rng::seed_from_u64(9));
+        net.init_uniform(0.1, &mut ChaCha8Rng::seed_from_u64(9))
+            .unwrap();
         let cfg = RpropConfig {
             weight_decay: decay,
             ..Default::default()
@@ -413,7 +415,8 @@ fn early_stopping_keeps_the_best_validation_weights() {
     };
     let (train_set, validation) = (noisy(12), noisy(40));
     let mut net = Mlp::new(&[1, 12, 12, 1], OutputActivation::Tanh).unwrap();
-    net.init_uniform(0.3, &mut ChaCha8Rng::seed_from_u64(4));
+    net.init_uniform(0.3, &mut ChaCha8Rng::seed_from_u64(4))
+        .unwrap();
     let mut t = Rprop::new(&RpropConfig::default(), &net).unwrap();
     let mut trace = Vec::new();
     let report = train_early_stopping(
@@ -453,7 +456,8 @@ fn ensemble_spread_grows_away_from_the_data() {
         .map(|seed| {
             // A linear output extrapolates (a tanh output saturates, and saturated members agree).
             let mut net = Mlp::new(&[1, 6, 1], OutputActivation::Linear).unwrap();
-            net.init_uniform(1.0, &mut ChaCha8Rng::seed_from_u64(seed));
+            net.init_uniform(1.0, &mut ChaCha8Rng::seed_from_u64(seed))
+                .unwrap();
             let data = net.normalise(&raw).unwrap();
             let mut t = Rprop::new(&RpropConfig::default(), &net).unwrap();
             train(&mut t, &mut net, &data, &TrainConfig::default(), |_| {}).unwrap();
@@ -488,7 +492,8 @@ fn single_precision_networks_train_and_agree_with_double_precision() {
         (5, data.filter(|i| i < 5), data32.filter(|i| i < 5)),
     ] {
         let mut net = Mlp::new(&[2, 6, 2], OutputActivation::Tanh).unwrap();
-        net.init_uniform(0.7, &mut ChaCha8Rng::seed_from_u64(11));
+        net.init_uniform(0.7, &mut ChaCha8Rng::seed_from_u64(11))
+            .unwrap();
         let mut net32 = Mlp::<f32>::with_scalar(&[2, 6, 2], OutputActivation::Tanh).unwrap();
         net32.set_weights(&cast(net.weights())).unwrap();
         // Round the f64 weights to what the f32 network holds, for a like-for-like gradient.
@@ -514,7 +519,9 @@ fn single_precision_networks_train_and_agree_with_double_precision() {
         }
     }
     let mut net32 = Mlp::<f32>::with_scalar(&[2, 8, 2], OutputActivation::Tanh).unwrap();
-    net32.init_uniform(0.5, &mut ChaCha8Rng::seed_from_u64(3));
+    net32
+        .init_uniform(0.5, &mut ChaCha8Rng::seed_from_u64(3))
+        .unwrap();
     let mut t = Rprop::new(&RpropConfig::default(), &net32).unwrap();
     let config = TrainConfig {
         max_epochs: 2000,

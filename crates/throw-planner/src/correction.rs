@@ -197,7 +197,7 @@ impl Correction {
             None
         };
         let mut net = template;
-        net.init_uniform(config.init_range, rng);
+        net.init_uniform(config.init_range, rng)?;
         let epochs = match config.early_stopping {
             None => {
                 let data = net.normalise(&raw)?;

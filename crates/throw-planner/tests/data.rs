@@ -289,6 +289,31 @@ fn identical_seeds_train_identical_corrections() {
 }
 
 #[test]
+fn a_malformed_stored_correction_is_an_error_when_read_not_a_panic_when_used() {
+    let data = entries(|g| [g[0] + 0.1 * g[1], g[1] - 0.05]);
+    let c = CorrectionConfig {
+        leave_one_out: false,
+        ..CorrectionConfig::default()
+    };
+    let good = Correction::train(&data, &c, &mut ChaCha8Rng::seed_from_u64(3)).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&good.to_json().unwrap()).unwrap();
+    let with = |field: &str, value: serde_json::Value| {
+        let mut v = v.clone();
+        v["network"][field] = value;
+        Correction::from_json(&v.to_string())
+    };
+    for (field, value) in [
+        ("layers", serde_json::json!([])),
+        ("layers", serde_json::json!([2, u64::MAX, 2])),
+        ("weights", serde_json::json!([0.1, 0.2])),
+        ("steepness", serde_json::json!(0.0)),
+    ] {
+        let e = with(field, value.clone());
+        assert!(e.is_err(), "{field} = {value}: read as a correction");
+    }
+}
+
+#[test]
 fn early_stopping_holds_out_throws() {
     let data = entries(|g| [0.95 * g[0], g[1] + 0.02]);
     let c = CorrectionConfig {
