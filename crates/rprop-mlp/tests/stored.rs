@@ -1,6 +1,8 @@
 //! Stored networks and data sets are checked when read, as built ones are: every malformed file
 //! is a typed error, never a panic later in `predict` or training.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test code: a failed unwrap is a failed test
+
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rprop_mlp::{Dataset, Error, Mlp, OutputActivation};

@@ -317,13 +317,12 @@ impl Correction {
 
     /// Writes the correction to a JSON file.
     pub fn save(&self, path: impl AsRef<Path>) -> Result<(), DataError> {
-        std::fs::write(path, self.to_json()?)?;
-        Ok(())
+        crate::files::write_atomically(path.as_ref(), self.to_json()?.as_bytes())
     }
 
     /// Reads a correction from a JSON file.
     pub fn load(path: impl AsRef<Path>) -> Result<Correction, DataError> {
-        Correction::from_json(&std::fs::read_to_string(path)?)
+        Correction::from_json(&crate::files::read_to_string(path.as_ref())?)
     }
 }
 

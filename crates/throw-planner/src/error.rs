@@ -157,9 +157,17 @@ pub enum DataError {
     /// A stored configuration is invalid.
     #[error(transparent)]
     Configuration(#[from] ballistic_fwd::Error),
-    /// Reading or writing a file failed.
+    /// Reading or writing a stream failed.
     #[error(transparent)]
     Io(#[from] std::io::Error),
+    /// Reading or writing a file failed: which file, and why.
+    #[error("{}: {source}", path.display())]
+    File {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
     /// A JSON document (library, correction) is malformed.
     #[error(transparent)]
     Json(#[from] serde_json::Error),

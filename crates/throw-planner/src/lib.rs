@@ -42,6 +42,7 @@
 mod config;
 mod correction;
 mod error;
+mod files;
 mod log;
 mod plan;
 mod planner;

@@ -8,6 +8,7 @@ use ballistic_fwd::ThrowConfiguration;
 use serde::{Deserialize, Serialize};
 
 use crate::error::DataError;
+use crate::files;
 
 /// The log format version this crate writes; it reads this one and version 1 (which has no
 /// observations).
@@ -246,10 +247,40 @@ impl ThrowLog {
         Ok(ThrowLog { entries })
     }
 
-    /// Reads a log file.
+    /// Reads a log file. Every line must be a valid entry: a record torn by a crash mid-append
+    /// fails the read with its line number, like any other broken line; [`Self::recover`] reads
+    /// the complete records before it.
     pub fn read(path: impl AsRef<Path>) -> Result<ThrowLog, DataError> {
-        let file = std::fs::File::open(path)?;
+        let path = path.as_ref();
+        let file = std::fs::File::open(path).map_err(files::at(path))?;
         ThrowLog::from_reader(std::io::BufReader::new(file))
+    }
+
+    /// Reads a log file in which records may have been torn by a crash mid-append: a line that
+    /// is a record cut short (its JSON ends early) is left out and reported, with its number, in
+    /// the second value; every other line must be a valid entry (else the error, as
+    /// [`Self::read`]). No complete throw is lost, and the next [`Self::append_to_file`] starts
+    /// on a new line.
+    pub fn recover(path: impl AsRef<Path>) -> Result<(ThrowLog, Vec<DataError>), DataError> {
+        let text = files::read_to_string(path.as_ref())?;
+        let (mut log, mut torn) = (ThrowLog::new(), Vec::new());
+        for (i, line) in text.lines().enumerate() {
+            if line.trim().is_empty() {
+                continue;
+            }
+            match parse_line(line, i + 1) {
+                Ok(entry) => log.entries.push(entry),
+                Err(e) => {
+                    let cut_short = serde_json::from_str::<serde::de::IgnoredAny>(line)
+                        .is_err_and(|j| j.is_eof());
+                    if !cut_short {
+                        return Err(e);
+                    }
+                    torn.push(e);
+                }
+            }
+        }
+        Ok((log, torn))
     }
 
     /// Writes every entry as one line of JSON.
@@ -260,24 +291,21 @@ impl ThrowLog {
         Ok(())
     }
 
-    /// Writes the log to a file (replacing it).
+    /// Writes the log to a file, replacing it atomically (a temporary file in the same folder,
+    /// flushed to disk, renamed over it): a crash leaves the old log or the new one.
     pub fn save(&self, path: impl AsRef<Path>) -> Result<(), DataError> {
-        let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-        self.write_to(&mut f)?;
-        f.flush()?;
-        Ok(())
+        let mut bytes = Vec::new();
+        self.write_to(&mut bytes)?;
+        files::write_atomically(path.as_ref(), &bytes)
     }
 
     /// Appends one entry to a log file (created if missing): what a robot run does after each
-    /// throw.
+    /// throw. The record is serialised first and written in one write of the whole line, on a
+    /// new line even after a torn one, then flushed to disk: a crash loses at most the throw in
+    /// flight, and two processes appending at once do not interleave (local filesystems).
     pub fn append_to_file(path: impl AsRef<Path>, entry: &LogEntry) -> Result<(), DataError> {
         entry.validate()?;
-        let mut f = std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(path)?;
-        write_entry(&mut f, entry)?;
-        Ok(())
+        files::append_line(path.as_ref(), &serde_json::to_string(entry)?)
     }
 }
 

@@ -140,12 +140,11 @@ impl TemplateLibrary {
 
     /// Writes the library to a JSON file.
     pub fn save(&self, path: impl AsRef<Path>) -> Result<(), DataError> {
-        std::fs::write(path, self.to_json()?)?;
-        Ok(())
+        crate::files::write_atomically(path.as_ref(), self.to_json()?.as_bytes())
     }
 
     /// Reads a library from a JSON file.
     pub fn load(path: impl AsRef<Path>) -> Result<TemplateLibrary, DataError> {
-        TemplateLibrary::from_json(&std::fs::read_to_string(path)?)
+        TemplateLibrary::from_json(&crate::files::read_to_string(path.as_ref())?)
     }
 }

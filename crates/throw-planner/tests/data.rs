@@ -194,10 +194,174 @@ fn log_files_are_appended_to_and_read_back() {
     assert_eq!(log.entries(), &[a, b]);
     log.save(dir.join("copy.jsonl")).unwrap();
     assert_eq!(ThrowLog::read(dir.join("copy.jsonl")).unwrap(), log);
+    // A missing file is named in the error.
+    let missing = dir.join("missing.jsonl");
+    let e = ThrowLog::read(&missing).unwrap_err();
+    assert!(
+        matches!(&e, DataError::File { path, .. } if *path == missing),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("missing.jsonl"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn scratch_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("throw-planner-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn a_torn_last_record_loses_only_itself() {
+    let dir = scratch_dir("torn");
+    let path = dir.join("log.jsonl");
+    let (a, b, c) = (
+        entry([1.5, 0.1], [1.45, 0.12]),
+        entry([2.0, -0.3], [1.9, -0.28]),
+        entry([1.7, 0.2], [1.69, 0.21]),
+    );
+    // Two complete records and half of a third, as a crash mid-append leaves them.
+    let text = log_text(&[a.clone(), b.clone()]);
+    let third = serde_json::to_string(&c).unwrap();
+    std::fs::write(&path, format!("{text}{}", &third[..third.len() / 2])).unwrap();
+    // The strict read says where; the recovering one keeps both complete throws.
+    let e = ThrowLog::read(&path).unwrap_err();
+    assert!(matches!(e, DataError::BrokenLine { line: 3, .. }), "{e:?}");
+    let (log, torn) = ThrowLog::recover(&path).unwrap();
+    assert_eq!(log.entries(), &[a.clone(), b.clone()]);
+    assert!(
+        matches!(torn[..], [DataError::BrokenLine { line: 3, .. }]),
+        "{torn:?}"
+    );
+    // The next append lands on its own line; the recovering read keeps every complete throw.
+    ThrowLog::append_to_file(&path, &c).unwrap();
+    let e = ThrowLog::read(&path).unwrap_err();
+    assert!(matches!(e, DataError::BrokenLine { line: 3, .. }), "{e:?}");
+    let (log, torn) = ThrowLog::recover(&path).unwrap();
+    assert_eq!(log.entries(), &[a.clone(), b.clone(), c.clone()]);
+    assert_eq!(torn.len(), 1);
+    let lines: Vec<String> = std::fs::read_to_string(&path)
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect();
+    assert_eq!(lines.len(), 4);
+    assert_eq!(lines[3], third);
+    // A complete last line without its newline is a record, not a torn one.
+    std::fs::write(&path, format!("{text}{third}")).unwrap();
+    let (log, torn) = ThrowLog::recover(&path).unwrap();
+    assert_eq!(log.entries(), &[a, b, c]);
+    assert!(torn.is_empty());
+    // A line that is not a record cut short is an error for the recovering read too.
+    std::fs::write(&path, format!("not a record\n{text}")).unwrap();
     assert!(matches!(
-        ThrowLog::read(dir.join("missing.jsonl")),
-        Err(DataError::Io(_))
+        ThrowLog::recover(&path),
+        Err(DataError::BrokenLine { line: 1, .. })
     ));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// With `THROW_LOG_WRITER=<path>,<count>,<tag>` this test is a child process that appends
+/// `count` entries to `path` (the two-process test below starts two).
+#[test]
+fn concurrent_appender_child() {
+    let Ok(spec) = std::env::var("THROW_LOG_WRITER") else {
+        return;
+    };
+    let parts: Vec<&str> = spec.split(',').collect();
+    let (path, count, tag): (&str, usize, f64) = (
+        parts[0],
+        parts[1].parse().unwrap(),
+        parts[2].parse().unwrap(),
+    );
+    for i in 0..count {
+        let e = entry([tag, i as f64 * 1e-3], [tag, 0.0]).with_notes("x".repeat(800));
+        ThrowLog::append_to_file(path, &e).unwrap();
+    }
+}
+
+#[test]
+fn two_processes_appending_at_once_lose_nothing() {
+    let dir = scratch_dir("concurrent");
+    let path = dir.join("log.jsonl");
+    std::fs::remove_file(&path).ok();
+    let exe = std::env::current_exe().unwrap();
+    let count = 300;
+    let children: Vec<_> = [1.0, 2.0]
+        .iter()
+        .map(|tag| {
+            std::process::Command::new(&exe)
+                .args([
+                    "--exact",
+                    "concurrent_appender_child",
+                    "--test-threads",
+                    "1",
+                ])
+                .env(
+                    "THROW_LOG_WRITER",
+                    format!("{},{count},{tag}", path.display()),
+                )
+                .stdout(std::process::Stdio::null())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for mut c in children {
+        assert!(c.wait().unwrap().success());
+    }
+    let log = ThrowLog::read(&path).unwrap();
+    assert_eq!(log.len(), 2 * count);
+    for tag in [1.0, 2.0] {
+        let mine = log
+            .entries()
+            .iter()
+            .filter(|e| e.measured_landing[0] == tag);
+        assert_eq!(mine.count(), count);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_writer_killed_mid_run_loses_no_complete_throw() {
+    let dir = scratch_dir("killed");
+    let path = dir.join("log.jsonl");
+    std::fs::remove_file(&path).ok();
+    let exe = std::env::current_exe().unwrap();
+    let mut child = std::process::Command::new(&exe)
+        .args([
+            "--exact",
+            "concurrent_appender_child",
+            "--test-threads",
+            "1",
+        ])
+        .env("THROW_LOG_WRITER", format!("{},1000000,3", path.display()))
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Kill it once it has written some throws.
+    let start = std::time::Instant::now();
+    while std::fs::metadata(&path).map_or(0, |m| m.len()) < 20_000 {
+        assert!(start.elapsed().as_secs() < 60, "the writer wrote nothing");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let (log, _torn) = ThrowLog::recover(&path).unwrap();
+    let complete = std::fs::read_to_string(&path)
+        .unwrap()
+        .matches('\n')
+        .count();
+    assert!(
+        log.len() >= complete && log.len() >= 10,
+        "{} of {complete}",
+        log.len()
+    );
+    // The next throw is appended on its own line and read back with all the others.
+    let next = entry([4.0, 0.0], [4.0, 0.0]);
+    ThrowLog::append_to_file(&path, &next).unwrap();
+    let (after, _) = ThrowLog::recover(&path).unwrap();
+    assert_eq!(after.entries().last(), Some(&next));
+    assert!(after.len() > log.len());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
