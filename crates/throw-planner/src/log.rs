@@ -327,6 +327,58 @@ const FIELDS: [&str; 8] = [
     "encoders",
 ];
 
+/// A JSON document in which no object has a key twice (deserialising one checks it).
+struct UniqueKeys;
+
+impl<'de> Deserialize<'de> for UniqueKeys {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<UniqueKeys, D::Error> {
+        d.deserialize_any(UniqueKeys)
+    }
+}
+
+impl<'de> serde::de::Visitor<'de> for UniqueKeys {
+    type Value = UniqueKeys;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("a JSON value")
+    }
+    fn visit_bool<E>(self, _: bool) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+    fn visit_i64<E>(self, _: i64) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+    fn visit_u64<E>(self, _: u64) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+    fn visit_f64<E>(self, _: f64) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+    fn visit_str<E>(self, _: &str) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+    fn visit_unit<E>(self) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut s: A) -> Result<UniqueKeys, A::Error> {
+        while s.next_element::<UniqueKeys>()?.is_some() {}
+        Ok(UniqueKeys)
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut m: A) -> Result<UniqueKeys, A::Error> {
+        let mut seen = std::collections::BTreeSet::new();
+        while let Some(key) = m.next_key::<String>()? {
+            m.next_value::<UniqueKeys>()?;
+            if seen.contains(&key) {
+                return Err(serde::de::Error::custom(format!(
+                    "key {key:?} is given twice"
+                )));
+            }
+            seen.insert(key);
+        }
+        Ok(UniqueKeys)
+    }
+}
+
 fn parse_line(line: &str, number: usize) -> Result<LogEntry, DataError> {
     let broken = |reason: String| DataError::BrokenLine {
         line: number,
@@ -336,6 +388,8 @@ fn parse_line(line: &str, number: usize) -> Result<LogEntry, DataError> {
     // by whichever of its fields this version does not know.
     let value: serde_json::Value =
         serde_json::from_str(line).map_err(|e| broken(format!("not JSON: {e}")))?;
+    // A key given twice would be read as its last value: refused, at any depth.
+    serde_json::from_str::<UniqueKeys>(line).map_err(|e| broken(e.to_string()))?;
     let version = value
         .get("version")
         .ok_or_else(|| broken("no \"version\" field".to_string()))?

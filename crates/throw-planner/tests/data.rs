@@ -164,6 +164,26 @@ fn a_broken_line_is_reported_by_number_and_nothing_is_kept() {
 }
 
 #[test]
+fn a_key_given_twice_is_a_broken_line() {
+    let line = log_text(&[entry([1.5, 0.1], [1.45, 0.12])]);
+    let line = line.trim_end();
+    // At the top, and inside the configuration.
+    let top = line.replacen("{", r#"{"target": [9.0, 9.0], "#, 1);
+    let inner = line.replacen(r#""name":"swing""#, r#""name":"swing","name":"swing""#, 1);
+    assert_ne!(
+        inner, line,
+        "the record has no joint name to repeat: {line}"
+    );
+    for bad in [top, inner] {
+        let e = ThrowLog::parse(&format!("{line}\n{bad}\n")).unwrap_err();
+        assert!(
+            matches!(&e, DataError::BrokenLine { line: 2, reason } if reason.contains("given twice")),
+            "{e:?}"
+        );
+    }
+}
+
+#[test]
 fn entries_with_non_finite_values_are_refused() {
     let mut log = ThrowLog::new();
     let e = entry([1.5, f64::NAN], [1.4, 0.0]);
