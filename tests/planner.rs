@@ -373,6 +373,16 @@ fn bad_settings_are_typed_errors() {
         "search.max_evaluations"
     );
     assert_eq!(bad(&|c| c.control_rate_hz = -5.0), "control_rate_hz");
+    // Settings whose work no robot needs: refused before any is done.
+    assert_eq!(bad(&|c| c.control_rate_hz = 1e9), "control_rate_hz");
+    assert_eq!(
+        bad(&|c| c.search.population_size = Some(100_000_000)),
+        "search.population_size"
+    );
+    assert_eq!(
+        bad(&|c| c.search.population_size = Some(usize::MAX)),
+        "search.population_size"
+    );
     assert_eq!(bad(&|c| c.opening_delay = -0.1), "opening_delay");
     assert_eq!(bad(&|c| c.opening_delay = f64::NAN), "opening_delay");
     assert_eq!(bad(&|c| c.penalty.velocity = 0.0), "penalty.velocity");

@@ -350,7 +350,7 @@ impl ForwardModel {
             });
         }
         self.load(data, config)?;
-        let n = tick_count(config.duration(), rate_hz);
+        let n = tick_count(config.duration(), rate_hz)?;
         let mut trace = HandTrace::default();
         for k in 0..n {
             let h = self.hand_at(data, k as f64 / rate_hz, false)?;
@@ -813,7 +813,7 @@ impl ForwardModel {
         rate: f64,
         velocity: Differentiation,
     ) -> Result<HandSample, Error> {
-        let n = tick_count(duration, rate);
+        let n = tick_count(duration, rate)?;
         match velocity {
             Differentiation::Jacobian => {
                 let mut best = self.hand_at(data, 0.0, false)?;
@@ -900,7 +900,17 @@ fn check_state(what: &'static str, r: &ReleaseState) -> Result<(), Error> {
 /// Offset of the grid node just after a joint's end time \[s\]: the right side of its kink.
 const KINK_SIDE: f64 = 1e-9;
 
-/// Samples `k / rate` for `k = 0 ..= ceil(T·rate)` (the last at or just past the end).
-fn tick_count(duration: f64, rate: f64) -> usize {
-    (duration * rate * (1.0 - 1e-12)).ceil() as usize + 1
+/// Samples `k / rate` for `k = 0 ..= ceil(T·rate)` (the last at or just past the end), at most
+/// [`bezier_traj::MAX_SAMPLES`].
+fn tick_count(duration: f64, rate: f64) -> Result<usize, Error> {
+    let n = (duration * rate * (1.0 - 1e-12)).ceil() + 1.0;
+    if n <= bezier_traj::MAX_SAMPLES as f64 {
+        Ok(n as usize)
+    } else {
+        Err(Error::InvalidSetting {
+            what: "samples (duration × rate)",
+            value: n,
+            reason: "at most bezier_traj::MAX_SAMPLES (10^8): lower the rate",
+        })
+    }
 }

@@ -43,6 +43,17 @@ pub enum Error {
     /// A control rate that is not strictly positive.
     #[error("control rate must be > 0 Hz, got {0}")]
     InvalidRate(f64),
+    /// Sampling that would take more samples than [`crate::MAX_SAMPLES`] (a rate or a
+    /// duration far beyond any robot's).
+    #[error(
+        "sampling would take {samples:e} samples, more than the limit of {limit}: lower the rate or the oversampling"
+    )]
+    TooManySamples {
+        /// The samples asked for.
+        samples: f64,
+        /// [`crate::MAX_SAMPLES`].
+        limit: usize,
+    },
     /// A trajectory duration that is not strictly positive.
     #[error("trajectory duration must be > 0 s, got {0}")]
     InvalidDuration(f64),

@@ -43,7 +43,7 @@ mod trajectory;
 
 pub use curve::{Extremum, JointCurve, JointState, PHASE_TOLERANCE, PhaseDerivatives};
 pub use error::Error;
-pub use trajectory::{Event, JointMotion, Samples, Trajectory};
+pub use trajectory::{Event, JointMotion, MAX_SAMPLES, Samples, Trajectory};
 
 #[cfg(test)]
 mod tests {

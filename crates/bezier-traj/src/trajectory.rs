@@ -189,6 +189,7 @@ impl Trajectory {
         }
         // Tolerate rounding in T·rate so that 1.5 s at 100 Hz gives exactly 151 ticks.
         let n = (self.duration * rate_hz * (1.0 - 1e-12)).ceil();
+        check_samples_count(n + 1.0)?;
         Ok(n as usize + 1)
     }
 
@@ -256,6 +257,7 @@ impl Trajectory {
         if oversampling == 0 {
             return Err(Error::InvalidRate(0.0));
         }
+        check_samples_count(n as f64 * oversampling as f64)?;
         out.fill_ticks(rate_hz);
         let dof = self.dof();
         for (j, m) in self.joints.iter().enumerate() {
@@ -474,6 +476,21 @@ impl Samples {
     }
 }
 
+/// The most samples one sampling may take: 10⁸ (e.g. 100 s at 1 MHz).
+pub const MAX_SAMPLES: usize = 100_000_000;
+
+/// Refuses a sampling of more than [`MAX_SAMPLES`] samples (or an uncountable one).
+fn check_samples_count(samples: f64) -> Result<(), Error> {
+    if samples <= MAX_SAMPLES as f64 {
+        Ok(())
+    } else {
+        Err(Error::TooManySamples {
+            samples,
+            limit: MAX_SAMPLES,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -503,6 +520,17 @@ mod tests {
         let t = traj();
         assert_eq!(t.tick_count(100.0).unwrap(), 151);
         assert_eq!(t.tick_count(1.0).unwrap(), 3);
+        for rate in [1e9, 1e300] {
+            assert!(
+                matches!(t.tick_count(rate), Err(Error::TooManySamples { .. })),
+                "{rate}"
+            );
+        }
+        let mut out = t.make_samples(100.0).unwrap();
+        assert!(matches!(
+            t.sample_paper_into(100.0, usize::MAX, &mut out),
+            Err(Error::TooManySamples { .. })
+        ));
         assert!(matches!(t.tick_count(0.0), Err(Error::InvalidRate(_))));
         assert!(matches!(
             t.tick_count(f64::NAN),

@@ -5,6 +5,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::PlanError;
 
+/// The highest control rate a plan is sampled at \[Hz\]: 1 MHz, far above any robot's.
+pub const MAX_CONTROL_RATE_HZ: f64 = 1e6;
+/// The largest CMA-ES population a plan may ask for.
+pub const MAX_POPULATION: usize = 100_000;
+
 /// The region of the floor targets may lie in (world frame: x forward, y left) \[m\].
 /// Default: the paper's 1-2.5 m ahead and ±1 m to the sides (§7.1).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -215,6 +220,12 @@ impl PlannerConfig {
         if s.population_size.is_some_and(|l| l < 2) {
             return Err(invalid("search.population_size", "need at least 2"));
         }
+        if s.population_size.is_some_and(|l| l > MAX_POPULATION) {
+            return Err(invalid(
+                "search.population_size",
+                format!("at most {MAX_POPULATION} (a population is held in memory)"),
+            ));
+        }
         if s.max_evaluations == 0 {
             return Err(invalid("search.max_evaluations", "must be > 0"));
         }
@@ -223,6 +234,15 @@ impl PlannerConfig {
         }
         positive("tolerance", self.tolerance)?;
         positive("control_rate_hz", self.control_rate_hz)?;
+        if self.control_rate_hz > MAX_CONTROL_RATE_HZ {
+            return Err(invalid(
+                "control_rate_hz",
+                format!(
+                    "{} Hz is above {MAX_CONTROL_RATE_HZ} Hz (a trajectory is sampled at it)",
+                    self.control_rate_hz
+                ),
+            ));
+        }
         if !(0.0..=10.0).contains(&self.opening_delay) {
             return Err(invalid(
                 "opening_delay",

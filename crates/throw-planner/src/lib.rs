@@ -48,7 +48,9 @@ mod plan;
 mod planner;
 mod templates;
 
-pub use config::{OperatingRange, PlannerConfig, SearchConfig};
+pub use config::{
+    MAX_CONTROL_RATE_HZ, MAX_POPULATION, OperatingRange, PlannerConfig, SearchConfig,
+};
 pub use correction::{
     CORRECTION_VERSION, Correction, CorrectionConfig, CorrectionReport, EarlyStopping,
 };

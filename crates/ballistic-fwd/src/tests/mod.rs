@@ -208,6 +208,19 @@ fn sampled(rate: f64, velocity: Differentiation) -> ForwardModel {
 }
 
 #[test]
+fn a_sampling_of_absurd_size_is_an_error_not_a_hang() {
+    let cfg = swing(SWING);
+    for rate in [1e12, 1e300] {
+        let e = sampled(rate, Differentiation::Jacobian)
+            .predict(&cfg)
+            .unwrap_err();
+        assert!(e.to_string().contains("MAX_SAMPLES"), "{rate}: {e}");
+        let e = catapult().predict_with_trace(&cfg, rate).unwrap_err();
+        assert!(e.to_string().contains("MAX_SAMPLES"), "{rate}: {e}");
+    }
+}
+
+#[test]
 fn the_papers_sampled_search_converges_to_the_refined_one() {
     let cfg = swing(SWING);
     let exact = catapult().predict(&cfg).unwrap();
