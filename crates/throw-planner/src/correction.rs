@@ -306,9 +306,10 @@ impl Correction {
     pub fn from_json(text: &str) -> Result<Correction, DataError> {
         let c: Correction = serde_json::from_str(text)?;
         if c.version != CORRECTION_VERSION {
-            return Err(DataError::InvalidConfig {
-                what: "version",
-                reason: "unsupported correction format version",
+            return Err(DataError::UnsupportedFileVersion {
+                what: "correction",
+                version: c.version,
+                supported: CORRECTION_VERSION,
             });
         }
         check_shape(&c.network)?;

@@ -110,6 +110,16 @@ pub enum DataError {
     UnsupportedVersion {
         /// 1-based line number.
         line: usize,
+        /// The version found (as written, however large).
+        version: u64,
+        /// The version supported.
+        supported: u32,
+    },
+    /// A saved correction or template library of a format version this crate does not read.
+    #[error("{what} of format version {version}: this crate reads version {supported}")]
+    UnsupportedFileVersion {
+        /// What was read: "correction" or "template library".
+        what: &'static str,
         /// The version found.
         version: u32,
         /// The version supported.

@@ -398,7 +398,7 @@ fn parse_line(line: &str, number: usize) -> Result<LogEntry, DataError> {
     if version != u64::from(LOG_VERSION) && version != 1 {
         return Err(DataError::UnsupportedVersion {
             line: number,
-            version: u32::try_from(version).unwrap_or(u32::MAX),
+            version,
             supported: LOG_VERSION,
         });
     }

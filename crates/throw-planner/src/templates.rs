@@ -123,9 +123,10 @@ impl TemplateLibrary {
     pub fn from_json(text: &str) -> Result<TemplateLibrary, DataError> {
         let lib: TemplateLibrary = serde_json::from_str(text)?;
         if lib.version != LIBRARY_VERSION {
-            return Err(DataError::InvalidConfig {
-                what: "version",
-                reason: "unsupported template library format version",
+            return Err(DataError::UnsupportedFileVersion {
+                what: "template library",
+                version: lib.version,
+                supported: LIBRARY_VERSION,
             });
         }
         for t in &lib.templates {

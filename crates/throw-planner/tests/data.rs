@@ -159,6 +159,10 @@ fn a_broken_line_is_reported_by_number_and_nothing_is_kept() {
         }) => assert_eq!(supported, LOG_VERSION),
         other => panic!("expected UnsupportedVersion, got {other:?}"),
     }
+    // A version too large for any integer type but u64 is reported as written.
+    let far = good.replacen("\"version\":2", "\"version\":100000000000", 1);
+    let e = ThrowLog::parse(&far).unwrap_err();
+    assert!(e.to_string().contains("100000000000"), "{e}");
     let e = ThrowLog::parse(&format!("{good}\n{{]")).unwrap_err();
     assert!(e.to_string().starts_with("throw log line 2:"), "{e}");
 }
@@ -495,6 +499,27 @@ fn a_malformed_stored_correction_is_an_error_when_read_not_a_panic_when_used() {
         let e = with(field, value.clone());
         assert!(e.is_err(), "{field} = {value}: read as a correction");
     }
+    // A file of another format version says which, and which is read.
+    let mut newer = v.clone();
+    newer["version"] = serde_json::json!(99);
+    let e = Correction::from_json(&newer.to_string()).unwrap_err();
+    assert!(
+        matches!(e, DataError::UnsupportedFileVersion { version: 99, .. }),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string().starts_with("correction of format version 99"),
+        "{e}"
+    );
+    let lib = TemplateLibrary::from_log(&ThrowLog::new());
+    let mut lib: serde_json::Value = serde_json::from_str(&lib.to_json().unwrap()).unwrap();
+    lib["version"] = serde_json::json!(7);
+    let e = TemplateLibrary::from_json(&lib.to_string()).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("template library of format version 7"),
+        "{e}"
+    );
 }
 
 #[test]
