@@ -96,8 +96,12 @@ fn main() -> anyhow::Result<()> {
         return Ok(());
     }
     let mut data = model.make_data();
-    for line in std::io::stdin().lock().lines() {
-        let line = line?;
+    for bytes in std::io::stdin().lock().split(b'\n') {
+        // A line that is not UTF-8 is an error line like any other unreadable one.
+        let Ok(line) = String::from_utf8(bytes?) else {
+            writeln!(out, "{}", json!({"error": "the line is not UTF-8"}))?;
+            continue;
+        };
         if line.trim().is_empty() {
             continue;
         }
