@@ -9,19 +9,10 @@ use sim2real::{
     StudySetup, Verdict, VirtualRobot, diagnose, explore, report_text, study_case,
     throw_configurations,
 };
-use throw_planner::{LogEntry, Planner, PlannerConfig, ThrowLog};
+use throw_planner::{LogEntry, ThrowLog};
 
 use crate::ballistic::{source, throwbot};
-
-fn planner() -> Planner {
-    Planner::new(
-        throwbot(),
-        ForwardModelConfig::default(),
-        source(),
-        PlannerConfig::default(),
-    )
-    .unwrap()
-}
+use crate::planner::planner;
 
 /// A log of `n` exploration throws of the virtual robot `preset`.
 fn log(preset: &str, n: usize, seed: u64) -> ThrowLog {

@@ -14,7 +14,8 @@ use throw_planner::{
 
 use crate::ballistic::{source, throwbot};
 
-fn planner() -> Planner {
+/// The shipped robot's planner with the default settings (shared by the integration tests).
+pub(crate) fn planner() -> Planner {
     Planner::new(
         throwbot(),
         ForwardModelConfig::default(),

@@ -8,9 +8,10 @@ use sim2real::{
     CampaignConfig, Error, ExperimentConfig, HIDDEN_NAMES, NoiseModel, PRESET_NAMES, Preset, Truth,
     VirtualRobot, hit_fraction, noise_ceiling, run_campaign, run_paper_experiment,
 };
-use throw_planner::{Planner, PlannerConfig, ThrowLog};
+use throw_planner::ThrowLog;
 
 use crate::ballistic::{source, throwbot};
+use crate::planner::planner;
 
 fn robot(preset: &str) -> VirtualRobot {
     let p = Preset::named(preset, &source()).unwrap();
@@ -19,16 +20,6 @@ fn robot(preset: &str) -> VirtualRobot {
 
 fn rng(seed: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seed)
-}
-
-fn planner() -> Planner {
-    Planner::new(
-        throwbot(),
-        ForwardModelConfig::default(),
-        source(),
-        PlannerConfig::default(),
-    )
-    .unwrap()
 }
 
 #[test]
