@@ -18,10 +18,8 @@ use criterion::Criterion;
 use kinematics::{Model, Pose, Urdf};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use sim2real::{
-    CampaignConfig, DiagnosisConfig, Preset, VirtualRobot, diagnose, explore, throw_configurations,
-};
-use throw_planner::{Planner, PlannerConfig, ThrowLog};
+use sim2real::{CampaignConfig, DiagnosisConfig, Preset, VirtualRobot, diagnose, exploration_logs};
+use throw_planner::{Planner, PlannerConfig};
 
 fn root(path: &str) -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
@@ -70,17 +68,9 @@ fn main() {
     for preset in ["release_delay", "paper_noise"] {
         let r = robot(&model, &source, preset);
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let configs = explore(&planner, 40, &mut rng).expect("exploration throws");
-        let mut log = ThrowLog::new();
-        throw_configurations(
-            &planner,
-            &r,
-            &configs,
-            &CampaignConfig::default(),
-            &mut log,
-            &mut rng,
-        )
-        .expect("log");
+        let log = exploration_logs(&planner, &r, (40, 0), &CampaignConfig::default(), &mut rng)
+            .expect("exploration throws")
+            .train;
         let mut group = c.benchmark_group("diagnosis");
         group.sample_size(10);
         group.bench_function(format!("40 throws, {preset}"), |b| {

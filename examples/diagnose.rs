@@ -38,8 +38,8 @@ use kinematics::{Pose, Urdf};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sim2real::{
-    CampaignConfig, DiagnosisConfig, Preset, VirtualRobot, diagnose, explore, report_text,
-    throw_configurations,
+    CampaignConfig, DiagnosisConfig, ExplorationLogs, Preset, VirtualRobot, diagnose,
+    exploration_logs, report_text,
 };
 use throw_planner::{Planner, PlannerConfig, ThrowLog};
 
@@ -171,22 +171,18 @@ fn main() -> anyhow::Result<()> {
             }
             let planner = Planner::new(model.clone(), scene, source, PlannerConfig::default())?;
             let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
-            let configs = explore(&planner, args.throws + args.test_throws, &mut rng)?;
-            let (a, b) = configs.split_at(args.throws);
             let campaign = CampaignConfig {
                 log_release: args.observe,
                 log_encoders: args.observe,
                 ..CampaignConfig::default()
             };
-            let mut train = ThrowLog::new();
-            throw_configurations(&planner, &robot, a, &campaign, &mut train, &mut rng)?;
-            let test = if b.is_empty() {
-                None
-            } else {
-                let mut test = ThrowLog::new();
-                throw_configurations(&planner, &robot, b, &campaign, &mut test, &mut rng)?;
-                Some(test)
-            };
+            let ExplorationLogs { train, test, .. } = exploration_logs(
+                &planner,
+                &robot,
+                (args.throws, args.test_throws),
+                &campaign,
+                &mut rng,
+            )?;
             if let Some(dir) = &args.save_logs {
                 std::fs::create_dir_all(dir)
                     .with_context(|| format!("creating {}", dir.display()))?;

@@ -6,8 +6,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sim2real::{
     CampaignConfig, Diagnosis, DiagnosisConfig, Error, MIN_THROWS, NoiseSource, Preset, StudyCase,
-    StudySetup, Verdict, VirtualRobot, diagnose, explore, report_text, study_case,
-    throw_configurations,
+    StudySetup, Verdict, VirtualRobot, diagnose, exploration_logs, report_text, study_case,
 };
 use throw_planner::{LogEntry, ThrowLog};
 
@@ -20,11 +19,9 @@ fn log(preset: &str, n: usize, seed: u64) -> ThrowLog {
     let truth = Preset::named(preset, &source()).unwrap().truth;
     let robot = VirtualRobot::new(throwbot(), ForwardModelConfig::default(), truth).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let configs = explore(&p, n, &mut rng).unwrap();
-    let mut log = ThrowLog::new();
-    let campaign = CampaignConfig::default();
-    throw_configurations(&p, &robot, &configs, &campaign, &mut log, &mut rng).unwrap();
-    log
+    exploration_logs(&p, &robot, (n, 0), &CampaignConfig::default(), &mut rng)
+        .unwrap()
+        .train
 }
 
 fn case(preset: &str, throws: usize, test_throws: usize, seed: u64) -> (StudyCase, Diagnosis) {

@@ -3,9 +3,11 @@
 
 use ballistic_fwd::{ParameterKind, ThrowConfiguration};
 use rand::Rng;
-use throw_planner::Planner;
+use throw_planner::{Planner, ThrowLog};
 
+use crate::campaign::{CampaignConfig, throw_configurations};
 use crate::error::Error;
+use crate::robot::VirtualRobot;
 
 /// How far exploration moves each kind of parameter from the source: aiming angles by up to
 /// ±0.6 rad, active joints' end positions by ±0.35 rad and durations by ±25 %.
@@ -58,4 +60,43 @@ pub fn explore<R: Rng + ?Sized>(
         });
     }
     Ok(out)
+}
+
+/// A training log of exploration throws of a virtual robot, and optionally a test log of more.
+#[derive(Clone, Debug)]
+pub struct ExplorationLogs {
+    /// The training throws' configurations, in the log's order.
+    pub configurations: Vec<ThrowConfiguration>,
+    /// The training log.
+    pub train: ThrowLog,
+    /// The test log (`None` without test throws).
+    pub test: Option<ThrowLog>,
+}
+
+/// [`explore`]s `throws + test_throws` configurations and throws them with `robot` into a
+/// training log of the first `throws` and a test log of the rest, each entry with what
+/// `campaign` says to log (observations); every draw from `rng`, in that order.
+pub fn exploration_logs<R: Rng + ?Sized>(
+    planner: &Planner,
+    robot: &VirtualRobot,
+    (throws, test_throws): (usize, usize),
+    campaign: &CampaignConfig,
+    rng: &mut R,
+) -> Result<ExplorationLogs, Error> {
+    let mut configurations = explore(planner, throws + test_throws, rng)?;
+    let tests = configurations.split_off(throws);
+    let mut train = ThrowLog::new();
+    throw_configurations(planner, robot, &configurations, campaign, &mut train, rng)?;
+    let test = if tests.is_empty() {
+        None
+    } else {
+        let mut test = ThrowLog::new();
+        throw_configurations(planner, robot, &tests, campaign, &mut test, rng)?;
+        Some(test)
+    };
+    Ok(ExplorationLogs {
+        configurations,
+        train,
+        test,
+    })
 }

@@ -73,7 +73,7 @@ pub use experiment::{
     ExperimentConfig, ExperimentReport, TargetResult, hit_fraction, noise_ceiling,
     run_paper_experiment,
 };
-pub use explore::explore;
+pub use explore::{ExplorationLogs, exploration_logs, explore};
 pub use hidden::{BaseSway, HIDDEN_NAMES, HiddenEffect, Wind};
 pub use noise::NoiseModel;
 pub use preset::{PRESET_NAMES, Preset};

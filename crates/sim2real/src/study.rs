@@ -6,13 +6,13 @@ use kinematics::Model;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use throw_planner::{Planner, PlannerConfig, ThrowLog};
+use throw_planner::{Planner, PlannerConfig};
 
-use crate::campaign::{CampaignConfig, throw_configurations};
+use crate::campaign::CampaignConfig;
 
 use crate::diagnosis::{Diagnosis, DiagnosisConfig, Verdict, diagnose};
 use crate::error::Error;
-use crate::explore::explore;
+use crate::explore::exploration_logs;
 use crate::preset::Preset;
 use crate::robot::VirtualRobot;
 
@@ -99,22 +99,19 @@ pub fn study_case(
         PlannerConfig::default(),
     )?;
     let mut rng = ChaCha8Rng::seed_from_u64(setup.seed);
-    let configs = explore(&planner, setup.throws + setup.test_throws, &mut rng)?;
-    let (train_c, test_c) = configs.split_at(setup.throws);
     let campaign = CampaignConfig {
         log_release: setup.observe,
         log_encoders: setup.observe,
         ..CampaignConfig::default()
     };
-    let mut train = ThrowLog::new();
-    throw_configurations(&planner, &robot, train_c, &campaign, &mut train, &mut rng)?;
-    let test = if test_c.is_empty() {
-        None
-    } else {
-        let mut test = ThrowLog::new();
-        throw_configurations(&planner, &robot, test_c, &campaign, &mut test, &mut rng)?;
-        Some(test)
-    };
+    let logs = exploration_logs(
+        &planner,
+        &robot,
+        (setup.throws, setup.test_throws),
+        &campaign,
+        &mut rng,
+    )?;
+    let (train, test, train_c) = (logs.train, logs.test, logs.configurations);
     let paper = planner.forward_model();
     let d = diagnose(&train, test.as_ref(), paper, config)?;
     let truth: Vec<String> = p
@@ -147,7 +144,7 @@ pub fn study_case(
         }
     };
     let size_ratio = if correct && !truth.is_empty() {
-        let want = true_shift(robot.forward_model(), paper, train_c)?;
+        let want = true_shift(robot.forward_model(), paper, &train_c)?;
         d.effects
             .iter()
             .find(|e| e.effects == truth)
