@@ -527,7 +527,8 @@ pub fn diagnose(
     }
     scored.extend(ctx.score_all(pairs, &noise)?);
     // What the observations contradict goes (but never every candidate).
-    let chain = chain_gap(model, log, &config.noise)?;
+    let traces = Traces::from_log(model, log)?;
+    let chain = chain_gap(model, log, traces.as_ref(), &config.noise)?;
     let agreed = |s: &Scored| {
         s.model
             .parts
@@ -542,7 +543,7 @@ pub fn diagnose(
     // within twice the best one's RMS (and 1e-4, an encoder's noise) is contradicted by them;
     // one that explains them no better than a model with fewer parameters (a servo's
     // overdamped limit is a lag) adds nothing the traces can see.
-    if let Some(traces) = Traces::from_log(model, log)? {
+    if let Some(traces) = &traces {
         let mut family: Vec<(&'static str, f64, usize)> = Vec::new();
         for s in scored.iter().filter(|s| s.model.parts.len() == 1) {
             let c = &s.model.parts[0];

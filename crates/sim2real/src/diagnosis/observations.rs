@@ -79,15 +79,17 @@ const SAMPLES_PER_TRACE: usize = 24;
 /// Traces used for the lag fit (the first ones).
 const TRACES: usize = 12;
 
-/// The chain's gaps from the log's observations (none when it has none), with the noise of the
+/// The chain's gaps from the log's observations (none when it has none): the tracking stage
+/// from the log's encoder `traces` ([`Traces::from_log`]), the release with the noise of the
 /// landing measurement and of the release observations.
 pub(crate) fn chain_gap(
     model: &ForwardModel,
     log: &ThrowLog,
+    traces: Option<&Traces>,
     noise: &NoisePrior,
 ) -> Result<ChainGap, Error> {
     Ok(ChainGap {
-        tracking: tracking_gap(model, log)?,
+        tracking: traces.map(|t| tracking_gap(model, t)).transpose()?,
         release: release_gap(model, log, noise)?,
     })
 }
@@ -160,18 +162,9 @@ impl Traces {
         model: &ForwardModel,
         effects: &Effects,
     ) -> Result<(f64, usize), Error> {
-        let n = model.model().dof();
-        let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
-        let (mut s, mut m) = (0.0, 0);
-        for (p, t, readings) in &self.samples {
-            model.executed_joints(&self.prepared[*p], effects, *t, &mut q, &mut qd)?;
-            s += readings
-                .iter()
-                .map(|&(j, enc)| (q[j] - enc).powi(2))
-                .sum::<f64>();
-            m += readings.len();
-        }
-        Ok((s, m))
+        let mut r = Vec::new();
+        self.residuals(model, effects, &mut r)?;
+        Ok((r.iter().map(|x| x * x).sum(), r.len()))
     }
 
     /// Every reading's executed − encoder with the joints following `effects`, into `out`.
@@ -268,10 +261,7 @@ impl Traces {
     }
 }
 
-fn tracking_gap(model: &ForwardModel, log: &ThrowLog) -> Result<Option<TrackingGap>, Error> {
-    let Some(traces) = Traces::from_log(model, log)? else {
-        return Ok(None);
-    };
+fn tracking_gap(model: &ForwardModel, traces: &Traces) -> Result<TrackingGap, Error> {
     let lag = |tau: f64| -> Result<Effects, Error> {
         Ok(Effects::new(
             model.model(),
@@ -296,7 +286,7 @@ fn tracking_gap(model: &ForwardModel, log: &ThrowLog) -> Result<Option<TrackingG
     } else {
         f64::INFINITY
     };
-    Ok(Some(TrackingGap {
+    Ok(TrackingGap {
         throws: traces.throws,
         rms: traces
             .sums
@@ -306,7 +296,7 @@ fn tracking_gap(model: &ForwardModel, log: &ThrowLog) -> Result<Option<TrackingG
         lag: tau,
         lag_interval: [(tau - 1.96 * se).max(0.0), tau + 1.96 * se],
         rms_with_lag: (s0 / m).sqrt(),
-    }))
+    })
 }
 
 fn release_gap(
