@@ -1,7 +1,7 @@
 //! The diagnosis checked on withheld-effect data: for every preset of the virtual robot (one
 //! catalogue effect each at a plausible size, the paper's model, and the two effects outside the
 //! catalogue; all with the paper's noise), logs of 17 and 40 exploration throws and a test log of
-//! 50, over `DIAGNOSIS_SEEDS` seeds (default 20); prints the confusion matrix (truth × verdict) and
+//! 50, over `DIAGNOSIS_SEEDS` seeds (default 20) from `DIAGNOSIS_FIRST_SEED` (default 1); prints the confusion matrix (truth × verdict) and
 //! the rates the issue asks for, as Markdown.
 //!
 //! The held-out columns compare the test-log RMS of the model with the diagnosed effect against
@@ -46,6 +46,9 @@ const COLUMNS: [&str; 6] = [
 ];
 
 fn main() {
+    let first: u64 = std::env::var("DIAGNOSIS_FIRST_SEED").ok().map_or(1, |v| {
+        v.parse().expect("DIAGNOSIS_FIRST_SEED: a positive integer")
+    });
     let seeds: u64 = std::env::var("DIAGNOSIS_SEEDS").ok().map_or(20, |v| {
         v.parse().expect("DIAGNOSIS_SEEDS: a positive integer")
     });
@@ -78,7 +81,10 @@ fn main() {
         .filter(|p| only.as_ref().is_none_or(|o| o.iter().any(|x| x == p)))
         .collect();
     for &n in &sizes {
-        println!("\n### {n} training throws, 50 test throws, seeds 1-{seeds}\n");
+        println!(
+            "\n### {n} training throws, 50 test throws, seeds {first}-{}\n",
+            first + seeds - 1
+        );
         println!(
             "| truth | {} | right | size within 20 % | held-out ≤ 1.2 × floor | pooled held-out / floor | s per case |",
             COLUMNS.join(" | ")
@@ -89,7 +95,7 @@ fn main() {
             let (mut right, mut sized, mut named, mut held) = (0, 0, 0, 0);
             let mut seconds = 0.0;
             let (mut held_sq, mut floor_sq) = (0.0, 0.0);
-            for seed in 1..=seeds {
+            for seed in first..first + seeds {
                 let clock = std::time::Instant::now();
                 let setup = StudySetup {
                     throws: n,
