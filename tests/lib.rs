@@ -12,6 +12,7 @@ mod planner;
 mod robots;
 mod rprop_torch;
 mod shipped_motion;
+mod urdf_corpus;
 mod virtual_robot;
 
 /// Path of a file in the repository, independent of the working directory.

@@ -21,9 +21,70 @@ pub enum Error {
         /// The parser's message.
         message: String,
     },
-    /// The text is an unexpanded xacro file (run `xacro` on it first).
-    #[error("this is an unexpanded xacro file: run `xacro file.urdf.xacro > file.urdf` first")]
-    UnexpandedXacro,
+    /// The text is an unexpanded xacro file (run `xacro` on it first): an element in the xacro
+    /// namespace, or a `${...}` / `$(...)` substitution in an attribute value. Comments do not
+    /// count (xacro keeps the source's comments in its output).
+    #[error(
+        "line {line}: {found} is unexpanded xacro: run `xacro file.urdf.xacro > file.urdf` first"
+    )]
+    UnexpandedXacro {
+        /// 1-based line of the element.
+        line: usize,
+        /// What was found (`element <xacro:property>`, `attribute name="${prefix}a"`).
+        found: String,
+    },
+    /// The text is longer than [`crate::MAX_URDF_BYTES`].
+    #[error("the URDF is {bytes} bytes long, more than the {limit} accepted")]
+    TooLarge {
+        /// Its length.
+        bytes: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// Elements nest deeper than [`crate::MAX_URDF_DEPTH`].
+    #[error("line {line}: elements nest deeper than {limit} levels")]
+    TooDeep {
+        /// 1-based line of the first element too deep.
+        line: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// An attribute that holds a fixed count of numbers (`xyz`, `rpy`, `size`, `scale`, `rgba`)
+    /// holds something else (urdf-rs would silently drop the tokens it cannot read).
+    #[error(
+        "line {line}: <{element} {attribute}=\"{value}\"> must hold exactly {expected} numbers"
+    )]
+    MalformedNumbers {
+        /// 1-based line.
+        line: usize,
+        /// The element (`origin`, `axis`, …).
+        element: String,
+        /// The attribute.
+        attribute: String,
+        /// Its text.
+        value: String,
+        /// How many numbers it must hold.
+        expected: usize,
+    },
+    /// The URDF declares no link.
+    #[error("the URDF declares no link")]
+    EmptyRobot,
+    /// The chain's reach — the sum of its offsets, its prismatic travel and its tool offset — is
+    /// beyond [`crate::MAX_REACH`]: a unit mistake or a broken file, and large enough to overflow
+    /// the quantities computed from it.
+    #[error(
+        "the chain {base:?} -> {tip:?} reaches up to {reach:e} m, more than the {limit:e} m accepted"
+    )]
+    ChainTooLong {
+        /// Base link.
+        base: String,
+        /// Tip link.
+        tip: String,
+        /// The bound on the distance of the tool from the base \[m\].
+        reach: f64,
+        /// The limit \[m\].
+        limit: f64,
+    },
     /// Two links share a name.
     #[error("link {link:?} is declared twice")]
     DuplicateLink {

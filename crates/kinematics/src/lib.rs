@@ -49,6 +49,7 @@ mod error;
 mod kernel;
 mod model;
 mod pose;
+mod scan;
 mod sincos;
 mod urdf;
 
@@ -57,11 +58,12 @@ pub mod strategies;
 
 pub use error::Error;
 pub use model::{
-    ChainJoint, ChainLink, Data, JointKind, JointLimits, Model, PointAcceleration, PointVelocity,
-    forward, forward_with_jacobian, jacobian_at_point, link_poses, point_acceleration,
-    point_velocity,
+    ChainJoint, ChainLink, Data, JointKind, JointLimits, MAX_REACH, Model, PointAcceleration,
+    PointVelocity, forward, forward_with_jacobian, jacobian_at_point, link_poses,
+    point_acceleration, point_velocity,
 };
 pub use pose::Pose;
+pub use scan::{MAX_URDF_BYTES, MAX_URDF_DEPTH};
 pub use urdf::Urdf;
 
 /// Re-exported so users need not depend on nalgebra to name poses and Jacobians.

@@ -17,6 +17,11 @@ pub enum JointKind {
     Prismatic,
 }
 
+/// Longest chain accepted \[m\]: a bound on the tool's distance from the base (the sum of the
+/// offsets, the prismatic travel and the tool offset). No robot comes near it; a file that does is
+/// in the wrong unit or broken, and squaring such distances (speeds, flight) would overflow.
+pub const MAX_REACH: f64 = 1e6;
+
 /// Position, velocity and effort limits of one joint, as in the URDF `<limit>`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointLimits {
@@ -183,7 +188,7 @@ impl Model {
         last_from_tip: Pose,
     ) -> Result<Model, Error> {
         let steps = joints.iter().map(Step::new).collect();
-        Ok(Model {
+        let model = Model {
             steps,
             robot,
             base,
@@ -193,6 +198,32 @@ impl Model {
             last_from_tip,
             tip_from_tool: Pose::IDENTITY,
             last_from_tool: last_from_tip,
+        };
+        model.check_reach()?;
+        Ok(model)
+    }
+
+    /// Refuses a chain longer than [`MAX_REACH`].
+    fn check_reach(&self) -> Result<(), Error> {
+        let travel = |j: &ChainJoint| match j.kind {
+            JointKind::Prismatic => j.limits.lower.abs().max(j.limits.upper.abs()),
+            _ => 0.0,
+        };
+        let reach = self
+            .joints
+            .iter()
+            .map(|j| j.parent_from_joint.translation.norm() + travel(j))
+            .sum::<f64>()
+            + self.last_from_tip.translation.norm()
+            + self.tip_from_tool.translation.norm();
+        if reach.is_finite() && reach <= MAX_REACH {
+            return Ok(());
+        }
+        Err(Error::ChainTooLong {
+            base: self.base.clone(),
+            tip: self.tip.clone(),
+            reach,
+            limit: MAX_REACH,
         })
     }
 
@@ -230,6 +261,7 @@ impl Model {
         }
         self.tip_from_tool = tip_from_tool;
         self.last_from_tool = self.last_from_tip.compose(&tip_from_tool);
+        self.check_reach()?;
         Ok(self)
     }
 

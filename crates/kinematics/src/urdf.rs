@@ -1,6 +1,6 @@
 //! URDF loading and validation: the only module that sees the parser.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 use nalgebra::Vector3;
@@ -26,20 +26,27 @@ pub struct Urdf {
     /// Joint name -> index.
     joints: HashMap<String, usize>,
     root: usize,
+    /// Joints with a `<limit>` element, when read from text (urdf-rs fills an absent one with
+    /// zeros); `None` for a robot parsed elsewhere, where all-zero limits mean absent.
+    joints_with_limit: Option<HashSet<String>>,
 }
 
 impl Urdf {
-    /// Parses URDF text.
+    /// Parses URDF text (a leading byte-order mark and CRLF line ends are fine).
+    ///
+    /// Before the parser sees it, the text is checked: at most [`crate::MAX_URDF_BYTES`] long
+    /// and [`crate::MAX_URDF_DEPTH`] deep, no element in the xacro namespace and no `${...}` or
+    /// `$(...)` in an attribute value (comments are not looked at), and every `xyz`, `rpy`,
+    /// `size`, `scale` and `rgba` holding exactly its count of numbers.
     pub fn from_text(text: &str) -> Result<Urdf, Error> {
-        // xacro elements or substitutions left in the text (its output keeps the namespace
-        // declaration, which alone is harmless).
-        if text.contains("<xacro:") || text.contains("${") || text.contains("$(find ") {
-            return Err(Error::UnexpandedXacro);
-        }
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let scan = crate::scan::scan(text)?;
         let robot = urdf_rs::read_from_string(text).map_err(|e| Error::Parse {
             message: e.to_string(),
         })?;
-        Urdf::from_robot(robot)
+        let mut urdf = Urdf::from_robot(robot)?;
+        urdf.joints_with_limit = Some(scan.joints_with_limit);
+        Ok(urdf)
     }
 
     /// Reads and parses a URDF file (never runs `xacro`: an unexpanded file is an error).
@@ -89,6 +96,9 @@ impl Urdf {
             }
             parent_joint.insert(child, ji);
         }
+        if robot.links.is_empty() {
+            return Err(Error::EmptyRobot);
+        }
         let roots: Vec<usize> = (0..robot.links.len())
             .filter(|i| !parent_joint.contains_key(i))
             .collect();
@@ -96,11 +106,7 @@ impl Urdf {
             [r] => *r,
             [] => {
                 return Err(Error::Cycle {
-                    link: robot
-                        .links
-                        .first()
-                        .map(|l| l.name.clone())
-                        .unwrap_or_default(),
+                    link: robot.links[0].name.clone(),
                 });
             }
             _ => {
@@ -109,35 +115,32 @@ impl Urdf {
                 });
             }
         };
+        // With one parent per link and one root, a link not reachable from the root lies on a
+        // cycle. One walk down from the root (linear in the links) finds them.
+        let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+        for (&child, &j) in &parent_joint {
+            children[links[&robot.joints[j].parent.link]].push(child);
+        }
+        let mut reached = vec![false; robot.links.len()];
+        let mut stack = vec![root];
+        while let Some(l) = stack.pop() {
+            reached[l] = true;
+            stack.extend(children[l].iter().copied().filter(|&c| !reached[c]));
+        }
+        if let Some(i) = reached.iter().position(|r| !r) {
+            return Err(Error::Cycle {
+                link: robot.links[i].name.clone(),
+            });
+        }
         let urdf = Urdf {
             robot,
             links,
             parent_joint,
             joints,
             root,
+            joints_with_limit: None,
         };
-        // With one parent per link and one root, a link not reachable from the root lies on a
-        // cycle: walking up from it never ends at the root.
-        for i in 0..urdf.robot.links.len() {
-            let mut cur = i;
-            for _ in 0..=urdf.robot.links.len() {
-                match urdf.parent_link(cur) {
-                    Some(p) => cur = p,
-                    None => break,
-                }
-            }
-            if cur != urdf.root {
-                return Err(Error::Cycle {
-                    link: urdf.robot.links[i].name.clone(),
-                });
-            }
-        }
         Ok(urdf)
-    }
-
-    fn parent_link(&self, link: usize) -> Option<usize> {
-        let j = *self.parent_joint.get(&link)?;
-        Some(self.links[&self.robot.joints[j].parent.link])
     }
 
     /// The robot's name.
@@ -199,6 +202,12 @@ impl Urdf {
             let element = format!("joint {:?}", j.name);
             let origin = origin_pose(j, &element)?;
             pending = pending.compose(&origin);
+            if !pending.is_finite() {
+                return Err(Error::NonFinite {
+                    element,
+                    field: "origin composed with the fixed joints before it",
+                });
+            }
             let kind = match j.joint_type {
                 urdf_rs::JointType::Fixed => None,
                 urdf_rs::JointType::Revolute => Some(JointKind::Revolute),
@@ -223,14 +232,19 @@ impl Urdf {
                         field: "axis",
                     });
                 }
-                let norm = axis.norm();
-                if norm < 1e-12 {
+                // Scaled first, so that an axis of huge numbers does not overflow its norm.
+                let scale = axis.amax();
+                if scale == 0.0 || scale * (axis / scale).norm() < 1e-12 {
                     return Err(Error::ZeroAxis {
                         joint: j.name.clone(),
                     });
                 }
-                let axis = axis / norm;
-                let limits = limits(j, kind)?;
+                let axis = (axis / scale).normalize();
+                let has_limit = match &self.joints_with_limit {
+                    Some(set) => set.contains(&j.name),
+                    None => !limits_all_zero(&j.limit),
+                };
+                let limits = limits(j, kind, has_limit)?;
                 joints.push(ChainJoint {
                     name: j.name.clone(),
                     kind,
@@ -282,7 +296,12 @@ fn origin_pose(j: &urdf_rs::Joint, element: &str) -> Result<Pose, Error> {
     Ok(Pose::from_xyz_rpy(xyz, rpy))
 }
 
-fn limits(j: &urdf_rs::Joint, kind: JointKind) -> Result<JointLimits, Error> {
+/// Whether urdf-rs's limits are its fill for an absent `<limit>` (URDF < 1.2).
+fn limits_all_zero(l: &urdf_rs::JointLimit) -> bool {
+    l.lower == 0.0 && l.upper == 0.0 && l.velocity == 0.0 && l.effort == 0.0
+}
+
+fn limits(j: &urdf_rs::Joint, kind: JointKind, has_limit: bool) -> Result<JointLimits, Error> {
     let l = &j.limit;
     let element = format!("joint {:?}", j.name);
     for (field, v) in [
@@ -298,8 +317,7 @@ fn limits(j: &urdf_rs::Joint, kind: JointKind) -> Result<JointLimits, Error> {
             });
         }
     }
-    // urdf-rs fills an absent <limit> with zeros (URDF < 1.2).
-    let absent = l.lower == 0.0 && l.upper == 0.0 && l.velocity == 0.0 && l.effort == 0.0;
+    let absent = !has_limit;
     let kind_name = match kind {
         JointKind::Revolute => "revolute",
         JointKind::Prismatic => "prismatic",
