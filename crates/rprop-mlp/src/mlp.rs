@@ -186,10 +186,14 @@ fn check_normalisation<T: Float>(
         }
         check_finite(what, v)?;
     }
-    if n.scale.contains(&T::ZERO) {
+    // `invert` divides by the scale: its reciprocal must be finite too (not zero, not subnormal).
+    if n.scale
+        .iter()
+        .any(|&s| s == T::ZERO || !(T::ONE / s).is_finite())
+    {
         return Err(Error::InvalidConfig {
             field: "normalisation scale",
-            reason: "must not be zero",
+            reason: "must not be zero or so small that its reciprocal overflows",
         });
     }
     Ok(())
@@ -445,7 +449,8 @@ impl<T: Float> Mlp<T> {
         out.copy_from_slice(self.forward(ws, &input));
         ws.input = input;
         self.output_norm.invert(out);
-        Ok(())
+        // Finite weights can still overflow (huge weights, a huge output scale).
+        check_finite("output", out)
     }
 
     /// Plain mean squared error over all samples and outputs (normalised units), forward passes

@@ -123,3 +123,26 @@ fn an_initial_range_that_is_not_a_range_is_an_error() {
     net.init_uniform(0.0, &mut rng).unwrap();
     assert!(net.weights().iter().all(|&w| w == 0.0));
 }
+
+#[test]
+fn a_scale_whose_reciprocal_overflows_is_refused_and_overflowing_outputs_are_errors() {
+    // Found by the fuzzer: an output scale of 5e-324 read fine and de-normalised to infinity.
+    let e = read_with(
+        "output_norm",
+        json!({"offset": [0.0, 0.0], "scale": [5e-324, 1.0]}),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("reciprocal overflows"), "{e}");
+    // Finite but huge weights overflow in the output layer: an error, not an infinite output.
+    let mut v = stored();
+    let n = v["weights"].as_array().unwrap().len();
+    v["weights"] = json!(vec![1e308; n]);
+    v["output"] = json!("linear");
+    let net: Mlp = serde_json::from_value(v).unwrap();
+    let mut out = [0.0; 2];
+    let e = net
+        .predict(&mut net.make_workspace(), &[0.3, -0.2], &mut out)
+        .unwrap_err();
+    assert!(matches!(e, Error::NonFinite { what: "output", .. }), "{e}");
+}

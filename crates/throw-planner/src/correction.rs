@@ -288,6 +288,12 @@ impl Correction {
         if self.residual {
             out[0] += g[0];
             out[1] += g[1];
+            if let Some(index) = out.iter().position(|v| !v.is_finite()) {
+                return Err(rprop_mlp::Error::NonFinite {
+                    what: "corrected landing",
+                    index,
+                });
+            }
         }
         Ok(out)
     }
