@@ -180,6 +180,43 @@ pub enum Error {
     Json(#[from] serde_json::Error),
 }
 
+impl Error {
+    /// Whether the error is about the throw itself rather than about an input or a setting: a
+    /// throw the model cannot follow to the bin height (the hand never moves forward, the ball
+    /// never comes down, a curve that cannot be built, numbers that overflow, a landing the
+    /// camera cannot see). A planner scores such a candidate as a failed throw and searches on;
+    /// every other error is the caller's to fix and stops it.
+    ///
+    /// The match below is exhaustive on purpose: a new variant must be classified here.
+    pub fn is_failed_throw(&self) -> bool {
+        match self {
+            Error::Curve { .. }
+            | Error::Trajectory(_)
+            | Error::NonFinite { .. }
+            | Error::NoRelease { .. }
+            | Error::NoLanding { .. }
+            | Error::BehindCamera { .. }
+            | Error::PlaneNotVisible { .. } => true,
+            Error::Kinematics(_)
+            | Error::InvalidSetting { .. }
+            | Error::JointMismatch { .. }
+            | Error::JointCount { .. }
+            | Error::JointRole { .. }
+            | Error::NoActiveJoint
+            | Error::RoleMismatch { .. }
+            | Error::DimensionMismatch { .. }
+            | Error::EffectParameter { .. }
+            | Error::UnknownJoint { .. }
+            | Error::DuplicateEffect { .. }
+            | Error::ConflictingEffects { .. }
+            | Error::InvalidCamera { .. }
+            | Error::EffectsJson(_)
+            | Error::Io { .. }
+            | Error::Json(_) => false,
+        }
+    }
+}
+
 pub(crate) fn check_finite(what: &'static str, value: f64) -> Result<f64, Error> {
     if value.is_finite() {
         Ok(value)

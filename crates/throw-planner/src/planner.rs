@@ -506,13 +506,7 @@ impl Planner {
             }
             // A throw the model cannot follow to the floor (no forward hand motion, no descent,
             // an unbuildable curve) is a failed evaluation, not a failed plan.
-            Err(
-                ballistic_fwd::Error::NoRelease { .. }
-                | ballistic_fwd::Error::NoLanding { .. }
-                | ballistic_fwd::Error::Curve { .. }
-                | ballistic_fwd::Error::Trajectory(_)
-                | ballistic_fwd::Error::NonFinite { .. },
-            ) => Ok(Score {
+            Err(e) if e.is_failed_throw() => Ok(Score {
                 f: FAILED_THROW + penalty,
                 miss2: f64::INFINITY,
                 penalty,

@@ -151,12 +151,17 @@ fn a_ball_that_never_reaches_the_bin_height_is_a_typed_error() {
         bin_height: 5.0,
         ..Default::default()
     };
-    match catapult_with(0.0, cfg).predict(&swing(SWING)) {
-        Err(Error::NoLanding {
+    let e = catapult_with(0.0, cfg).predict(&swing(SWING)).unwrap_err();
+    assert!(
+        e.is_failed_throw(),
+        "a ball that never comes down is the throw's failure"
+    );
+    match e {
+        Error::NoLanding {
             release,
             apex_height,
             bin_height,
-        }) => {
+        } => {
             assert_eq!(bin_height, 5.0);
             assert!(apex_height < 5.0 && apex_height > release.position[2]);
         }
@@ -187,7 +192,10 @@ fn a_hand_that_only_moves_backwards_gives_no_release() {
             },
         );
         match g.predict(&swing(back)) {
-            Err(Error::NoRelease { peak_speed }) => assert!(peak_speed <= 0.0),
+            Err(e @ Error::NoRelease { peak_speed }) => {
+                assert!(peak_speed <= 0.0);
+                assert!(e.is_failed_throw());
+            }
             other => panic!("{search:?}: {other:?}"),
         }
     }
@@ -404,13 +412,21 @@ fn configurations_must_match_the_chain() {
         },
     ])
     .unwrap();
-    assert!(matches!(
-        g.predict(&too_many),
-        Err(Error::JointCount {
-            expected: 1,
-            got: 2
-        })
-    ));
+    let e = g.predict(&too_many).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            Error::JointCount {
+                expected: 1,
+                got: 2
+            }
+        ),
+        "{e}"
+    );
+    assert!(
+        !e.is_failed_throw(),
+        "a wrong input is the caller's, not the throw's"
+    );
 }
 
 #[test]
