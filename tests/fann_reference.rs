@@ -2,7 +2,9 @@
 //! and in single precision (libfann, `fann_type = float`, on `f32` networks): the fixtures written
 //! by `tools/fann_reference.py`.
 
-use rprop_mlp::{Dataset, FannRprop, FannRpropConfig, Float, Mlp, OutputActivation};
+use rprop_mlp::{
+    Dataset, FannErrorFunction, FannRprop, FannRpropConfig, Float, Mlp, OutputActivation,
+};
 use serde::Deserialize;
 
 use crate::repo;
@@ -17,6 +19,9 @@ struct Case {
     name: String,
     layers: Vec<usize>,
     steepness: f64,
+    /// `"tanh"` or `"linear"`.
+    output: String,
+    error_function: FannErrorFunction,
     inputs: Vec<Vec<f64>>,
     targets: Vec<Vec<f64>>,
     initial_weights: Vec<f64>,
@@ -37,12 +42,21 @@ fn replay_in<T: Float>(case: &Case) -> (Vec<f32>, Vec<T>) {
         cast(&case.targets.concat()),
     )
     .unwrap();
-    let mut net = Mlp::<T>::with_scalar(&case.layers, OutputActivation::Tanh)
+    let output = match case.output.as_str() {
+        "tanh" => OutputActivation::Tanh,
+        "linear" => OutputActivation::Linear,
+        other => panic!("{}: unknown output {other}", case.name),
+    };
+    let mut net = Mlp::<T>::with_scalar(&case.layers, output)
         .unwrap()
         .with_steepness(T::from_f64(case.steepness))
         .unwrap();
     net.set_weights(&cast(&case.initial_weights)).unwrap();
-    let mut trainer = FannRprop::new(&FannRpropConfig::default(), &net).unwrap();
+    let config = FannRpropConfig {
+        error_function: case.error_function,
+        ..FannRpropConfig::default()
+    };
+    let mut trainer = FannRprop::new(&config, &net).unwrap();
     let mut ws = net.make_workspace();
     let mse = (0..case.epochs)
         .map(|_| trainer.step(&mut net, &mut ws, &data).unwrap().fann_mse)
@@ -67,7 +81,19 @@ const SINGLE: &str = "tests/fixtures/fann_rprop_f32.json";
 /// exactly by FANN, as `%.17g` of the widened value), bit for bit.
 fn assert_matches_fann_epoch_for_epoch<T: Float>(fixture: &str) {
     let fixture = load(fixture);
-    assert_eq!(fixture.cases.len(), 13);
+    // 11 seeds of the paper's network, XOR twice, and linear outputs / the linear error function.
+    assert_eq!(fixture.cases.len(), 16);
+    let linear = fixture
+        .cases
+        .iter()
+        .filter(|c| c.output == "linear")
+        .count();
+    let linear_error = fixture
+        .cases
+        .iter()
+        .filter(|c| c.error_function == FannErrorFunction::Linear)
+        .count();
+    assert_eq!((linear, linear_error), (2, 2));
     for case in &fixture.cases {
         let (mse, weights) = replay_in::<T>(case);
         for (e, (ours, fann)) in mse.iter().zip(&case.fann_mse).enumerate() {
@@ -93,7 +119,7 @@ fn assert_epochs_to_target_match_fann<T: Float>(fixture: &str) {
     for case in fixture
         .cases
         .iter()
-        .filter(|c| c.name.starts_with("paper_2_5_2"))
+        .filter(|c| c.name.starts_with("paper_2_5_2_seed"))
     {
         let (mse, _) = replay_in::<T>(case);
         let ours = mse.iter().position(|&m| f64::from(m) < target);

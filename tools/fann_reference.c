@@ -1,13 +1,16 @@
 /* Reference traces from real FANN 2.2 (Debian libfann-dev) for rprop-mlp's FANN-compatible mode.
  *
- * Reads from stdin: "layers L n0 n1 ... nL-1", "steepness S", "samples K", K lines of n0 inputs then nL-1 outputs,
- * "weights W", W weights (FANN order), "epochs E". Trains with FANN_TRAIN_RPROP (FANN's defaults:
- * sigmoid-symmetric activations with the given steepness, tanh error function) and prints one line per
+ * Reads from stdin: "layers L n0 n1 ... nL-1", "steepness S", "output tanh|linear", "errorfunc tanh|linear",
+ * "samples K", K lines of n0 inputs then nL-1 outputs, "weights W", W weights (FANN order), "epochs E".
+ * Trains with FANN_TRAIN_RPROP: sigmoid-symmetric hidden neurons with steepness S; outputs
+ * sigmoid-symmetric with steepness S, or FANN_LINEAR with steepness 1; FANN's tanh or linear error
+ * function. Prints one line per
  * epoch "mse <value>" (the value fann_train_epoch returns) and finally "weights <W values>", all
  * with %.17g. Built and run by tools/fann_reference.py, once per precision.
  */
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 /* -DFANN_SINGLE builds against floatfann (fann_type = float, link -lfann), else doublefann. */
 #ifdef FANN_SINGLE
 #include "floatfann.h"
@@ -35,6 +38,14 @@ int main(void) {
     if (scanf(" steepness %lf", &steepness) != 1) return 2;
     fann_set_activation_steepness_hidden(ann, (fann_type) steepness);
     fann_set_activation_steepness_output(ann, (fann_type) steepness);
+    char output[16], errorfunc[16];
+    if (scanf(" output %15s errorfunc %15s", output, errorfunc) != 2) return 2;
+    if (strcmp(output, "linear") == 0) {
+        fann_set_activation_function_output(ann, FANN_LINEAR);
+        fann_set_activation_steepness_output(ann, 1);
+    } else if (strcmp(output, "tanh") != 0) return 2;
+    if (strcmp(errorfunc, "linear") == 0) fann_set_train_error_function(ann, FANN_ERRORFUNC_LINEAR);
+    else if (strcmp(errorfunc, "tanh") != 0) return 2;
     if (scanf(" samples %u", &K) != 1) return 2;
     struct fann_train_data *data = fann_create_train(K, layers[0], layers[L - 1]);
     for (k = 0; k < K; k++) {

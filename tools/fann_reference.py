@@ -28,10 +28,11 @@ def build(single=False):
     return exe
 
 
-def run(exe, layers, rows, weights, epochs, steepness=0.5):
+def run(exe, layers, rows, weights, epochs, steepness=0.5, output="tanh", error_function="tanh"):
     n_in, n_out = layers[0], layers[-1]
     text = f"layers {len(layers)} " + " ".join(map(str, layers)) + "\n"
     text += f"steepness {steepness!r}\n"
+    text += f"output {output}\nerrorfunc {error_function}\n"
     text += f"samples {len(rows)}\n" + "\n".join(" ".join(repr(v) for v in r) for r in rows) + "\n"
     text += f"weights {len(weights)}\n" + " ".join(repr(w) for w in weights) + "\n"
     text += f"epochs {epochs}\n"
@@ -39,7 +40,8 @@ def run(exe, layers, rows, weights, epochs, steepness=0.5):
     mse = [float(l.split()[1]) for l in out.splitlines() if l.startswith("mse ")]
     final = [float(v) for v in out.splitlines()[-1].split()[1:]]
     assert len(mse) == epochs and len(final) == len(weights)
-    return {"layers": layers, "steepness": steepness, "inputs": [r[:n_in] for r in rows], "targets": [r[n_in:] for r in rows],
+    return {"layers": layers, "steepness": steepness, "output": output, "error_function": error_function,
+            "inputs": [r[:n_in] for r in rows], "targets": [r[n_in:] for r in rows],
             "initial_weights": weights, "epochs": epochs, "fann_mse": mse, "final_weights": final}
 
 
@@ -72,6 +74,16 @@ def cases_for(exe):
     case = run(exe, [2, 3, 1], xor, w, 300, steepness=1.0)
     case["name"] = "xor_2_3_1_steepness1"
     cases.append(case)
+    # FANN's other settings: linear outputs (steepness 1) and the linear error function, on the
+    # paper's network with regression targets beyond ±1 for the linear outputs.
+    wide = [r[:2] + [3.0 * r[2], -2.5 * r[3]] for r in rows]
+    for seed, (output, errf, data) in enumerate([("linear", "tanh", wide), ("tanh", "linear", rows),
+                                                  ("linear", "linear", wide)]):
+        r = random.Random(100 + seed)
+        w = [r.uniform(-0.1, 0.1) for _ in range(n_weights([2, 5, 2]))]
+        case = run(exe, [2, 5, 2], data, w, 300, output=output, error_function=errf)
+        case["name"] = f"paper_2_5_2_{output}_output_{errf}_error"
+        cases.append(case)
     return cases
 
 

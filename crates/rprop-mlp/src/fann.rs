@@ -13,10 +13,13 @@
 //! - Activation `2/(1 + exp(−2·s·net)) − 1` (not `tanh`, which rounds differently), with the
 //!   neuron's net input summed in FANN's unrolled order (the `n mod 4` remainder first, backwards,
 //!   then blocks of four) and `s·net` clipped to `±150/s`.
-//! - Output error: the difference `t − y` is halved (symmetric activation) before the MSE, which
-//!   is accumulated in single precision — so FANN's MSE is the plain MSE / 4 — and then mapped by
-//!   the tanh error function `e ↦ ln((1 + e)/(1 − e))` (±17 beyond ±0.9999999), times the
-//!   derivative `s·(1 − v²)` with `v` clipped to ±0.98.
+//! - Output error: the difference `t − y` is halved for tanh outputs (a symmetric activation;
+//!   linear outputs keep it whole) before the MSE, which is accumulated in single precision — so
+//!   FANN's MSE is the plain MSE / 4 with tanh outputs — and then mapped by the tanh error function
+//!   `e ↦ ln((1 + e)/(1 − e))` (±17 beyond ±0.9999999; FANN's default) or left as it is (the
+//!   linear error function), times the derivative: `s·(1 − v²)` with `v` clipped to ±0.98 for
+//!   tanh outputs, 1 for linear ones (`FANN_LINEAR` with output steepness 1, its sum clipped to
+//!   ±150).
 //! - Full-batch slopes (the negative gradient, up to a factor), then iRprop− with FANN's quirks:
 //!   the previous step is floored at 1e-4 whatever Δmin says; a zero product of old and new slope
 //!   *increases* the step (`>=`), so the first step is Δ₀·η⁺; after a sign change the slope is
@@ -29,6 +32,18 @@ use crate::data::Dataset;
 use crate::error::Error;
 use crate::float::Float;
 use crate::mlp::{Mlp, OutputActivation, Workspace};
+
+/// FANN's training error function (`fann_set_train_error_function`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FannErrorFunction {
+    /// `FANN_ERRORFUNC_TANH` (FANN's default): the output difference `e` is mapped to
+    /// `ln((1 + e)/(1 − e))`, ±17 beyond ±0.9999999.
+    #[default]
+    Tanh,
+    /// `FANN_ERRORFUNC_LINEAR`: the difference itself.
+    Linear,
+}
 
 /// FANN's RPROP parameters (its defaults), stored as FANN stores them: `f32`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -44,6 +59,8 @@ pub struct FannRpropConfig {
     pub delta_max: f32,
     /// `rprop_delta_zero`. Default 0.1.
     pub delta_zero: f32,
+    /// The training error function. Default [`FannErrorFunction::Tanh`].
+    pub error_function: FannErrorFunction,
 }
 
 impl Default for FannRpropConfig {
@@ -54,6 +71,7 @@ impl Default for FannRpropConfig {
             delta_min: 0.0,
             delta_max: 50.0,
             delta_zero: 0.1,
+            error_function: FannErrorFunction::Tanh,
         }
     }
 }
@@ -63,8 +81,9 @@ impl Default for FannRpropConfig {
 pub struct FannEpoch {
     /// Epochs completed.
     pub epoch: u64,
-    /// What `fann_train_epoch` returns: the MSE of the halved differences (plain MSE / 4),
-    /// accumulated in single precision, from the forward passes before this epoch's update.
+    /// What `fann_train_epoch` returns: the MSE of the differences — halved for tanh outputs
+    /// (plain MSE / 4), whole for linear ones — accumulated in single precision, from the
+    /// forward passes before this epoch's update.
     pub fann_mse: f32,
     /// The plain MSE of the same forward passes, in double precision.
     pub mse: f64,
@@ -83,14 +102,12 @@ pub struct FannRprop<T: Float = f64> {
 }
 
 impl<T: Float> FannRprop<T> {
-    /// A trainer for `net`, which must have tanh (sigmoid-symmetric) outputs like FANN's.
+    /// A trainer for `net`. Its hidden neurons are FANN's `FANN_SIGMOID_SYMMETRIC` with the
+    /// network's steepness; tanh outputs are the same with the same steepness, linear outputs are
+    /// `FANN_LINEAR` with steepness 1 (`fann_set_activation_steepness_output(ann, 1)`), which is
+    /// what [`Mlp::forward`] computes. FANN settings outside these (another output steepness,
+    /// other activation functions) have no counterpart in [`Mlp`].
     pub fn new(config: &FannRpropConfig, net: &Mlp<T>) -> Result<FannRprop<T>, Error> {
-        if net.output_activation() != OutputActivation::Tanh {
-            return Err(Error::InvalidConfig {
-                field: "output activation",
-                reason: "FANN-compatible training needs sigmoid-symmetric (tanh) outputs",
-            });
-        }
         let n = net.weights().len();
         Ok(FannRprop {
             config: config.clone(),
@@ -127,6 +144,8 @@ impl<T: Float> FannRprop<T> {
         self.slopes.fill(T::ZERO);
         let s = net.steepness();
         let n_out = net.n_outputs();
+        let linear = net.output_activation() == OutputActivation::Linear;
+        let tanh_error = self.config.error_function == FannErrorFunction::Tanh;
         let (mut mse_f32, mut sse) = (0.0_f32, 0.0_f64);
         let mut count = 0u32;
         for (x, t) in data.inputs().zip(data.targets()) {
@@ -135,21 +154,30 @@ impl<T: Float> FannRprop<T> {
             for (o, &target) in t.iter().enumerate() {
                 let y = ws.act[out_off + o];
                 // In the network's precision, as FANN's `fann_type`; the error function's
-                // comparisons and logarithm in double, as C promotes them.
-                let mut diff = (target - y) / T::from_f64(2.0);
+                // comparisons and logarithm in double, as C promotes them. FANN halves the
+                // difference of symmetric activations only.
+                let mut diff = if linear {
+                    target - y
+                } else {
+                    (target - y) / T::from_f64(2.0)
+                };
                 mse_f32 += (diff * diff).to_f64() as f32;
                 let e = (target - y).to_f64();
                 sse += e * e;
                 count += 1;
-                let d = diff.to_f64();
-                diff = if d < -0.9999999 {
-                    T::from_f64(-17.0)
-                } else if d > 0.9999999 {
-                    T::from_f64(17.0)
-                } else {
-                    T::from_f64(((1.0 + d) / (1.0 - d)).ln())
-                };
-                ws.delta[out_off + o] = derived(s, y) * diff;
+                if tanh_error {
+                    let d = diff.to_f64();
+                    diff = if d < -0.9999999 {
+                        T::from_f64(-17.0)
+                    } else if d > 0.9999999 {
+                        T::from_f64(17.0)
+                    } else {
+                        T::from_f64(((1.0 + d) / (1.0 - d)).ln())
+                    };
+                }
+                // FANN_LINEAR's derivative is its steepness, 1.
+                let slope = if linear { T::ONE } else { derived(s, y) };
+                ws.delta[out_off + o] = slope * diff;
             }
             // Back-propagate: error_prev[i] += e_j·w_ji over j, then times the derivative.
             let layers = net.layers();
@@ -255,12 +283,19 @@ fn derived<T: Float>(s: T, v: T) -> T {
 pub(crate) fn fann_forward<T: Float>(net: &Mlp<T>, ws: &mut Workspace<T>, x: &[T]) {
     let layers = net.layers();
     let w = net.weights();
-    let s = net.steepness();
     let n0 = layers[0];
+    let last = layers.len() - 2;
+    let linear = net.output_activation() == OutputActivation::Linear;
     ws.act[..n0].copy_from_slice(&x[..n0]);
     let (mut a_off, mut w_off) = (0, 0);
-    for win in layers.windows(2) {
+    for (l, win) in layers.windows(2).enumerate() {
         let (m, h) = (win[0], win[1]);
+        let linear_layer = linear && l == last;
+        let s = if linear_layer {
+            T::ONE
+        } else {
+            net.steepness()
+        };
         let (prev, next) = ws.act.split_at_mut(a_off + m);
         let prev = &prev[a_off..];
         // Neuron values of the previous layer with the bias neuron (value 1) last.
@@ -288,6 +323,10 @@ pub(crate) fn fann_forward<T: Float>(net: &Mlp<T>, ws: &mut Workspace<T>, x: &[T
                 ns = max_sum;
             } else if ns < -max_sum {
                 ns = -max_sum;
+            }
+            if linear_layer {
+                next[j] = ns;
+                continue;
             }
             // `2.0f/(1.0f + exp(-2.0f * sum)) - 1.0f`: the product in the network's precision,
             // `exp` and the rest in double (C promotes to `exp`'s double), then rounded back.

@@ -61,7 +61,7 @@ pub use cv::{CvReport, cross_validate, rms_error};
 pub use data::Dataset;
 pub use ensemble::Ensemble;
 pub use error::Error;
-pub use fann::{FannEpoch, FannRprop, FannRpropConfig};
+pub use fann::{FannEpoch, FannErrorFunction, FannRprop, FannRpropConfig};
 pub use float::Float;
 pub use mlp::{BATCH_MIN, MAX_WEIGHTS, Mlp, Normalisation, OutputActivation, Workspace};
 pub use rprop::{
