@@ -2,6 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
+/// Largest population accepted (a population is held in memory, `λ × n` numbers, and evaluated
+/// every generation). IPOP and BIPOP restarts grow the population up to this and no further.
+pub const MAX_POPULATION: usize = 1 << 20;
+
 use crate::error::Error;
 
 /// How box bounds are enforced.
@@ -162,6 +166,12 @@ impl CmaesConfig {
                 return Err(Error::InvalidConfig {
                     field: "population_size",
                     reason: "must be at least 2",
+                });
+            }
+            if l > MAX_POPULATION {
+                return Err(Error::InvalidConfig {
+                    field: "population_size",
+                    reason: "must be at most MAX_POPULATION (2^20)",
                 });
             }
         }

@@ -3,7 +3,7 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::config::CmaesConfig;
+use crate::config::{CmaesConfig, MAX_POPULATION};
 use crate::error::Error;
 use crate::es::{Cmaes, GenerationInfo, Termination};
 
@@ -192,17 +192,17 @@ where
         let mut large = true;
         match restarts {
             Restarts::Ipop { factor, .. } => {
-                cfg.population_size =
-                    Some(((lambda0 as f64) * factor.powi(r as i32)).round() as usize);
+                let grown = ((lambda0 as f64) * factor.powi(r as i32)).round();
+                cfg.population_size = Some(grown.min(MAX_POPULATION as f64) as usize);
             }
             Restarts::Bipop { .. } => {
                 // First run and every large-regime run: λ = λ0·2^k.
                 large = r == 0 || used_large <= used_small;
                 if large {
-                    cfg.population_size = Some(lambda0 << large_runs);
+                    cfg.population_size = Some(doubled(lambda0, large_runs));
                     large_runs += 1;
                 } else {
-                    let lambda_large = (lambda0 << large_runs.saturating_sub(1)) as f64;
+                    let lambda_large = doubled(lambda0, large_runs.saturating_sub(1)) as f64;
                     let u: f64 = rng.random();
                     let lambda_s = (lambda0 as f64
                         * (0.5 * lambda_large / lambda0 as f64).powf(u * u))
@@ -242,4 +242,42 @@ where
         }
     }
     best.ok_or(Error::EmptyProblem)
+}
+
+/// `λ0·2^k`, at most [`MAX_POPULATION`].
+fn doubled(lambda0: usize, k: u32) -> usize {
+    1usize
+        .checked_shl(k)
+        .and_then(|f| f.checked_mul(lambda0))
+        .map_or(MAX_POPULATION, |l| l.min(MAX_POPULATION))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn restart_populations_grow_to_the_cap_and_never_overflow() {
+        assert_eq!(doubled(10, 0), 10);
+        assert_eq!(doubled(10, 3), 80);
+        // λ0·2^k past the cap, past usize, and past the shift width (after 64 BIPOP restarts).
+        for k in [17, 40, 63, 64, 100, u32::MAX] {
+            assert_eq!(doubled(10, k), MAX_POPULATION, "k = {k}");
+        }
+    }
+
+    #[test]
+    fn a_population_beyond_the_cap_is_refused() {
+        let config = CmaesConfig {
+            population_size: Some(MAX_POPULATION + 1),
+            ..CmaesConfig::default()
+        };
+        assert!(matches!(
+            Cmaes::new(&config, &[0.0, 0.0], 1.0),
+            Err(Error::InvalidConfig {
+                field: "population_size",
+                ..
+            })
+        ));
+    }
 }

@@ -49,7 +49,7 @@ mod params;
 mod serde_f64;
 pub mod test_functions;
 
-pub use config::{BoundHandling, Bounds, CmaesConfig, StopConfig};
+pub use config::{BoundHandling, Bounds, CmaesConfig, MAX_POPULATION, StopConfig};
 #[cfg(feature = "rayon")]
 pub use driver::minimize_parallel;
 pub use driver::{Report, Restarts, minimize, minimize_observed, minimize_with_restarts, run};
