@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! cargo run --release --example paper_experiment -- [--preset NAME] [--seed N] [--json]
-//!     [--out DIR] [--training-throws N] [--targets N] [--throws N]
+//!     [--out DIR] [--training-throws N] [--targets N] [--throws N] [--method paper|residual|effects]
 //! ```
 //!
 //! The shipped robot (`robots/throwbot.urdf`, its source throw `robots/throwbot_source.json`)
@@ -13,7 +13,10 @@
 //!
 //! 1. 17 training throws (`--training-throws`) at random targets over the operating range are
 //!    planned, thrown and logged; the paper's correction (2-5-2, tanh outputs) is trained on them
-//!    and a template library grown from them;
+//!    and a template library grown from them; with `--method residual` the planner uses instead
+//!    a residual on the throw's features chosen by leave-one-out error
+//!    (`throw_planner::ResidualCorrection`: no correction, an offset or a ridge fit), and with
+//!    `--method effects` first adds the effect the diagnosis identifies to its forward model;
 //! 2. 5 bins (`--targets`) at random places are located by the robot's vision system; each gets
 //!    a plan from the corrected planner and one from the uncorrected planner, each thrown 10
 //!    times (`--throws`);
@@ -30,8 +33,10 @@
 //! "spread": m, "hits": n, "throws": n, "plan_miss": m}, ...]}` (SI units; `targets` is the
 //! corrected planner's; a hit is a ball centre within 0.14 − 0.0335 m of the bin's centre where
 //! it crosses the rim's plane; `plan_miss` is how far the plan itself aimed from the located bin,
-//! non-zero when the planner could not reach it and its closest plan was thrown). This interface
-//! is stable: fields are only ever added.
+//! non-zero when the planner could not reach it and its closest plan was thrown), then
+//! `"method": name, "effects_added": [names], "correction_form": "network"|"none"|"offset"|"linear",
+//! "miss_rms": m, "miss_rms_uncorrected": m` (the RMS distance of the evaluation throws from
+//! their bins: the held-out error). This interface is stable: fields are only ever added.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -43,8 +48,8 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use sim2real::{
-    ExperimentConfig, ExperimentReport, PRESET_NAMES, Preset, TargetResult, VirtualRobot,
-    run_paper_experiment,
+    CorrectionMethod, ExperimentConfig, ExperimentReport, PRESET_NAMES, Preset, TargetResult,
+    VirtualRobot, run_paper_experiment,
 };
 use throw_planner::{Planner, PlannerConfig};
 
@@ -80,10 +85,19 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
             }
             "--targets" => a.config.targets = value()?.parse().context("--targets")?,
             "--throws" => a.config.throws_per_target = value()?.parse().context("--throws")?,
+            "--method" => {
+                a.config.method = match value()?.as_str() {
+                    "paper" => CorrectionMethod::Paper,
+                    "residual" => CorrectionMethod::Residual,
+                    "effects" => CorrectionMethod::Effects,
+                    other => bail!("--method: {other:?} is not one of paper, residual, effects"),
+                }
+            }
             "-h" | "--help" => {
                 println!(
                     "usage: paper_experiment [--preset NAME] [--seed N] [--json] [--out DIR] \
-                     [--training-throws N] [--targets N] [--throws N]\npresets: {}",
+                     [--training-throws N] [--targets N] [--throws N] \
+                     [--method paper|residual|effects]\npresets: {}",
                     PRESET_NAMES.join(", ")
                 );
                 std::process::exit(0);
@@ -118,6 +132,11 @@ struct JsonOut<'a> {
     noise_ceiling: f64,
     repeat_spread: f64,
     targets: Vec<JsonTarget>,
+    method: &'a str,
+    effects_added: &'a [String],
+    correction_form: &'a str,
+    miss_rms: f64,
+    miss_rms_uncorrected: f64,
 }
 
 fn json_targets(targets: &[TargetResult]) -> Vec<JsonTarget> {
@@ -172,7 +191,16 @@ fn print_report(r: &ExperimentReport, description: &str, config: &ExperimentConf
         r.loo_rms
             .map_or("not measured".to_string(), |v| format!("{v:.3} m")),
     );
-    print_table("with the correction (the paper's method):", &r.targets);
+    let added = if r.effects_added.is_empty() {
+        String::new()
+    } else {
+        format!("the effects {} added, ", r.effects_added.join(" + "))
+    };
+    println!(
+        "method {}: {added}correction form {}",
+        r.method, r.correction_form
+    );
+    print_table("with the correction:", &r.targets);
     print_table("without it:", &r.targets_uncorrected);
     println!(
         "success rate {:.2} with the correction, {:.2} without (the paper: 0.46); noise ceiling \
@@ -184,8 +212,9 @@ fn print_report(r: &ExperimentReport, description: &str, config: &ExperimentConf
         2.0 * config.ball_radius
     );
     println!(
-        "repeated throws of one plan scatter by {:.3} m RMS (the paper: 0.08 m); {:.1} s",
-        r.repeat_spread, seconds
+        "held-out miss RMS {:.3} m with the correction, {:.3} m without; repeated throws of one \
+         plan scatter by {:.3} m RMS (the paper: 0.08 m); {:.1} s",
+        r.miss_rms, r.miss_rms_uncorrected, r.repeat_spread, seconds
     );
 }
 
@@ -219,6 +248,11 @@ fn main() -> anyhow::Result<()> {
             noise_ceiling: report.noise_ceiling,
             repeat_spread: report.repeat_spread,
             targets: json_targets(&report.targets),
+            method: &report.method,
+            effects_added: &report.effects_added,
+            correction_form: &report.correction_form,
+            miss_rms: report.miss_rms,
+            miss_rms_uncorrected: report.miss_rms_uncorrected,
         };
         println!("{}", serde_json::to_string(&out)?);
         return Ok(());

@@ -9,6 +9,7 @@ mod fann_reference;
 mod fk_reference;
 mod kinematics_props;
 mod planner;
+mod residual;
 mod robots;
 mod rprop_torch;
 mod shipped_motion;

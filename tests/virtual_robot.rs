@@ -5,8 +5,9 @@ use ballistic_fwd::{ForwardModel, ForwardModelConfig};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sim2real::{
-    CampaignConfig, Error, ExperimentConfig, HIDDEN_NAMES, NoiseModel, PRESET_NAMES, Preset, Truth,
-    VirtualRobot, hit_fraction, noise_ceiling, run_campaign, run_paper_experiment,
+    CampaignConfig, CorrectionMethod, Error, ExperimentConfig, HIDDEN_NAMES, NoiseModel,
+    PRESET_NAMES, Preset, Truth, VirtualRobot, hit_fraction, noise_ceiling, run_campaign,
+    run_paper_experiment,
 };
 use throw_planner::ThrowLog;
 
@@ -266,4 +267,48 @@ fn a_small_paper_experiment_runs_and_scores_its_bins() {
         assert_eq!((t.hits, t.throws), (3, 3));
         assert!(t.spread < 1e-12);
     }
+}
+
+#[test]
+fn the_residual_and_effects_methods_leave_a_right_model_alone_and_fix_a_late_hand() {
+    let small = ExperimentConfig {
+        training_throws: 12,
+        targets: 2,
+        throws_per_target: 3,
+        ceiling_samples: 50,
+        ..ExperimentConfig::default()
+    };
+    // Without a gap nothing is added and the correction is none: every throw hits.
+    for method in [CorrectionMethod::Residual, CorrectionMethod::Effects] {
+        let config = ExperimentConfig {
+            method,
+            ..small.clone()
+        };
+        let r = robot("ideal");
+        let report = run_paper_experiment("ideal", &planner(), &r, &config, &mut rng(4)).unwrap();
+        assert_eq!(report.method, method.name());
+        assert!(
+            report.effects_added.is_empty(),
+            "{:?}",
+            report.effects_added
+        );
+        assert_eq!(report.correction_form, "none");
+        assert_eq!(report.success_rate, 1.0);
+    }
+    // A late hand without noise: the diagnosis finds it and the planner throws with it.
+    let config = ExperimentConfig {
+        method: CorrectionMethod::Effects,
+        training_throws: 10,
+        ..small
+    };
+    let truth = Truth {
+        noise: NoiseModel::none(),
+        ..robot("release_delay").truth().clone()
+    };
+    let r = VirtualRobot::new(throwbot(), ForwardModelConfig::default(), truth).unwrap();
+    let report = run_paper_experiment("late hand", &planner(), &r, &config, &mut rng(5)).unwrap();
+    assert_eq!(report.effects_added, ["release_delay"]);
+    assert!(report.training_rms_before > 0.05);
+    assert!(report.miss_rms < 0.01, "{}", report.miss_rms);
+    assert_eq!(report.success_rate, 1.0);
 }

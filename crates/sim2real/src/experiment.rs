@@ -2,14 +2,46 @@
 //! operating range, the correction trained on them, then 5 bins × 10 throws with the corrected
 //! and with the uncorrected planner, scored in the paper's bin, beside the noise ceiling.
 
+use ballistic_fwd::ForwardModelConfig;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
-use throw_planner::{Correction, CorrectionConfig, Planner, TemplateLibrary, ThrowLog, ThrowPlan};
+use throw_planner::{
+    Correction, CorrectionConfig, Planner, ResidualConfig, ResidualCorrection, ResidualForm,
+    TemplateLibrary, ThrowLog, ThrowPlan,
+};
+
+use crate::diagnosis::{DiagnosisConfig, diagnose};
 
 use crate::campaign::{CampaignConfig, CampaignTarget, run_campaign};
 use crate::error::{Error, check_range};
 use crate::noise::NoiseModel;
 use crate::robot::VirtualRobot;
+
+/// How the experiment corrects the forward model after the training throws.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CorrectionMethod {
+    /// The paper's: the network `n(g)` trained as [`ExperimentConfig::correction`] says.
+    #[default]
+    Paper,
+    /// A residual on features of the throw, chosen by leave-one-out error among no correction,
+    /// an offset and ridge fits ([`ResidualCorrection`]).
+    Residual,
+    /// The diagnosis's effect (when it identifies one, or names a confounded set: the best of
+    /// it) added to the forward model, then the residual on top of that.
+    Effects,
+}
+
+impl CorrectionMethod {
+    /// The method's name, as the example's `--method` takes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            CorrectionMethod::Paper => "paper",
+            CorrectionMethod::Residual => "residual",
+            CorrectionMethod::Effects => "effects",
+        }
+    }
+}
 
 /// The experiment's settings; the defaults are the paper's.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -31,6 +63,9 @@ pub struct ExperimentConfig {
     pub ceiling_samples: usize,
     /// How the correction is trained. Default: the paper's form ([`CorrectionConfig::paper`]).
     pub correction: CorrectionConfig,
+    /// Which correction: the paper's network, the residual, or the identified effect plus the
+    /// residual. Default: the paper's.
+    pub method: CorrectionMethod,
     /// Grow a template library from the training log and start plans from it (§6).
     /// Default: true.
     pub templates: bool,
@@ -52,6 +87,7 @@ impl Default for ExperimentConfig {
             ball_radius: 0.0335,
             ceiling_samples: 1000,
             correction: CorrectionConfig::paper(),
+            method: CorrectionMethod::Paper,
             templates: true,
             accept_within: 1.0,
         }
@@ -156,6 +192,17 @@ pub struct ExperimentReport {
     /// The corrected planner's plans, one per bin.
     #[serde(skip)]
     pub plans: Vec<ThrowPlan>,
+    /// The correction method ([`CorrectionMethod::name`]).
+    pub method: String,
+    /// What the method chose: the effects added to the forward model (empty for none) …
+    pub effects_added: Vec<String>,
+    /// … and the correction's form (`network`, `none`, `offset` or `linear`).
+    pub correction_form: String,
+    /// The held-out error: RMS distance of the evaluation throws' true landings from their
+    /// bins' centres, with the corrected planner \[m\].
+    pub miss_rms: f64,
+    /// The same with the uncorrected planner \[m\].
+    pub miss_rms_uncorrected: f64,
 }
 
 /// A point uniformly inside the planner's operating range.
@@ -241,6 +288,18 @@ fn score(
         .collect()
 }
 
+/// RMS distance of every throw's true landing from its bin's centre.
+fn miss_rms(results: &[TargetResult]) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for r in results {
+        for l in &r.landings {
+            sum += (l[0] - r.target[0]).powi(2) + (l[1] - r.target[1]).powi(2);
+            n += 1;
+        }
+    }
+    (sum / n.max(1) as f64).sqrt()
+}
+
 fn rate(results: &[TargetResult]) -> f64 {
     let hits: usize = results.iter().map(|r| r.hits).sum();
     let throws: usize = results.iter().map(|r| r.throws).sum();
@@ -281,13 +340,55 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
     };
     let mut log = ThrowLog::new();
     run_campaign(planner, robot, &training, &once, &mut log, rng)?;
+    // The paper's network is trained for every method (the report's training figures); the
+    // other methods plan through their own correction.
     let correction = Correction::train(log.entries(), &config.correction, rng)?;
     let report = correction.report().cloned().ok_or(Error::InvalidSetting {
         what: "correction report",
         value: f64::NAN,
         reason: "a freshly trained correction has one",
     })?;
-    let mut corrected = planner.clone().with_correction(correction.clone());
+    let (mut corrected, effects_added, form, train_rms, loo_rms) = match config.method {
+        CorrectionMethod::Paper => (
+            planner.clone().with_correction(correction.clone()),
+            Vec::new(),
+            "network".to_string(),
+            report.train_rms,
+            report.leave_one_out_rms,
+        ),
+        CorrectionMethod::Residual | CorrectionMethod::Effects => {
+            let (base, added) = if config.method == CorrectionMethod::Effects {
+                with_diagnosed_effects(planner, &log)?
+            } else {
+                (planner.clone(), Vec::new())
+            };
+            let r = ResidualCorrection::fit(
+                log.entries(),
+                base.forward_model(),
+                &ResidualConfig::default(),
+            )?;
+            let chosen = *r
+                .report()
+                .ok_or(Error::InvalidSetting {
+                    what: "residual report",
+                    value: f64::NAN,
+                    reason: "a fitted residual has one",
+                })?
+                .chosen();
+            let form = match chosen.form {
+                ResidualForm::None => "none",
+                ResidualForm::Offset => "offset",
+                ResidualForm::Linear { .. } => "linear",
+            };
+            (
+                base.with_residual(r),
+                added,
+                form.to_string(),
+                chosen.train_rms,
+                Some(chosen.leave_one_out_rms),
+            )
+        }
+    };
     if config.templates {
         corrected = corrected.with_templates(TemplateLibrary::from_log(&log))?;
     }
@@ -343,10 +444,12 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
     Ok(ExperimentReport {
         preset: preset.to_string(),
         training_rms_before: report.uncorrected_rms,
-        training_rms_after: report.train_rms,
-        loo_rms: report.leave_one_out_rms,
+        training_rms_after: train_rms,
+        loo_rms,
         success_rate: rate(&targets),
         success_rate_uncorrected: rate(&targets_uncorrected),
+        miss_rms: miss_rms(&targets),
+        miss_rms_uncorrected: miss_rms(&targets_uncorrected),
         noise_ceiling: ceiling / with.len() as f64,
         targets,
         targets_uncorrected,
@@ -354,5 +457,36 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
         training_log: log,
         correction,
         plans: with.into_iter().map(|c| c.plan).collect(),
+        method: config.method.name().to_string(),
+        effects_added,
+        correction_form: form,
     })
+}
+
+/// `planner` with the effects the diagnosis of `log` finds added to its forward model (none when
+/// its verdict is `none` or `unexplained`), and their names.
+fn with_diagnosed_effects(
+    planner: &Planner,
+    log: &ThrowLog,
+) -> Result<(Planner, Vec<String>), Error> {
+    let fm = planner.forward_model();
+    let d = diagnose(log, None, fm, &DiagnosisConfig::default())?;
+    let fitted = d.recommended_effects();
+    if fitted.is_empty() {
+        return Ok((planner.clone(), Vec::new()));
+    }
+    let mut effects = fm.config().effects.clone();
+    effects.extend(fitted.iter().cloned());
+    let forward = ForwardModelConfig {
+        effects,
+        ..fm.config().clone()
+    };
+    let mut p = Planner::new(
+        fm.model().clone(),
+        forward,
+        planner.source().clone(),
+        planner.config().clone(),
+    )?;
+    p.set_templates(planner.templates().clone())?;
+    Ok((p, fitted.iter().map(|e| e.name().to_string()).collect()))
 }

@@ -70,8 +70,8 @@ pub use diagnosis::{
 };
 pub use error::Error;
 pub use experiment::{
-    ExperimentConfig, ExperimentReport, TargetResult, hit_fraction, noise_ceiling,
-    run_paper_experiment,
+    CorrectionMethod, ExperimentConfig, ExperimentReport, TargetResult, hit_fraction,
+    noise_ceiling, run_paper_experiment,
 };
 pub use explore::{ExplorationLogs, exploration_logs, explore};
 pub use hidden::{BaseSway, HIDDEN_NAMES, HiddenEffect, Wind};

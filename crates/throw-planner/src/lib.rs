@@ -46,6 +46,7 @@ mod files;
 mod log;
 mod plan;
 mod planner;
+mod residual;
 mod templates;
 
 pub use config::{
@@ -58,4 +59,8 @@ pub use error::{DataError, PlanError};
 pub use log::{EncoderTrace, LOG_VERSION, LogEntry, ReleaseObservation, ThrowLog};
 pub use plan::{Feasibility, JointMargins, OPEN_HAND, Start, ThrowPlan};
 pub use planner::{Planner, Score, Scratch};
+pub use residual::{
+    FEATURE_NAMES, FEATURES, RESIDUAL_VERSION, ResidualCandidate, ResidualConfig,
+    ResidualCorrection, ResidualForm, ResidualReport, features,
+};
 pub use templates::{LIBRARY_VERSION, Template, TemplateLibrary};

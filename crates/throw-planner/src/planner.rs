@@ -15,6 +15,7 @@ use crate::config::{PlannerConfig, matches};
 use crate::correction::{Correction, distance2};
 use crate::error::PlanError;
 use crate::plan::{Feasibility, JointMargins, OPEN_HAND, Start, ThrowPlan};
+use crate::residual::ResidualCorrection;
 use crate::templates::TemplateLibrary;
 
 /// Objective value of a candidate whose throw cannot be predicted (the hand never moves forward,
@@ -39,6 +40,7 @@ pub struct Planner {
     source_x: Vec<f64>,
     config: PlannerConfig,
     correction: Option<Correction>,
+    residual: Option<ResidualCorrection>,
     templates: TemplateLibrary,
     /// The encoding's box, and each coordinate's step-size scale.
     lower: Vec<f64>,
@@ -141,6 +143,7 @@ impl Planner {
             source_x,
             config,
             correction: None,
+            residual: None,
             templates: TemplateLibrary::new(),
             lower,
             upper,
@@ -151,14 +154,39 @@ impl Planner {
     }
 
     /// Plans through a learned correction from now on: the planner solves `n(g(c)) = d`.
+    /// Replaces a residual correction ([`Self::with_residual`]).
     pub fn with_correction(mut self, correction: Correction) -> Planner {
-        self.correction = Some(correction);
+        self.set_correction(Some(correction));
         self
     }
 
     /// Replaces (or with `None` removes) the correction.
     pub fn set_correction(&mut self, correction: Option<Correction>) {
+        if correction.is_some() {
+            self.residual = None;
+        }
         self.correction = correction;
+    }
+
+    /// Plans through a residual correction on the throw's features from now on (fitted with
+    /// this planner's forward model): the planner solves `g(c) + r(c) = d`. Replaces a
+    /// network correction ([`Self::with_correction`]).
+    pub fn with_residual(mut self, residual: ResidualCorrection) -> Planner {
+        self.set_residual(Some(residual));
+        self
+    }
+
+    /// Replaces (or with `None` removes) the residual correction.
+    pub fn set_residual(&mut self, residual: Option<ResidualCorrection>) {
+        if residual.is_some() {
+            self.correction = None;
+        }
+        self.residual = residual;
+    }
+
+    /// The residual correction in use, if any.
+    pub fn residual(&self) -> Option<&ResidualCorrection> {
+        self.residual.as_ref()
     }
 
     /// Starts plans from the nearest template of `templates` (checked: every template must be of
@@ -363,7 +391,7 @@ impl Planner {
         configuration: &ThrowConfiguration,
     ) -> Result<(Prediction, [f64; 2]), PlanError> {
         let p = self.forward.predict(configuration)?;
-        let corrected = self.correct(&mut None, p.landing)?;
+        let corrected = self.correct(&mut None, &p)?;
         Ok((p, corrected))
     }
 
@@ -460,13 +488,16 @@ impl Planner {
         }
     }
 
-    /// `n(g)`, or `g` without a correction.
-    fn correct(&self, ws: &mut Option<Workspace>, g: [f64; 2]) -> Result<[f64; 2], PlanError> {
+    /// `n(g)`, `g + r(c)`, or `g` without a correction.
+    fn correct(&self, ws: &mut Option<Workspace>, p: &Prediction) -> Result<[f64; 2], PlanError> {
+        if let Some(r) = &self.residual {
+            return Ok(r.apply(p));
+        }
         let Some(c) = &self.correction else {
-            return Ok(g);
+            return Ok(p.landing);
         };
         let ws = ws.get_or_insert_with(|| c.make_workspace());
-        Ok(c.apply_with(ws, g)?)
+        Ok(c.apply_with(ws, p.landing)?)
     }
 
     /// The objective the planner minimises (Eq. 10 with the correction, Eq. 12) at the flat
@@ -495,7 +526,7 @@ impl Planner {
             .predict_encoded(&mut scratch.data, &self.encoding, x)
         {
             Ok(p) => {
-                let landing = self.correct(&mut scratch.ws, p.landing)?;
+                let landing = self.correct(&mut scratch.ws, &p)?;
                 let miss2 = distance2(landing, target);
                 Ok(Score {
                     f: miss2 + penalty,

@@ -346,6 +346,18 @@ pub struct Diagnosis {
     pub advice: Vec<String>,
 }
 
+impl Diagnosis {
+    /// The effects to add to the forward model: the winner's fitted effects when the verdict is
+    /// `identified` or `confounded` (the best of the set: it explains the log as well as the
+    /// others), none when it is `none` or `unexplained`.
+    pub fn recommended_effects(&self) -> &[Effect] {
+        match (self.verdict, self.effects.first()) {
+            (Verdict::Identified | Verdict::Confounded, Some(best)) => &best.fitted,
+            _ => &[],
+        }
+    }
+}
+
 /// The minimum of a unimodal `f` on `[a, b]` by golden-section search, `iterations` steps.
 pub(crate) fn golden(
     mut f: impl FnMut(f64) -> f64,

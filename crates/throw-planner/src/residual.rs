@@ -1,0 +1,509 @@
+//! A residual correction on features of the throw, chosen by leave-one-out error so that it is
+//! never worse than no correction on the log it was fitted on (beyond the paper, §8).
+//!
+//! The paper's `n(g)` sees only the predicted landing, so two throws that the model sends to the
+//! same point are corrected alike although the robot lands them apart; and a 2-5-2 network on 17
+//! noisy throws extrapolates badly (on the virtual robot it lowers the success rate wherever the
+//! gap is small). This correction is linear in standardised features of the whole throw — the
+//! predicted landing, the release speed, elevation and azimuth, the release point — fitted by
+//! ridge regression with the intercept free, and *chosen*: no correction, a constant offset, or
+//! the features at one of several penalties, whichever predicts left-out throws best (exact
+//! leave-one-out residuals `eᵢ/(1 − hᵢᵢ)`), preferring the simpler one unless the richer one is
+//! better by a margin. With few throws or no structure that is no correction, or an offset.
+
+use std::path::Path;
+
+use ballistic_fwd::{ForwardModel, Prediction};
+use serde::{Deserialize, Serialize};
+
+use crate::error::DataError;
+use crate::files;
+use crate::log::LogEntry;
+
+/// Number of features of a throw ([`features`]).
+pub const FEATURES: usize = 8;
+
+/// Names of the features, in order.
+pub const FEATURE_NAMES: [&str; FEATURES] = [
+    "landing_x",
+    "landing_y",
+    "release_speed",
+    "release_elevation",
+    "release_azimuth",
+    "release_x",
+    "release_y",
+    "release_z",
+];
+
+/// Version of the residual correction's JSON format.
+pub const RESIDUAL_VERSION: u32 = 1;
+
+/// The features of a predicted throw: the landing `g` \[m\], the release speed \[m/s\], its
+/// elevation and azimuth \[rad\], and the release point \[m\].
+pub fn features(p: &Prediction) -> [f64; FEATURES] {
+    let v = p.release.velocity;
+    let r = p.release.position;
+    [
+        p.landing[0],
+        p.landing[1],
+        (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(),
+        v[2].atan2(v[0].hypot(v[1])),
+        v[1].atan2(v[0]),
+        r[0],
+        r[1],
+        r[2],
+    ]
+}
+
+/// How the correction is chosen.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ResidualConfig {
+    /// A richer candidate is chosen only when its leave-one-out RMS is below `1 − margin` times
+    /// the simpler one's. Default: 0.05.
+    pub margin: f64,
+    /// Ridge penalties tried, per throw (the penalty is `λ·n` on standardised features).
+    /// Default: 0.03, 0.1, 0.3, 1, 3, 10.
+    pub penalties: Vec<f64>,
+}
+
+impl Default for ResidualConfig {
+    fn default() -> Self {
+        ResidualConfig {
+            margin: 0.05,
+            penalties: vec![0.03, 0.1, 0.3, 1.0, 3.0, 10.0],
+        }
+    }
+}
+
+/// Which form was chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ResidualForm {
+    /// No correction: the forward model as it is.
+    None,
+    /// A constant offset (the mean residual).
+    Offset,
+    /// Linear in the features, ridge penalty `λ·n`.
+    Linear {
+        /// `λ`.
+        penalty: f64,
+    },
+}
+
+/// One candidate's figures \[m\].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResidualCandidate {
+    /// The form.
+    pub form: ResidualForm,
+    /// RMS distance of the corrected predictions from the measured landings.
+    pub train_rms: f64,
+    /// The same with each throw left out of the fit (exact).
+    pub leave_one_out_rms: f64,
+}
+
+/// What was tried and what was chosen.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResidualReport {
+    /// Throws fitted on.
+    pub samples: usize,
+    /// Every candidate, simplest first.
+    pub candidates: Vec<ResidualCandidate>,
+    /// The index of the chosen one in `candidates`.
+    pub chosen: usize,
+}
+
+impl ResidualReport {
+    /// The chosen candidate.
+    pub fn chosen(&self) -> &ResidualCandidate {
+        &self.candidates[self.chosen]
+    }
+
+    /// The candidate without correction.
+    pub fn uncorrected(&self) -> &ResidualCandidate {
+        &self.candidates[0]
+    }
+}
+
+/// The residual correction: corrected landing = `g + W·[1, z(features)]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResidualCorrection {
+    version: u32,
+    form: ResidualForm,
+    /// Feature means and scales of the standardisation `z = (f − mean)/scale`.
+    mean: [f64; FEATURES],
+    scale: [f64; FEATURES],
+    /// Per landing coordinate: intercept, then one weight per standardised feature.
+    weights: [[f64; FEATURES + 1]; 2],
+    report: Option<ResidualReport>,
+}
+
+impl ResidualCorrection {
+    /// No correction.
+    pub fn none() -> ResidualCorrection {
+        ResidualCorrection {
+            version: RESIDUAL_VERSION,
+            form: ResidualForm::None,
+            mean: [0.0; FEATURES],
+            scale: [1.0; FEATURES],
+            weights: [[0.0; FEATURES + 1]; 2],
+            report: None,
+        }
+    }
+
+    /// Fits and chooses the correction on logged throws, each re-predicted by `forward` (the
+    /// model the correction will be used with, e.g. with fitted effects). Needs 3 throws.
+    pub fn fit(
+        entries: &[LogEntry],
+        forward: &ForwardModel,
+        config: &ResidualConfig,
+    ) -> Result<ResidualCorrection, DataError> {
+        if !(config.margin.is_finite() && (0.0..1.0).contains(&config.margin)) {
+            return Err(DataError::InvalidConfig {
+                what: "margin",
+                reason: "must be in [0, 1)",
+            });
+        }
+        if config
+            .penalties
+            .iter()
+            .any(|l| !(l.is_finite() && *l > 0.0))
+        {
+            return Err(DataError::InvalidConfig {
+                what: "penalties",
+                reason: "must be finite and > 0",
+            });
+        }
+        let n = entries.len();
+        if n < 3 {
+            return Err(DataError::NotEnoughData { got: n, need: 3 });
+        }
+        let mut phi = Vec::with_capacity(n);
+        let mut y = Vec::with_capacity(n);
+        let mut data = forward.make_data();
+        for e in entries {
+            let p = forward.predict_with(&mut data, &e.configuration)?;
+            phi.push(features(&p));
+            let m = e.measured_landing;
+            y.push([m[0] - p.landing[0], m[1] - p.landing[1]]);
+        }
+        let (mean, scale) = standardisation(&phi);
+        let z: Vec<[f64; FEATURES]> = phi
+            .iter()
+            .map(|f| std::array::from_fn(|k| (f[k] - mean[k]) / scale[k]))
+            .collect();
+        let mut candidates = Vec::new();
+        let mut fits = Vec::new();
+        // None.
+        let rms = |e: &[[f64; 2]]| {
+            (e.iter().map(|r| r[0] * r[0] + r[1] * r[1]).sum::<f64>() / e.len() as f64).sqrt()
+        };
+        candidates.push(ResidualCandidate {
+            form: ResidualForm::None,
+            train_rms: rms(&y),
+            leave_one_out_rms: rms(&y),
+        });
+        fits.push([[0.0; FEATURES + 1]; 2]);
+        // Offset: the mean, left out exactly.
+        let ybar = [
+            y.iter().map(|r| r[0]).sum::<f64>() / n as f64,
+            y.iter().map(|r| r[1]).sum::<f64>() / n as f64,
+        ];
+        let train: Vec<[f64; 2]> = y.iter().map(|r| [r[0] - ybar[0], r[1] - ybar[1]]).collect();
+        let k = n as f64 / (n as f64 - 1.0);
+        let loo: Vec<[f64; 2]> = train.iter().map(|r| [r[0] * k, r[1] * k]).collect();
+        candidates.push(ResidualCandidate {
+            form: ResidualForm::Offset,
+            train_rms: rms(&train),
+            leave_one_out_rms: rms(&loo),
+        });
+        let mut w = [[0.0; FEATURES + 1]; 2];
+        w[0][0] = ybar[0];
+        w[1][0] = ybar[1];
+        fits.push(w);
+        // Linear, from the most penalised down.
+        let mut penalties = config.penalties.clone();
+        penalties.sort_by(|a, b| b.total_cmp(a));
+        for &penalty in &penalties {
+            if let Some((w, train, loo)) = ridge(&z, &y, penalty * n as f64) {
+                candidates.push(ResidualCandidate {
+                    form: ResidualForm::Linear { penalty },
+                    train_rms: rms(&train),
+                    leave_one_out_rms: rms(&loo),
+                });
+                fits.push(w);
+            }
+        }
+        // Simplest first: move on only when clearly better than the current choice.
+        let mut chosen = 0;
+        for (i, c) in candidates.iter().enumerate().skip(1) {
+            if c.leave_one_out_rms < (1.0 - config.margin) * candidates[chosen].leave_one_out_rms {
+                chosen = i;
+            }
+        }
+        let out = ResidualCorrection {
+            version: RESIDUAL_VERSION,
+            form: candidates[chosen].form,
+            mean,
+            scale,
+            weights: fits[chosen],
+            report: Some(ResidualReport {
+                samples: n,
+                candidates,
+                chosen,
+            }),
+        };
+        out.check()?;
+        Ok(out)
+    }
+
+    /// The chosen form.
+    pub fn form(&self) -> ResidualForm {
+        self.form
+    }
+
+    /// What fitting measured (`None` for [`Self::none`]).
+    pub fn report(&self) -> Option<&ResidualReport> {
+        self.report.as_ref()
+    }
+
+    /// The correction of a predicted throw: its corrected landing \[m\].
+    pub fn apply(&self, p: &Prediction) -> [f64; 2] {
+        let f = features(p);
+        let mut out = p.landing;
+        for (o, w) in out.iter_mut().zip(&self.weights) {
+            *o += w[0]
+                + (0..FEATURES)
+                    .map(|k| w[k + 1] * (f[k] - self.mean[k]) / self.scale[k])
+                    .sum::<f64>();
+        }
+        out
+    }
+
+    /// The correction as JSON.
+    pub fn to_json(&self) -> Result<String, DataError> {
+        Ok(serde_json::to_string_pretty(self)?)
+    }
+
+    /// Reads a correction written by [`Self::to_json`] (checked: version, finite numbers,
+    /// positive scales).
+    pub fn from_json(text: &str) -> Result<ResidualCorrection, DataError> {
+        let c: ResidualCorrection = serde_json::from_str(text)?;
+        c.check()?;
+        Ok(c)
+    }
+
+    /// Writes the correction to a file, atomically.
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<(), DataError> {
+        files::write_atomically(path.as_ref(), self.to_json()?.as_bytes())
+    }
+
+    /// Reads a correction file.
+    pub fn load(path: impl AsRef<Path>) -> Result<ResidualCorrection, DataError> {
+        ResidualCorrection::from_json(&files::read_to_string(path.as_ref())?)
+    }
+
+    fn check(&self) -> Result<(), DataError> {
+        if self.version != RESIDUAL_VERSION {
+            return Err(DataError::UnsupportedFileVersion {
+                what: "residual correction",
+                version: self.version,
+                supported: RESIDUAL_VERSION,
+            });
+        }
+        let finite = self.mean.iter().chain(self.weights.iter().flatten());
+        if !finite.into_iter().all(|v| v.is_finite()) {
+            return Err(DataError::NonFinite {
+                what: "residual correction".into(),
+            });
+        }
+        // A scale whose reciprocal overflows would make `apply` infinite.
+        if !self
+            .scale
+            .iter()
+            .all(|s| s.is_finite() && *s > 0.0 && (1.0 / s).is_finite())
+        {
+            return Err(DataError::InvalidConfig {
+                what: "residual correction scale",
+                reason: "must be finite and > 0 with a finite reciprocal",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Means and scales of the features; a feature that does not vary gets scale 1 (and, being
+/// constant, only moves the intercept).
+fn standardisation(phi: &[[f64; FEATURES]]) -> ([f64; FEATURES], [f64; FEATURES]) {
+    let n = phi.len() as f64;
+    let mean: [f64; FEATURES] = std::array::from_fn(|k| phi.iter().map(|f| f[k]).sum::<f64>() / n);
+    let scale = std::array::from_fn(|k| {
+        let sd = (phi.iter().map(|f| (f[k] - mean[k]).powi(2)).sum::<f64>() / n).sqrt();
+        if sd > 1e-9 * (1.0 + mean[k].abs()) {
+            sd
+        } else {
+            1.0
+        }
+    });
+    (mean, scale)
+}
+
+type Fit = ([[f64; FEATURES + 1]; 2], Vec<[f64; 2]>, Vec<[f64; 2]>);
+
+/// Ridge regression of `y` on `[1, z]` with penalty `lambda` on the feature weights (not the
+/// intercept): the weights, the training residuals and the exact leave-one-out residuals
+/// `eᵢ/(1 − hᵢᵢ)`. `None` when the system is singular or a throw has leverage 1.
+fn ridge(z: &[[f64; FEATURES]], y: &[[f64; 2]], lambda: f64) -> Option<Fit> {
+    const D: usize = FEATURES + 1;
+    let row = |f: &[f64; FEATURES]| -> [f64; D] {
+        std::array::from_fn(|k| if k == 0 { 1.0 } else { f[k - 1] })
+    };
+    let mut a = [[0.0; D]; D];
+    let mut b = [[0.0; D]; 2];
+    for (f, t) in z.iter().zip(y) {
+        let x = row(f);
+        for i in 0..D {
+            for j in 0..D {
+                a[i][j] += x[i] * x[j];
+            }
+            b[0][i] += x[i] * t[0];
+            b[1][i] += x[i] * t[1];
+        }
+    }
+    for (i, r) in a.iter_mut().enumerate().skip(1) {
+        r[i] += lambda;
+    }
+    let l = cholesky(&a)?;
+    let w = [solve(&l, &b[0]), solve(&l, &b[1])];
+    let mut train = Vec::with_capacity(z.len());
+    let mut loo = Vec::with_capacity(z.len());
+    for (f, t) in z.iter().zip(y) {
+        let x = row(f);
+        let fit = |w: &[f64; D]| x.iter().zip(w).map(|(a, b)| a * b).sum::<f64>();
+        let r = [t[0] - fit(&w[0]), t[1] - fit(&w[1])];
+        let h = x
+            .iter()
+            .zip(&solve(&l, &x))
+            .map(|(a, b)| a * b)
+            .sum::<f64>();
+        if 1.0 - h < 1e-9 {
+            return None;
+        }
+        train.push(r);
+        loo.push([r[0] / (1.0 - h), r[1] / (1.0 - h)]);
+    }
+    Some((w, train, loo))
+}
+
+/// Lower Cholesky factor of a symmetric positive definite matrix.
+fn cholesky<const D: usize>(a: &[[f64; D]; D]) -> Option<[[f64; D]; D]> {
+    let mut l = [[0.0; D]; D];
+    for i in 0..D {
+        for j in 0..=i {
+            let s = a[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>();
+            if i == j {
+                if s <= 1e-12 * a[i][i].abs().max(1e-300) {
+                    return None;
+                }
+                l[i][i] = s.sqrt();
+            } else {
+                l[i][j] = s / l[j][j];
+            }
+        }
+    }
+    Some(l)
+}
+
+/// Solves `L Lᵀ x = b`.
+fn solve<const D: usize>(l: &[[f64; D]; D], b: &[f64; D]) -> [f64; D] {
+    let mut y = [0.0; D];
+    for i in 0..D {
+        y[i] = (b[i] - (0..i).map(|k| l[i][k] * y[k]).sum::<f64>()) / l[i][i];
+    }
+    let mut x = [0.0; D];
+    for i in (0..D).rev() {
+        x[i] = (y[i] - (i + 1..D).map(|k| l[k][i] * x[k]).sum::<f64>()) / l[i][i];
+    }
+    x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn data(n: usize, seed: u64) -> (Vec<[f64; FEATURES]>, Vec<[f64; 2]>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let z: Vec<[f64; FEATURES]> = (0..n)
+            .map(|_| std::array::from_fn(|_| rng.random_range(-1.0..1.0)))
+            .collect();
+        let y = z
+            .iter()
+            .map(|f| {
+                [
+                    0.3 * f[2] - 0.1 * f[5] + 0.02 + 0.01 * rng.random_range(-1.0..1.0),
+                    -0.2 * f[0] + 0.01 * rng.random_range(-1.0..1.0),
+                ]
+            })
+            .collect();
+        (z, y)
+    }
+
+    #[test]
+    fn exact_leave_one_out_equals_refitting_without_each_throw() {
+        let (z, y) = data(17, 1);
+        for lambda in [0.05, 1.0, 40.0] {
+            let (_, _, loo) = ridge(&z, &y, lambda).unwrap();
+            for i in 0..z.len() {
+                let (zi, yi): (Vec<_>, Vec<_>) = z
+                    .iter()
+                    .zip(&y)
+                    .enumerate()
+                    .filter(|(j, _)| *j != i)
+                    .map(|(_, (a, b))| (*a, *b))
+                    .unzip();
+                let (w, _, _) = ridge(&zi, &yi, lambda).unwrap();
+                let x: Vec<f64> = std::iter::once(1.0).chain(z[i]).collect();
+                for o in 0..2 {
+                    let pred: f64 = x.iter().zip(&w[o]).map(|(a, b)| a * b).sum();
+                    let e = y[i][o] - pred;
+                    assert!(
+                        (e - loo[i][o]).abs() < 1e-10,
+                        "λ {lambda}, throw {i}: {e} vs {}",
+                        loo[i][o]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn ridge_without_penalty_recovers_a_linear_map() {
+        let (z, _) = data(30, 2);
+        let y: Vec<[f64; 2]> = z.iter().map(|f| [0.5 + 2.0 * f[1], -f[7]]).collect();
+        let (w, train, _) = ridge(&z, &y, 1e-9).unwrap();
+        assert!((w[0][0] - 0.5).abs() < 1e-6 && (w[0][2] - 2.0).abs() < 1e-6);
+        assert!((w[1][8] + 1.0).abs() < 1e-6);
+        assert!(train.iter().all(|r| r[0].abs() < 1e-6 && r[1].abs() < 1e-6));
+    }
+
+    #[test]
+    fn a_stored_correction_is_checked() {
+        let c = ResidualCorrection::none();
+        let back = ResidualCorrection::from_json(&c.to_json().unwrap()).unwrap();
+        assert_eq!(back, c);
+        let mut v: serde_json::Value = serde_json::from_str(&c.to_json().unwrap()).unwrap();
+        v["scale"][3] = serde_json::json!(5e-324);
+        assert!(ResidualCorrection::from_json(&v.to_string()).is_err());
+        v["scale"][3] = serde_json::json!(1.0);
+        v["version"] = serde_json::json!(9);
+        assert!(matches!(
+            ResidualCorrection::from_json(&v.to_string()),
+            Err(DataError::UnsupportedFileVersion { version: 9, .. })
+        ));
+    }
+}
