@@ -5,7 +5,12 @@
 //! - **warm**: from a template library of 20 throws (planned cold for a 5 × 4 grid over the
 //!   range), single thread;
 //! - **parallel** (with `--features rayon`): cold, each CMA-ES generation evaluated on rayon's
-//!   pool.
+//!   pool;
+//! - **robust**: cold, then searching on for the throw that forgives the hand's 14 ms jitter
+//!   (`PlannerConfig::robust`).
+//!
+//! Each line also gives the median jitter spread of the plans (`ThrowPlan::jitter_spread` at
+//! 14 ms) and their median hit probability in the paper's bin (ball centre within 0.1065 m).
 //!
 //! Prints median and p95 latency and evaluations per plan (each plan timed as the best of 3
 //! runs, since a plan is deterministic), then runs criterion on one cold and one warm plan.
@@ -25,9 +30,13 @@ use criterion::Criterion;
 use kinematics::{Pose, Urdf};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use throw_planner::{Planner, PlannerConfig, TemplateLibrary};
+use throw_planner::{Planner, PlannerConfig, RobustConfig, TemplateLibrary};
 
 fn planner(parallel: bool) -> Planner {
+    planner_with(parallel, false)
+}
+
+fn planner_with(parallel: bool, robust: bool) -> Planner {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let model = Urdf::from_file(root.join("robots/throwbot.urdf"))
         .expect("shipped URDF")
@@ -43,6 +52,9 @@ fn planner(parallel: bool) -> Planner {
         Err(_) => PlannerConfig::default(),
     };
     config.search.parallel = parallel;
+    if robust {
+        config.robust = Some(RobustConfig::default());
+    }
     Planner::new(model, ForwardModelConfig::default(), source, config).expect("planner")
 }
 
@@ -67,6 +79,9 @@ fn library(p: &Planner) -> TemplateLibrary {
 }
 
 fn percentile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
     let i = ((sorted.len() - 1) as f64 * q).round() as usize;
     sorted[i]
 }
@@ -75,6 +90,7 @@ fn sweep(label: &str, p: &Planner, targets: &[[f64; 2]]) {
     let mut ms = Vec::new();
     let mut evals = Vec::new();
     let mut failures = 0;
+    let (mut spreads, mut hits) = (Vec::new(), Vec::new());
     for &t in targets {
         let mut best = f64::INFINITY;
         let mut e = 0;
@@ -83,7 +99,11 @@ fn sweep(label: &str, p: &Planner, targets: &[[f64; 2]]) {
             let r = p.plan(black_box(t));
             best = best.min(clock.elapsed().as_secs_f64() * 1e3);
             match r {
-                Ok(plan) => e = plan.evaluations,
+                Ok(plan) => {
+                    e = plan.evaluations;
+                    spreads.push(plan.jitter_spread(0.014));
+                    hits.push(plan.hit_probability(0.14 - 0.0335, 0.014));
+                }
                 Err(_) => e = 0,
             }
         }
@@ -95,13 +115,17 @@ fn sweep(label: &str, p: &Planner, targets: &[[f64; 2]]) {
     }
     ms.sort_by(f64::total_cmp);
     evals.sort_by(f64::total_cmp);
+    spreads.sort_by(f64::total_cmp);
+    hits.sort_by(f64::total_cmp);
     println!(
-        "{label:<10} latency median {:7.1} ms  p95 {:7.1} ms | evaluations median {:6.0}  p95 {:6.0} | failed {failures}/{}",
+        "{label:<10} latency median {:7.1} ms  p95 {:7.1} ms | evaluations median {:6.0}  p95 {:6.0} | failed {failures}/{} | jitter spread median {:.3} m, hit probability median {:.2}",
         percentile(&ms, 0.5),
         percentile(&ms, 0.95),
         percentile(&evals, 0.5),
         percentile(&evals, 0.95),
-        targets.len()
+        targets.len(),
+        percentile(&spreads, 0.5),
+        percentile(&hits, 0.5),
     );
 }
 
@@ -118,6 +142,7 @@ fn main() {
     if cfg!(feature = "rayon") {
         sweep("parallel", &planner(true), &targets);
     }
+    sweep("robust", &planner_with(false, true), &targets);
 
     if std::env::var_os("THROW_PLANNER_SWEEP_ONLY").is_some() {
         return;

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! cargo run --release --example paper_experiment -- [--preset NAME] [--seed N] [--json]
-//!     [--out DIR] [--training-throws N] [--targets N] [--throws N] [--method paper|residual|effects]
+//!     [--out DIR] [--training-throws N] [--targets N] [--throws N] [--method paper|residual|effects|robust]
 //! ```
 //!
 //! The shipped robot (`robots/throwbot.urdf`, its source throw `robots/throwbot_source.json`)
@@ -17,6 +17,7 @@
 //!    a residual on the throw's features chosen by leave-one-out error
 //!    (`throw_planner::ResidualCorrection`: no correction, an offset or a ridge fit), and with
 //!    `--method effects` first adds the effect the diagnosis identifies to its forward model;
+//!    `--method robust` also plans throws that forgive the hand's 14 ms opening-time jitter;
 //! 2. 5 bins (`--targets`) at random places are located by the robot's vision system; each gets
 //!    a plan from the corrected planner and one from the uncorrected planner, each thrown 10
 //!    times (`--throws`);
@@ -90,14 +91,17 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
                     "paper" => CorrectionMethod::Paper,
                     "residual" => CorrectionMethod::Residual,
                     "effects" => CorrectionMethod::Effects,
-                    other => bail!("--method: {other:?} is not one of paper, residual, effects"),
+                    "robust" => CorrectionMethod::Robust,
+                    other => {
+                        bail!("--method: {other:?} is not one of paper, residual, effects, robust")
+                    }
                 }
             }
             "-h" | "--help" => {
                 println!(
                     "usage: paper_experiment [--preset NAME] [--seed N] [--json] [--out DIR] \
                      [--training-throws N] [--targets N] [--throws N] \
-                     [--method paper|residual|effects]\npresets: {}",
+                     [--method paper|residual|effects|robust]\npresets: {}",
                     PRESET_NAMES.join(", ")
                 );
                 std::process::exit(0);

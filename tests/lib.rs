@@ -11,6 +11,7 @@ mod kinematics_props;
 mod planner;
 mod residual;
 mod robots;
+mod robust;
 mod rprop_torch;
 mod shipped_motion;
 mod urdf_corpus;

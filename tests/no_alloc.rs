@@ -181,6 +181,10 @@ fn the_forward_model_with_every_effect_does_not_allocate_after_the_first_call() 
                 g.effect_sensitivities_into(&mut data, &throw, &mut fx, &mut d)
                     .unwrap();
                 std::hint::black_box(g.release_time_sensitivity(&mut data, &throw, &fx).unwrap());
+                std::hint::black_box(
+                    g.predict_encoded_with_release_sensitivity(&mut data, &enc, &x)
+                        .unwrap(),
+                );
             }
         });
         assert_eq!(n, 0, "{tracking}");

@@ -279,7 +279,11 @@ fn the_residual_and_effects_methods_leave_a_right_model_alone_and_fix_a_late_han
         ..ExperimentConfig::default()
     };
     // Without a gap nothing is added and the correction is none: every throw hits.
-    for method in [CorrectionMethod::Residual, CorrectionMethod::Effects] {
+    for method in [
+        CorrectionMethod::Residual,
+        CorrectionMethod::Effects,
+        CorrectionMethod::Robust,
+    ] {
         let config = ExperimentConfig {
             method,
             ..small.clone()

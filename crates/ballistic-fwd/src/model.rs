@@ -408,6 +408,30 @@ impl ForwardModel {
     }
 
     /// The pipeline after the joint motions are loaded (and the phases reset).
+    /// The throw `x` of `encoding` predicted as it is and with the hand opening `shift` seconds
+    /// later and earlier: `(p, p(+shift), p(−shift))`.
+    pub(crate) fn run_encoded_shifted(
+        &self,
+        data: &mut ForwardData,
+        encoding: &Encoding,
+        x: &[f64],
+        shift: f64,
+    ) -> Result<(Prediction, Prediction, Prediction), Error> {
+        let duration = self.load_encoded(data, encoding, x)?;
+        let peak = self.planned_release(data, duration)?;
+        let ForwardData {
+            kin,
+            motions,
+            q,
+            qd,
+            ..
+        } = data;
+        let fx = self.effects.resolved();
+        let rule = encoding.release();
+        let mut at = |s: f64| self.finish((kin, q, qd), motions, &peak, rule, fx, s);
+        Ok((at(0.0)?, at(shift)?, at(-shift)?))
+    }
+
     fn run(
         &self,
         data: &mut ForwardData,

@@ -30,6 +30,9 @@ pub struct Sensitivities {
 
 /// Release-time step \[s\].
 const TIME_STEP: f64 = 1e-5;
+/// Release-time step of the first and second derivative together \[s\]: large enough for the
+/// second difference to stay clear of rounding, small against the jitter's 14 ms.
+const JITTER_STEP: f64 = 1e-3;
 /// Effect-parameter step, as a fraction of the parameter's typical size.
 const EFFECT_STEP: f64 = 1e-4;
 /// Configuration-parameter step (relative, and absolute for values below 1).
@@ -57,6 +60,25 @@ impl ForwardModel {
         let plus = self.predict_prepared_shifted(data, throw, effects, TIME_STEP)?;
         let minus = self.predict_prepared_shifted(data, throw, effects, -TIME_STEP)?;
         Ok(central(minus.landing, plus.landing, TIME_STEP))
+    }
+
+    /// Predicts the flat parameter vector `x` of `encoding` as [`Self::predict_encoded`] does and
+    /// gives with it `∂landing/∂t` and `∂²landing/∂t²` (central differences over ±1 ms, two
+    /// more flights from the same motions): the first and second order of how the landing moves
+    /// when the hand opens late, what a planner that minimises the miss under the opening-time
+    /// jitter scores. No allocation after the first call.
+    pub fn predict_encoded_with_release_sensitivity(
+        &self,
+        data: &mut ForwardData,
+        encoding: &Encoding,
+        x: &[f64],
+    ) -> Result<(crate::Prediction, [f64; 2], [f64; 2]), Error> {
+        let (p, plus, minus) = self.run_encoded_shifted(data, encoding, x, JITTER_STEP)?;
+        let (f0, fp, fm) = (p.landing, plus.landing, minus.landing);
+        let d1 = central(fm, fp, JITTER_STEP);
+        let d2 =
+            std::array::from_fn(|i| (fp[i] - 2.0 * f0[i] + fm[i]) / (JITTER_STEP * JITTER_STEP));
+        Ok((p, d1, d2))
     }
 
     /// `∂landing/∂θₖ` of a prepared throw for every parameter of `effects` into `out` (length

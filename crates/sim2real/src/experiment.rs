@@ -6,8 +6,8 @@ use ballistic_fwd::ForwardModelConfig;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 use throw_planner::{
-    Correction, CorrectionConfig, Planner, ResidualConfig, ResidualCorrection, ResidualForm,
-    TemplateLibrary, ThrowLog, ThrowPlan,
+    Correction, CorrectionConfig, Planner, PlannerConfig, ResidualConfig, ResidualCorrection,
+    ResidualForm, RobustConfig, TemplateLibrary, ThrowLog, ThrowPlan,
 };
 
 use crate::diagnosis::{DiagnosisConfig, diagnose};
@@ -30,6 +30,9 @@ pub enum CorrectionMethod {
     /// The diagnosis's effect (when it identifies one, or names a confounded set: the best of
     /// it) added to the forward model, then the residual on top of that.
     Effects,
+    /// [`Self::Effects`], planning throws that forgive the hand's opening-time jitter
+    /// ([`throw_planner::RobustConfig`] with the paper's 14 ms).
+    Robust,
 }
 
 impl CorrectionMethod {
@@ -39,6 +42,7 @@ impl CorrectionMethod {
             CorrectionMethod::Paper => "paper",
             CorrectionMethod::Residual => "residual",
             CorrectionMethod::Effects => "effects",
+            CorrectionMethod::Robust => "robust",
         }
     }
 }
@@ -339,7 +343,18 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
         ..once
     };
     let mut log = ThrowLog::new();
-    run_campaign(planner, robot, &training, &once, &mut log, rng)?;
+    // The robust method throws its training throws as it will throw the bins, so that the
+    // residual is learnt where it is used (robust throws release differently).
+    let robust = (config.method == CorrectionMethod::Robust).then(RobustConfig::default);
+    let trainer = match &robust {
+        Some(r) => rebuilt(
+            planner,
+            planner.forward_model().config().clone(),
+            Some(r.clone()),
+        )?,
+        None => planner.clone(),
+    };
+    run_campaign(&trainer, robot, &training, &once, &mut log, rng)?;
     // The paper's network is trained for every method (the report's training figures); the
     // other methods plan through their own correction.
     let correction = Correction::train(log.entries(), &config.correction, rng)?;
@@ -356,11 +371,11 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
             report.train_rms,
             report.leave_one_out_rms,
         ),
-        CorrectionMethod::Residual | CorrectionMethod::Effects => {
-            let (base, added) = if config.method == CorrectionMethod::Effects {
-                with_diagnosed_effects(planner, &log)?
-            } else {
+        CorrectionMethod::Residual | CorrectionMethod::Effects | CorrectionMethod::Robust => {
+            let (base, added) = if config.method == CorrectionMethod::Residual {
                 (planner.clone(), Vec::new())
+            } else {
+                with_diagnosed_effects(planner, &log, robust.clone())?
             };
             let r = ResidualCorrection::fit(
                 log.entries(),
@@ -464,29 +479,41 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
 }
 
 /// `planner` with the effects the diagnosis of `log` finds added to its forward model (none when
-/// its verdict is `none` or `unexplained`), and their names.
+/// its verdict is `none` or `unexplained`), and their names; planning robustly with `robust`.
 fn with_diagnosed_effects(
     planner: &Planner,
     log: &ThrowLog,
+    robust: Option<RobustConfig>,
 ) -> Result<(Planner, Vec<String>), Error> {
     let fm = planner.forward_model();
     let d = diagnose(log, None, fm, &DiagnosisConfig::default())?;
     let fitted = d.recommended_effects();
-    if fitted.is_empty() {
-        return Ok((planner.clone(), Vec::new()));
-    }
     let mut effects = fm.config().effects.clone();
     effects.extend(fitted.iter().cloned());
     let forward = ForwardModelConfig {
         effects,
         ..fm.config().clone()
     };
+    let p = rebuilt(planner, forward, robust)?;
+    Ok((p, fitted.iter().map(|e| e.name().to_string()).collect()))
+}
+
+/// `planner` with other forward-model settings and robust-planning settings (its templates kept).
+fn rebuilt(
+    planner: &Planner,
+    forward: ForwardModelConfig,
+    robust: Option<RobustConfig>,
+) -> Result<Planner, Error> {
+    let config = PlannerConfig {
+        robust,
+        ..planner.config().clone()
+    };
     let mut p = Planner::new(
-        fm.model().clone(),
+        planner.forward_model().model().clone(),
         forward,
         planner.source().clone(),
-        planner.config().clone(),
+        config,
     )?;
     p.set_templates(planner.templates().clone())?;
-    Ok((p, fitted.iter().map(|e| e.name().to_string()).collect()))
+    Ok(p)
 }

@@ -101,6 +101,33 @@ pub(crate) fn matches(pattern: &str, name: &str) -> bool {
     }
 }
 
+/// Jitter-robust planning (beyond the paper, §8): after the first throw that hits, the planner
+/// searches on among throws that still hit for the one whose landing moves least when the hand
+/// opens early or late — the expected miss under the opening-time jitter, `σₜ·|∂landing/∂t|`,
+/// which varies about tenfold between throws that hit the same bin.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RobustConfig {
+    /// Standard deviation of the hand's opening time \[s\], in `[0, 0.2]`. Default: 0.014
+    /// (AILA's hand, §7.1).
+    pub release_jitter: f64,
+    /// Evaluations spent searching on after the first hit, in `[1, 10⁶]`. Default: 3000.
+    pub max_evaluations: u64,
+    /// CMA-ES step size of that search, in the encoding's normalised coordinates, in
+    /// `(0, 1]`. Default: 0.05.
+    pub sigma: f64,
+}
+
+impl Default for RobustConfig {
+    fn default() -> Self {
+        RobustConfig {
+            release_jitter: 0.014,
+            max_evaluations: 3000,
+            sigma: 0.05,
+        }
+    }
+}
+
 /// Everything the planner needs besides the robot and the forward model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -128,6 +155,9 @@ pub struct PlannerConfig {
     /// ([`ThrowPlan::open_command_time`](crate::ThrowPlan::open_command_time)). AILA's hand took
     /// 0.357 ± 0.014 s (§7.1). Default: 0 (a hand that opens at once).
     pub opening_delay: f64,
+    /// Plan throws that forgive the hand's opening-time jitter ([`RobustConfig`]). Default: off
+    /// (the paper's planner: the first throw that hits).
+    pub robust: Option<RobustConfig>,
 }
 
 impl Default for PlannerConfig {
@@ -142,6 +172,7 @@ impl Default for PlannerConfig {
             seed: 0,
             control_rate_hz: 500.0,
             opening_delay: 0.0,
+            robust: None,
         }
     }
 }
@@ -248,6 +279,26 @@ impl PlannerConfig {
                 "opening_delay",
                 format!("{} s must be in [0, 10]", self.opening_delay),
             ));
+        }
+        if let Some(r) = &self.robust {
+            if !(0.0..=0.2).contains(&r.release_jitter) {
+                return Err(invalid(
+                    "robust.release_jitter",
+                    format!("{} s must be in [0, 0.2]", r.release_jitter),
+                ));
+            }
+            if !(1..=1_000_000).contains(&r.max_evaluations) {
+                return Err(invalid(
+                    "robust.max_evaluations",
+                    format!("{} must be in [1, 10^6]", r.max_evaluations),
+                ));
+            }
+            if !(r.sigma > 0.0 && r.sigma <= 1.0) {
+                return Err(invalid(
+                    "robust.sigma",
+                    format!("{} must be in (0, 1]", r.sigma),
+                ));
+            }
         }
         Ok(())
     }

@@ -50,7 +50,7 @@ mod residual;
 mod templates;
 
 pub use config::{
-    MAX_CONTROL_RATE_HZ, MAX_POPULATION, OperatingRange, PlannerConfig, SearchConfig,
+    MAX_CONTROL_RATE_HZ, MAX_POPULATION, OperatingRange, PlannerConfig, RobustConfig, SearchConfig,
 };
 pub use correction::{
     CORRECTION_VERSION, Correction, CorrectionConfig, CorrectionReport, EarlyStopping,

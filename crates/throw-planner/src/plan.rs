@@ -106,9 +106,61 @@ pub struct ThrowPlan {
     /// The joint trajectory at the planner's control rate (`t, q, q', q''` per joint).
     #[serde(skip)]
     pub trajectory: Samples,
+    /// `∂g/∂t`: how far the forward model's landing moves per second that the hand opens later
+    /// \[m/s\] (the release-timing jitter's lever; see [`Self::hit_probability`]).
+    #[serde(default)]
+    pub release_time_sensitivity: [f64; 2],
+    /// `∂²g/∂t²` \[m/s²\]: the second order of the same (the landing-vs-release-time curve
+    /// bends within the jitter's ±30 ms).
+    #[serde(default)]
+    pub release_time_curvature: [f64; 2],
 }
 
 impl ThrowPlan {
+    /// The RMS shift of the landing under a release-timing jitter of standard deviation
+    /// `release_jitter` \[s\], to second order: `√(σₜ²|g′|² + ¾σₜ⁴|g″|²)` \[m\] with `g′`, `g″` the
+    /// landing's first and second derivative in the release time.
+    pub fn jitter_spread(&self, release_jitter: f64) -> f64 {
+        let (s, c) = (self.release_time_sensitivity, self.release_time_curvature);
+        let var = release_jitter * release_jitter;
+        (var * (s[0] * s[0] + s[1] * s[1]) + 0.75 * var * var * (c[0] * c[0] + c[1] * c[1])).sqrt()
+    }
+
+    /// The probability that the throw lands within `radius` of the target under a
+    /// release-timing jitter of standard deviation `release_jitter` \[s\] and no other noise:
+    /// the landing `o + g′·δ + ½g″·δ²` (`o` the corrected landing's offset from the target,
+    /// `δ ~ N(0, σₜ²)`), integrated over `δ` within ±8σₜ (4001 points; within 1e-3 of the
+    /// exact integral). 1 or 0 without jitter.
+    pub fn hit_probability(&self, radius: f64, release_jitter: f64) -> f64 {
+        let o = [
+            self.corrected_landing[0] - self.target[0],
+            self.corrected_landing[1] - self.target[1],
+        ];
+        let (s, c) = (self.release_time_sensitivity, self.release_time_curvature);
+        let inside = |d: f64| {
+            let x = o[0] + s[0] * d + 0.5 * c[0] * d * d;
+            let y = o[1] + s[1] * d + 0.5 * c[1] * d * d;
+            x * x + y * y <= radius * radius
+        };
+        if !(release_jitter > 0.0 && release_jitter.is_finite()) {
+            return if inside(0.0) { 1.0 } else { 0.0 };
+        }
+        // Midpoint rule over the standard normal, normalised by its own sum.
+        const N: usize = 4001;
+        let (lo, hi) = (-8.0, 8.0);
+        let step = (hi - lo) / N as f64;
+        let (mut hit, mut all) = (0.0, 0.0);
+        for k in 0..N {
+            let z = lo + (k as f64 + 0.5) * step;
+            let w = (-0.5 * z * z).exp();
+            all += w;
+            if inside(z * release_jitter) {
+                hit += w;
+            }
+        }
+        hit / all
+    }
+
     /// Distance from the corrected landing to the target \[m\].
     pub fn landing_error(&self) -> f64 {
         let [x, y] = self.corrected_landing;

@@ -11,7 +11,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rprop_mlp::Workspace;
 
-use crate::config::{PlannerConfig, matches};
+use crate::config::{PlannerConfig, RobustConfig, matches};
 use crate::correction::{Correction, distance2};
 use crate::error::PlanError;
 use crate::plan::{Feasibility, JointMargins, OPEN_HAND, Start, ThrowPlan};
@@ -22,6 +22,10 @@ use crate::templates::TemplateLibrary;
 /// the ball never comes down, a curve cannot be built): larger than any squared miss on a floor
 /// \[m²\], plus the candidate's penalty so that CMA-ES is still led back to valid throws.
 const FAILED_THROW: f64 = 1e4;
+
+/// Weight of the squared distance from the target in the jitter-robust search: a 1 mm miss
+/// costs as much as a jitter spread of 1 cm, so that candidates stay on the target.
+const ON_TARGET_WEIGHT: f64 = 100.0;
 
 /// Step-size scale for a parameter whose valid range is unbounded (a continuous joint) \[rad\].
 const UNBOUNDED_WIDTH: f64 = std::f64::consts::TAU;
@@ -355,7 +359,17 @@ impl Planner {
                     }
                 }
                 if let Some(k) = hit {
-                    let x = es.candidate(k).to_vec();
+                    let mut x = es.candidate(k).to_vec();
+                    if let Some(robust) = &self.config.robust {
+                        x = self.forgive_jitter(
+                            target,
+                            x,
+                            mask,
+                            robust,
+                            rng,
+                            (&mut evaluations, &mut generations),
+                        )?;
+                    }
                     return self.finish(target, &x, start, evaluations, generations, restart);
                 }
                 es.tell(token, &fitness)?;
@@ -576,6 +590,76 @@ impl Planner {
     }
 
     /// Builds the plan of the winning candidate `x`.
+    /// From the hit `x`, searches (CMA-ES, `robust.max_evaluations`) for the feasible throw
+    /// within the tolerance whose landing moves least when the hand opens `σₜ` early or late:
+    /// minimises the jitter's mean squared shift to second order, `σₜ²|g′|² + ¾σₜ⁴|g″|²`
+    /// (`g′`, `g″`: the landing's first and second derivative in the release time), plus the
+    /// penalty and `W·|landing − d|²` (`W` = [`ON_TARGET_WEIGHT`], to keep the candidates on the
+    /// target), and returns the best candidate that is feasible and within the tolerance (`x`
+    /// itself when none is better).
+    fn forgive_jitter<R: Rng + ?Sized>(
+        &self,
+        target: [f64; 2],
+        x: Vec<f64>,
+        mask: Option<&Vec<bool>>,
+        robust: &RobustConfig,
+        rng: &mut R,
+        (evaluations, generations): (&mut u64, &mut u64),
+    ) -> Result<Vec<f64>, PlanError> {
+        let tol2 = self.config.tolerance * self.config.tolerance;
+        let var = robust.release_jitter * robust.release_jitter;
+        let mut scratch = self.make_scratch();
+        let mut spread2 = |x: &[f64]| -> Result<(f64, f64, f64), PlanError> {
+            let penalty = self.encoding.penalty(x, &self.config.penalty)?;
+            match self.forward.predict_encoded_with_release_sensitivity(
+                &mut scratch.data,
+                &self.encoding,
+                x,
+            ) {
+                Ok((p, d, c)) => {
+                    let landing = self.correct(&mut scratch.ws, &p)?;
+                    // E|g′·δ + ½g″·δ²|² for δ ~ N(0, σ²): σ²|g′|² + ¾σ⁴|g″|².
+                    let spread2 = var * (d[0] * d[0] + d[1] * d[1])
+                        + 0.75 * var * var * (c[0] * c[0] + c[1] * c[1]);
+                    Ok((spread2, distance2(landing, target), penalty))
+                }
+                Err(e) if e.is_failed_throw() => Ok((f64::INFINITY, f64::INFINITY, penalty)),
+                Err(e) => Err(e.into()),
+            }
+        };
+        let (mut best_spread, _, _) = spread2(&x)?;
+        let mut best = x;
+        let mut es = Cmaes::new(
+            &self.cmaes_config(robust.max_evaluations, &best, mask),
+            &best,
+            robust.sigma,
+        )?;
+        let mut fitness = vec![0.0; es.population_size()];
+        loop {
+            let token = es.ask(rng);
+            for (k, f) in fitness.iter_mut().enumerate() {
+                let (s2, miss2, penalty) = spread2(es.candidate(k))?;
+                *f = if s2.is_finite() {
+                    s2 + penalty + ON_TARGET_WEIGHT * miss2
+                } else {
+                    FAILED_THROW + penalty
+                };
+                if penalty == 0.0 && miss2 <= tol2 && s2 < best_spread {
+                    best_spread = s2;
+                    best.clear();
+                    best.extend_from_slice(es.candidate(k));
+                }
+            }
+            *evaluations += fitness.len() as u64;
+            *generations += 1;
+            es.tell(token, &fitness)?;
+            if es.should_stop().is_some() {
+                break;
+            }
+        }
+        Ok(best)
+    }
+
     fn finish(
         &self,
         target: [f64; 2],
@@ -588,6 +672,12 @@ impl Planner {
         let configuration = self.encoding.decode(x)?;
         let (prediction, corrected_landing) = self.predict(&configuration)?;
         let feasibility = self.feasibility(&configuration)?;
+        let (_, release_time_sensitivity, release_time_curvature) =
+            self.forward.predict_encoded_with_release_sensitivity(
+                &mut self.forward.make_data(),
+                &self.encoding,
+                x,
+            )?;
         let mut trajectory = configuration
             .trajectory()?
             .sample(self.config.control_rate_hz)?;
@@ -611,6 +701,8 @@ impl Planner {
             restarts,
             trajectory,
             configuration,
+            release_time_sensitivity,
+            release_time_curvature,
         })
     }
 }

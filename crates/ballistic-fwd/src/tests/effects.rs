@@ -380,6 +380,43 @@ fn the_release_time_sensitivity_matches_its_closed_form() {
 }
 
 #[test]
+fn the_encoded_prediction_with_its_release_sensitivity_is_the_two_apart() {
+    // With effects that move the release (a late hand, a lag), on an encoded throw.
+    let g = with_effects(vec![
+        Effect::typical("release_delay", &[]).unwrap(),
+        Effect::typical("tracking_lag", &[]).unwrap(),
+    ]);
+    let cfg = swing(SWING);
+    let enc = Encoding::new(g.model(), &cfg, &EncodingConfig::default()).unwrap();
+    let x = enc.encode(&cfg).unwrap();
+    let mut data = g.make_data();
+    let (p, d, c) = g
+        .predict_encoded_with_release_sensitivity(&mut data, &enc, &x)
+        .unwrap();
+    assert_eq!(p, g.predict_encoded(&mut data, &enc, &x).unwrap());
+    let throw = g.prepare_encoded(&mut data, &enc, &x).unwrap();
+    let want = g
+        .release_time_sensitivity(&mut data, &throw, g.effects())
+        .unwrap();
+    // Over ±1 ms instead of ±10 µs: the central difference's h²·g‴/6 shows at 1e-5.
+    assert_relative_eq!(d[0], want[0], max_relative = 1e-4);
+    assert!(d[0].abs() > 0.1, "{d:?}");
+    // The curvature against differences of the 10 µs derivative 2 ms apart.
+    let at = |data: &mut ForwardData, shift: f64| {
+        let h = 1e-5;
+        let f = |data: &mut ForwardData, s: f64| {
+            g.predict_prepared_shifted(data, &throw, g.effects(), s)
+                .unwrap()
+                .landing[0]
+        };
+        (f(data, shift + h) - f(data, shift - h)) / (2.0 * h)
+    };
+    let c_ref = (at(&mut data, 1e-3) - at(&mut data, -1e-3)) / 2e-3;
+    assert_relative_eq!(c[0], c_ref, max_relative = 1e-3);
+    assert!(c[0].abs() > 1.0, "{c:?}");
+}
+
+#[test]
 fn effect_sensitivities_match_finer_differences_and_stay_inside_the_bounds() {
     let lag = TrackingLag {
         tau: 0.0,
