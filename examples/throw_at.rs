@@ -4,7 +4,7 @@
 //! ```text
 //! cargo run --release --example throw_at -- --x 1.8 --y 0.4
 //!     [--json] [--out FILE.csv] [--seed N] [--config PLANNER.json]
-//!     [--correction CORRECTION.json] [--templates LIBRARY.json]
+//!     [--correction CORRECTION.json] [--templates LIBRARY.json] [--robust]
 //! ```
 //!
 //! Plans for `robots/throwbot.urdf` (chain `base_link` → `r_hand`, tool frame at the ball) from
@@ -19,8 +19,12 @@
 //! "evaluations": n, "plan_seconds": s, "min_limit_margin": m, "open_command_time": t}` (SI
 //! units; `min_limit_margin` is the smallest margin to a position or velocity limit as a fraction
 //! of that limit; `open_command_time` is when to send the hand's open command, the planned
-//! release instant minus the planner's `opening_delay`). This interface is stable: scripts rely on
-//! it, and fields are only ever added at the end. A target that cannot be planned for exits
+//! release instant minus the planner's `opening_delay`), then `"jitter_spread": m,
+//! "hit_probability": p` (the landing's RMS shift under the hand's opening-time jitter — the
+//! planner's `robust.release_jitter`, else the paper's 14 ms — and the probability of a hit in the
+//! paper's bin, Ø 28 cm for a tennis ball, under that jitter alone). `--robust` plans the throw that
+//! forgives the jitter (`PlannerConfig::robust`, the paper's 14 ms unless the `--config` file sets
+//! it). This interface is stable: scripts rely on it, and fields are only ever added at the end. A target that cannot be planned for exits
 //! non-zero with the error on stderr.
 
 use std::path::PathBuf;
@@ -30,7 +34,7 @@ use anyhow::{Context, bail};
 use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
 use kinematics::{Pose, Urdf};
 use serde::Serialize;
-use throw_planner::{Correction, Planner, PlannerConfig, Start, TemplateLibrary};
+use throw_planner::{Correction, Planner, PlannerConfig, RobustConfig, Start, TemplateLibrary};
 
 /// Ball centre in the hand frame \[m\] (robots/README.md).
 const BALL_IN_HAND: [f64; 3] = [0.045, 0.0, -0.07];
@@ -46,7 +50,14 @@ struct JsonOut {
     plan_seconds: f64,
     min_limit_margin: f64,
     open_command_time: f64,
+    jitter_spread: f64,
+    hit_probability: f64,
 }
+
+/// The paper's hand's opening-time jitter \[s\] (§7.1), when the planner states none.
+const PAPER_JITTER: f64 = 0.014;
+/// The paper's bin (Ø 28 cm) less a tennis ball's radius: the largest miss that is a hit \[m\].
+const HIT_RADIUS: f64 = 0.14 - 0.0335;
 
 #[derive(Serialize)]
 struct JsonRelease {
@@ -64,6 +75,7 @@ struct Args {
     config: Option<PathBuf>,
     correction: Option<PathBuf>,
     templates: Option<PathBuf>,
+    robust: bool,
 }
 
 fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
@@ -76,6 +88,7 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
         config: None,
         correction: None,
         templates: None,
+        robust: false,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -89,10 +102,11 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
             "--config" => a.config = Some(value()?.into()),
             "--correction" => a.correction = Some(value()?.into()),
             "--templates" => a.templates = Some(value()?.into()),
+            "--robust" => a.robust = true,
             "-h" | "--help" => {
                 println!(
                     "usage: throw_at --x M --y M [--json] [--out FILE.csv] [--seed N] \
-                     [--config PLANNER.json] [--correction FILE.json] [--templates FILE.json]"
+                     [--config PLANNER.json] [--correction FILE.json] [--templates FILE.json] [--robust]"
                 );
                 std::process::exit(0);
             }
@@ -121,6 +135,13 @@ fn main() -> anyhow::Result<()> {
     if let Some(seed) = args.seed {
         config.seed = seed;
     }
+    if args.robust && config.robust.is_none() {
+        config.robust = Some(RobustConfig::default());
+    }
+    let jitter = config
+        .robust
+        .as_ref()
+        .map_or(PAPER_JITTER, |r| r.release_jitter);
     let mut planner = Planner::new(model, ForwardModelConfig::default(), source, config)?;
     if let Some(p) = &args.correction {
         planner.set_correction(Some(Correction::load(p)?));
@@ -148,6 +169,8 @@ fn main() -> anyhow::Result<()> {
             plan_seconds: seconds,
             min_limit_margin: plan.feasibility.min_relative_margin,
             open_command_time: plan.open_command_time,
+            jitter_spread: plan.jitter_spread(jitter),
+            hit_probability: plan.hit_probability(HIT_RADIUS, jitter),
         };
         println!("{}", serde_json::to_string(&out)?);
         return Ok(());
@@ -192,6 +215,18 @@ fn main() -> anyhow::Result<()> {
     println!(
         "flight            {:.3} s, apex {:.3} m",
         plan.prediction.flight.time, plan.prediction.flight.apex[2]
+    );
+    println!(
+        "jitter            ±{:.0} ms opening time moves the landing {:.1} cm RMS; hit probability \
+         {:.2} in the paper's bin (Ø 28 cm, tennis ball){}",
+        jitter * 1e3,
+        plan.jitter_spread(jitter) * 1e2,
+        plan.hit_probability(HIT_RADIUS, jitter),
+        if planner.config().robust.is_some() {
+            " — planned to forgive it"
+        } else {
+            " (--robust plans a throw that forgives it)"
+        }
     );
     println!(
         "limit margins     (position: rad to the nearer limit; velocity: rad/s below the limit)"
