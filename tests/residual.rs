@@ -62,16 +62,21 @@ fn log_of(
     log
 }
 
+/// The correction of `log` with the default settings, for `planner`'s forward model.
+fn fit(log: &ThrowLog, planner: &Planner) -> ResidualCorrection {
+    ResidualCorrection::fit(
+        log.entries(),
+        planner.forward_model(),
+        &ResidualConfig::default(),
+    )
+    .unwrap()
+}
+
 #[test]
 fn a_gap_with_structure_is_corrected_and_planned_through() {
     let plain = planner();
     let log = log_of(&plans(&plain), &mut truth);
-    let r = ResidualCorrection::fit(
-        log.entries(),
-        plain.forward_model(),
-        &ResidualConfig::default(),
-    )
-    .unwrap();
+    let r = fit(&log, &plain);
     let report = r.report().unwrap();
     assert_eq!(report.samples, 20);
     assert!(
@@ -124,12 +129,7 @@ fn a_gap_of_noise_alone_is_left_alone() {
                 p.landing[1] + noise.sample(&mut rng),
             ]
         });
-        let r = ResidualCorrection::fit(
-            log.entries(),
-            plain.forward_model(),
-            &ResidualConfig::default(),
-        )
-        .unwrap();
+        let r = fit(&log, &plain);
         let report = r.report().unwrap();
         assert!(
             matches!(r.form(), ResidualForm::None | ResidualForm::Offset),

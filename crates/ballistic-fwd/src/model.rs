@@ -419,16 +419,8 @@ impl ForwardModel {
     ) -> Result<(Prediction, Prediction, Prediction), Error> {
         let duration = self.load_encoded(data, encoding, x)?;
         let peak = self.planned_release(data, duration)?;
-        let ForwardData {
-            kin,
-            motions,
-            q,
-            qd,
-            ..
-        } = data;
-        let fx = self.effects.resolved();
         let rule = encoding.release();
-        let mut at = |s: f64| self.finish((kin, q, qd), motions, &peak, rule, fx, s);
+        let mut at = |s: f64| self.finish_loaded(data, &peak, rule, s);
         Ok((at(0.0)?, at(shift)?, at(-shift)?))
     }
 
@@ -439,6 +431,17 @@ impl ForwardModel {
         rule: &ReleaseRule,
     ) -> Result<Prediction, Error> {
         let peak = self.planned_release(data, duration)?;
+        self.finish_loaded(data, &peak, rule, 0.0)
+    }
+
+    /// [`Self::finish`] on the motions loaded into `data`, under this model's effects.
+    fn finish_loaded(
+        &self,
+        data: &mut ForwardData,
+        peak: &HandSample,
+        rule: &ReleaseRule,
+        shift: f64,
+    ) -> Result<Prediction, Error> {
         let ForwardData {
             kin,
             motions,
@@ -449,10 +452,10 @@ impl ForwardModel {
         self.finish(
             (kin, q, qd),
             motions,
-            &peak,
+            peak,
             rule,
             self.effects.resolved(),
-            0.0,
+            shift,
         )
     }
 

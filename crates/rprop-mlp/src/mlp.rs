@@ -124,8 +124,8 @@ impl<T: Float> TryFrom<MlpData<T>> for Mlp<T> {
     type Error = Error;
 
     /// A stored network is checked as a built one: its layers, the number of its weights, every
-    /// value finite, the steepness positive, the normalisations of the right sizes with finite,
-    /// non-zero scales.
+    /// value finite, the steepness positive, the normalisations of the right sizes with finite
+    /// scales whose reciprocals are finite too.
     fn try_from(d: MlpData<T>) -> Result<Mlp<T>, Error> {
         let expected = weight_count(&d.layers)?;
         if d.weights.len() != expected {
