@@ -24,7 +24,7 @@ type Objective = fn(&[f64]) -> f64;
 /// Evaluations at the end of the generation that first reaches f < 1e-8 (None: not reached).
 fn evaluations_to_target(f: Objective, n: usize, seed: u64) -> Option<u64> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    // CMAES_EIGEN_INTERVAL=k decomposes C every k generations instead of the tutorial's rule.
+    // CMAES_EIGEN_INTERVAL=k decomposes C every k generations instead of the default schedule.
     let config = CmaesConfig {
         eigen_interval: std::env::var("CMAES_EIGEN_INTERVAL")
             .ok()
@@ -61,11 +61,11 @@ fn main() {
         .ok()
         .map_or(21, |v| v.parse().expect("CMAES_SEEDS: a positive integer"));
     let anchors: [(&str, Objective, [u64; 3]); 3] = [
-        ("sphere", sphere, [1430, 2832, 5280]),
-        ("ellipsoid", ellipsoid, [4270, 13032, 48555]),
-        ("rosenbrock", rosenbrock, [5420, 17736, 63915]),
+        ("sphere", sphere, [1480, 2808, 5280]),
+        ("ellipsoid", ellipsoid, [4140, 13032, 48525]),
+        ("rosenbrock", rosenbrock, [5390, 16848, 61815]),
     ];
-    println!("median evaluations to f < 1e-8 over {seeds} seeds (pycma 4.6 over 11 seeds)");
+    println!("median evaluations to f < 1e-8 over {seeds} seeds (pycma 4.6.0 over seeds 1-21)");
     println!(
         "{:<12} {:>4} {:>9} {:>9} {:>8} {:>6}",
         "f", "n", "throwkit", "pycma", "ratio", "fails"
@@ -91,10 +91,17 @@ fn main() {
             );
         }
     }
-    // Rastrigin 10-D with IPOP (pycma: 11/11 successes, median about 58k evaluations).
+    // Rastrigin 10-D with IPOP (pycma 4.6.0, seeds 1-21: 21/21, median 60,796; seeds 1-101:
+    // see the README). CMAES_RASTRIGIN_SEEDS=k for another number of seeds.
+    let rastrigin_seeds: u64 = std::env::var("CMAES_RASTRIGIN_SEEDS")
+        .ok()
+        .map_or(seeds, |v| {
+            v.parse()
+                .expect("CMAES_RASTRIGIN_SEEDS: a positive integer")
+        });
     let mut evals = Vec::new();
     let mut successes = 0;
-    for seed in 0..seeds {
+    for seed in 0..rastrigin_seeds {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut config = CmaesConfig::default();
         config.stop.target_f = Some(1e-8);
@@ -116,9 +123,13 @@ fn main() {
             evals.push(rep.evaluations);
         }
     }
-    let m = if evals.is_empty() { 0 } else { median(evals) };
+    evals.sort_unstable();
+    let at = |q: f64| evals.get((q * (evals.len() as f64 - 1.0)).round() as usize);
     println!(
-        "rastrigin-10 IPOP: {successes}/{seeds} successes, median {m} evaluations (pycma: 11/11, ~58k)"
+        "rastrigin-10 IPOP: {successes}/{rastrigin_seeds} successes, median {:?} evaluations, quartiles {:?} / {:?} (pycma seeds 1-21: 21/21, median 60796)",
+        at(0.5).copied().unwrap_or(0),
+        at(0.25).copied().unwrap_or(0),
+        at(0.75).copied().unwrap_or(0),
     );
     if std::env::var_os("CMAES_RASTRIGIN_LAMBDAS").is_some() {
         rastrigin_by_population();
@@ -128,7 +139,7 @@ fn main() {
 /// Single runs on Rastrigin 10-D at each population size IPOP passes through (30 seeds each):
 /// successes and mean evaluations of the successful and the failed runs.
 fn rastrigin_by_population() {
-    for lambda in [10usize, 20, 40, 80, 160, 320] {
+    for lambda in [10usize, 21, 43, 87, 174, 349] {
         let (mut ok, mut failed) = (Vec::new(), Vec::new());
         for s in 0..30u64 {
             let mut config = CmaesConfig {
@@ -153,7 +164,7 @@ fn rastrigin_by_population() {
                 v.iter().sum::<f64>() / v.len() as f64
             }
         };
-        let p = cmaes::Params::new(10, Some(lambda), true);
+        let p = cmaes::Params::new(10, Some(lambda), true, cmaes::Defaults::default());
         println!(
             "rastrigin-10 λ = {lambda:3}: {:2}/30 single runs succeed; mean evaluations {:6.0} (successes), {:6.0} (failures); c_sigma {:.4}, d_sigma {:.4}, c_1 {:.5}, c_mu {:.5}",
             ok.len(),

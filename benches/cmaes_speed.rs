@@ -1,6 +1,6 @@
 //! CMA-ES optimiser time per generation (ask + tell), objective excluded: the fitness values are
 //! a fixed random permutation, so selection is neutral and the state stays stationary.
-//! Eigendecompositions are included at the tutorial's lazy rate.
+//! Eigendecompositions are included at the default lazy schedule (`Params::eigen_gap`).
 //!
 //! ```text
 //! cargo bench --bench cmaes_speed

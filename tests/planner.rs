@@ -391,6 +391,26 @@ fn bad_settings_are_typed_errors() {
         bad(&|c| c.search.free = vec!["no_such_joint.end".into()]),
         "search.free"
     );
+    // A source the search could not start from: outside its joint's limits.
+    let text = std::fs::read_to_string(crate::repo("robots/throwbot_source.json"))
+        .unwrap()
+        .replace(r#""end": 0.2769"#, r#""end": 40.0"#);
+    let outside = ThrowConfiguration::from_json(&text).unwrap();
+    match Planner::new(
+        throwbot(),
+        ForwardModelConfig::default(),
+        outside,
+        PlannerConfig::default(),
+    ) {
+        Err(PlanError::InvalidConfig { what, reason }) => {
+            assert_eq!(what, "source");
+            assert!(
+                reason.contains("torso_pitch") && reason.contains("40"),
+                "{reason}"
+            );
+        }
+        other => panic!("expected the source to be refused, got {:?}", other.err()),
+    }
     assert!(PlannerConfig::from_json(r#"{"tolerance": 0.002, "bogus": 1}"#).is_err());
     let c = PlannerConfig::from_json(r#"{"tolerance": 0.002}"#).unwrap();
     assert_eq!(c.tolerance, 0.002);

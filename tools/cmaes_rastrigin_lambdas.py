@@ -1,4 +1,4 @@
-"""Single pycma runs on Rastrigin 10-D at each population size IPOP passes through (30 seeds each),
+"""Single pycma runs on Rastrigin 10-D at each population size IPOP passes through (pycma's sequence; 30 seeds each),
 next to `CMAES_RASTRIGIN_LAMBDAS=1 cargo bench --bench cmaes_quality`; also prints pycma's strategy
 parameters at those sizes, for comparison with the tutorial's (`cmaes::Params`).
 
@@ -18,7 +18,7 @@ def rastrigin(x):
 
 
 def main():
-    for lam in [10, 20, 40, 80, 160, 320]:
+    for lam in [10, 21, 43, 87, 174, 349]:
         ok, failed = [], []
         for s in range(30):
             es = cma.CMAEvolutionStrategy(10 * [3.0], 2.0, {"seed": 1000 + s, "verbose": -9,

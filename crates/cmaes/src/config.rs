@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 pub const MAX_POPULATION: usize = 1 << 20;
 
 use crate::error::Error;
+use crate::params::Defaults;
 
 /// How box bounds are enforced.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -57,7 +58,7 @@ pub struct StopConfig {
     pub max_generations: Option<u64>,
     /// Stop once a fitness ≤ this value was told. Default: none.
     pub target_f: Option<f64>,
-    /// TolFun: the range of the best fitness over the last `10 + ⌈30n/λ⌉` generations and of all
+    /// TolFun: the range of the best fitness over the last `10 + ⌊30n/λ⌋` generations and of all
     /// fitness values of the current generation is below this. Default: 1e-11.
     pub tol_fun: Option<f64>,
     /// TolHistFun: the range of the best fitness over that history is below this. Default: 1e-12.
@@ -113,7 +114,8 @@ impl StopConfig {
     }
 }
 
-/// Configuration of one CMA-ES run. Every default follows \[Hansen2016\] (as pycma does).
+/// Configuration of one CMA-ES run. The defaults are \[Hansen2016\]'s with pycma 4.x's
+/// departures from it ([`Defaults`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CmaesConfig {
@@ -132,10 +134,17 @@ pub struct CmaesConfig {
     /// Variables held at a value: `(index, value)` pairs. The search runs over the others.
     /// Default: none.
     pub fixed: Vec<(usize, f64)>,
-    /// Generations between eigendecompositions of C. Default: none, meaning the tutorial's
-    /// `max(1, ⌊1/(10n(c₁+c_μ))⌋)` (\[Hansen2016\] App. B.2; pycma's rule), which is 1 for n ≤ 100
-    /// at the default λ. Larger values trade a slightly staler sampling basis for speed.
+    /// Generations between eigendecompositions of C. Default: none, meaning
+    /// `max(1, ⌊1/(n·(c₁ + c_μ))⌋)`: ten times the interval of \[Hansen2016\] App. B.2 (which pycma
+    /// uses), twice that of Hansen's `purecma.py` and the `cmaes` crate 0.2.2. That is 2, 3, 5 and
+    /// 11 generations at n = 10, 20, 40 and 100 with the default λ, and every generation once
+    /// λ is large (IPOP restarts). Between decompositions C is still updated every generation;
+    /// only the sampling basis B·D is older. `Some(1)` decomposes every generation.
+    /// The crate README shows what the interval costs in evaluations and gains in time.
     pub eigen_interval: Option<u64>,
+    /// Whose step-size control: [`Defaults::Pycma`] (default) or \[Hansen2016\]'s
+    /// [`Defaults::Tutorial`].
+    pub defaults: Defaults,
     /// Stopping criteria.
     pub stop: StopConfig,
 }
@@ -150,6 +159,7 @@ impl Default for CmaesConfig {
             bound_handling: BoundHandling::Transform,
             fixed: Vec::new(),
             eigen_interval: None,
+            defaults: Defaults::Pycma,
             stop: StopConfig::default(),
         }
     }

@@ -148,7 +148,9 @@ where
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Restarts {
-    /// IPOP: each restart multiplies λ by `factor` (default 2).
+    /// IPOP: each restart multiplies λ by `factor` (default 2). As in pycma's `fmin`, the
+    /// unrounded default `4 + 3 ln n` is multiplied and then rounded down (10, 21, 43, 87, 174,
+    /// … at n = 10), not the rounded λ (10, 20, 40, …).
     Ipop {
         /// Restarts after the first run.
         max_restarts: u32,
@@ -179,6 +181,11 @@ where
 {
     let base = Cmaes::new(config, x0, sigma0)?;
     let lambda0 = base.population_size();
+    // The population restarts grow from: the caller's λ, or the unrounded default (pycma's).
+    let lambda_base = match config.population_size {
+        Some(l) => l as f64,
+        None => 4.0 + 3.0 * (base.params().n as f64).ln(),
+    };
     let budget = config.stop.max_evaluations;
     let max_restarts = match restarts {
         Restarts::Ipop { max_restarts, .. } | Restarts::Bipop { max_restarts } => max_restarts,
@@ -192,17 +199,16 @@ where
         let mut large = true;
         match restarts {
             Restarts::Ipop { factor, .. } => {
-                let grown = ((lambda0 as f64) * factor.powi(r as i32)).round();
-                cfg.population_size = Some(grown.min(MAX_POPULATION as f64) as usize);
+                cfg.population_size = Some(grown(lambda_base, factor, r));
             }
             Restarts::Bipop { .. } => {
                 // First run and every large-regime run: λ = λ0·2^k.
                 large = r == 0 || used_large <= used_small;
                 if large {
-                    cfg.population_size = Some(doubled(lambda0, large_runs));
+                    cfg.population_size = Some(grown(lambda_base, 2.0, large_runs));
                     large_runs += 1;
                 } else {
-                    let lambda_large = doubled(lambda0, large_runs.saturating_sub(1)) as f64;
+                    let lambda_large = grown(lambda_base, 2.0, large_runs.saturating_sub(1)) as f64;
                     let u: f64 = rng.random();
                     let lambda_s = (lambda0 as f64
                         * (0.5 * lambda_large / lambda0 as f64).powf(u * u))
@@ -244,12 +250,14 @@ where
     best.ok_or(Error::EmptyProblem)
 }
 
-/// `λ0·2^k`, at most [`MAX_POPULATION`].
-fn doubled(lambda0: usize, k: u32) -> usize {
-    1usize
-        .checked_shl(k)
-        .and_then(|f| f.checked_mul(lambda0))
-        .map_or(MAX_POPULATION, |l| l.min(MAX_POPULATION))
+/// `⌊base·factor^k⌋`, at least 2 and at most [`MAX_POPULATION`].
+fn grown(base: f64, factor: f64, k: u32) -> usize {
+    let l = (base * factor.powf(f64::from(k))).floor();
+    if l.is_nan() || l >= MAX_POPULATION as f64 {
+        MAX_POPULATION
+    } else {
+        (l as usize).max(2)
+    }
 }
 
 #[cfg(test)]
@@ -258,11 +266,14 @@ mod tests {
 
     #[test]
     fn restart_populations_grow_to_the_cap_and_never_overflow() {
-        assert_eq!(doubled(10, 0), 10);
-        assert_eq!(doubled(10, 3), 80);
+        // pycma's sequence at n = 10: the unrounded 4 + 3 ln 10 doubled, then rounded down.
+        let base = 4.0 + 3.0 * 10f64.ln();
+        let seq: Vec<usize> = (0..6).map(|k| grown(base, 2.0, k)).collect();
+        assert_eq!(seq, [10, 21, 43, 87, 174, 349]);
+        assert_eq!(grown(10.0, 2.0, 3), 80);
         // λ0·2^k past the cap, past usize, and past the shift width (after 64 BIPOP restarts).
         for k in [17, 40, 63, 64, 100, u32::MAX] {
-            assert_eq!(doubled(10, k), MAX_POPULATION, "k = {k}");
+            assert_eq!(grown(base, 2.0, k), MAX_POPULATION, "k = {k}");
         }
     }
 

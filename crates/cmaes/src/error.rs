@@ -44,6 +44,22 @@ pub enum Error {
         /// Upper bound.
         upper: f64,
     },
+    /// A start (or fixed) value outside the box under [`crate::BoundHandling::Transform`], which
+    /// would otherwise be folded into the box by the transformation, far from where the caller
+    /// meant to start. Clamp it into `[lower, upper]` first if that is what is wanted.
+    #[error(
+        "x0[{index}] = {value} is outside the bounds [{lower}, {upper}]; clamp it into the box to start there"
+    )]
+    StartOutsideBounds {
+        /// The coordinate (full dimension).
+        index: usize,
+        /// The start value.
+        value: f64,
+        /// Lower bound.
+        lower: f64,
+        /// Upper bound.
+        upper: f64,
+    },
     /// Nothing to optimise (dimension 0 or every variable fixed).
     #[error("the problem has no free variables")]
     EmptyProblem,

@@ -156,6 +156,9 @@ pub struct Cmaes {
     evaluations: u64,
     non_finite: u64,
     eigen_generation: u64,
+    /// Times C was not positive definite at a decomposition and was repaired.
+    #[serde(default)]
+    repairs: u64,
     /// The generation handed out by `ask` and not yet told. Not serialised: a resumed run
     /// starts with a fresh `ask`.
     #[serde(skip)]
@@ -217,9 +220,20 @@ impl Cmaes {
             template[i] = v;
             is_fixed[i] = true;
         }
+        if let (Some(b), BoundHandling::Transform) = (&config.bounds, config.bound_handling) {
+            let outside = (0..n_full).find(|&i| !(b.lower[i]..=b.upper[i]).contains(&template[i]));
+            if let Some(i) = outside {
+                return Err(Error::StartOutsideBounds {
+                    index: i,
+                    value: template[i],
+                    lower: b.lower[i],
+                    upper: b.upper[i],
+                });
+            }
+        }
         let free: Vec<usize> = (0..n_full).filter(|&i| !is_fixed[i]).collect();
         let n = free.len();
-        let mut params = Params::new(n, config.population_size, config.active);
+        let mut params = Params::new(n, config.population_size, config.active, config.defaults);
         if let Some(gap) = config.eigen_interval {
             params.eigen_gap = gap;
         }
@@ -281,6 +295,7 @@ impl Cmaes {
             evaluations: 0,
             non_finite: 0,
             eigen_generation: 0,
+            repairs: 0,
             pending: None,
             best_x: x0.to_vec(),
             best_f: f64::INFINITY,
@@ -336,6 +351,15 @@ impl Cmaes {
     /// Non-finite fitness values told (failed evaluations), ranked worst.
     pub fn non_finite_evaluations(&self) -> u64 {
         self.non_finite
+    }
+    /// Times C had lost positive definiteness at a decomposition and was repaired by adding its
+    /// previous smallest eigenvalue to the diagonal (as pycma does). Zero in a healthy run.
+    pub fn covariance_repairs(&self) -> u64 {
+        self.repairs
+    }
+    /// Generation of the last eigendecomposition of C (the sampling basis in use).
+    pub fn eigen_generation(&self) -> u64 {
+        self.eigen_generation
     }
     /// Best candidate told so far and its fitness (+∞ before any finite one).
     pub fn best(&self) -> (&[f64], f64) {
@@ -546,13 +570,16 @@ impl Cmaes {
             }
         }
         gemm(&mut self.cov, yw_scaled, &self.work.y, n, l, n, true, true);
+        // The products above round the two triangles differently; C stays exactly symmetric
+        // between decompositions too.
+        symmetrize(&mut self.cov, n);
         // σ ← σ exp((c_σ/d_σ)(‖p_σ‖/E‖N(0,I)‖ − 1)), eq. (44); the exponent capped at 1 as in
         // pycma, so one generation changes σ by at most a factor e.
         let expo = (p.c_sigma / p.d_sigma) * (ps_norm / p.chi_n - 1.0);
         self.sigma *= expo.min(1.0).exp();
 
         if self.generation - self.eigen_generation >= self.params.eigen_gap {
-            self.decompose()?;
+            self.decompose_positive_definite()?;
         }
         self.record_history(gen_best, gen_median);
         self.termination = self.check_termination(fitness);
@@ -606,19 +633,33 @@ impl Cmaes {
             .unwrap_or((100.0 + 100.0 * n.powf(1.5) / self.params.lambda as f64) as u64)
     }
 
+    /// [`Self::decompose`], and if C has lost positive definiteness (rounding, or negative
+    /// updates normalised by a sampling basis several generations old), pycma's repair
+    /// (`GaussFullSampler._decompose_C`): the smallest previous eigenvalue is added to C's
+    /// diagonal and C decomposed again.
+    fn decompose_positive_definite(&mut self) -> Result<(), Error> {
+        let old_min = self.d.iter().copied().fold(f64::INFINITY, f64::min);
+        let n = self.params.n;
+        for _ in 0..4 {
+            let min_ev = self.decompose()?;
+            if min_ev > 0.0 {
+                return Ok(());
+            }
+            let shift = (old_min * old_min).max(-2.0 * min_ev);
+            for i in 0..n {
+                self.cov[i * n + i] += shift;
+            }
+            self.repairs += 1;
+        }
+        Err(Error::Eigen)
+    }
+
     /// Eigendecomposition of C (symmetrised first): B, D and B·D. Small C (n ≤
     /// [`eigen::SMALL_MAX`]) goes to this crate's tridiagonal QL solver, larger to faer's.
     /// Returns the smallest eigenvalue before flooring.
     fn decompose(&mut self) -> Result<f64, Error> {
         let n = self.params.n;
-        // Keep C exactly symmetric: average the triangles.
-        for i in 0..n {
-            for j in 0..i {
-                let v = 0.5 * (self.cov[i * n + j] + self.cov[j * n + i]);
-                self.cov[i * n + j] = v;
-                self.cov[j * n + i] = v;
-            }
-        }
+        symmetrize(&mut self.cov, n);
         // Eigenvalues go to `d` first, their square roots replace them below.
         if n <= eigen::SMALL_MAX {
             let w = &mut self.work;
@@ -712,7 +753,8 @@ impl Cmaes {
                 return Some(Termination::MaxGenerations);
             }
         }
-        let hist_len = 10 + (30.0 * n as f64 / p.lambda as f64).ceil() as usize;
+        // pycma keeps `10 + 30n/λ` best values at most, so ⌊·⌋ of them (the tutorial writes ⌈·⌉).
+        let hist_len = 10 + (30.0 * n as f64 / p.lambda as f64).floor() as usize;
         let recent = self.best_history.iter().rev().take(hist_len);
         let (lo, hi) = recent.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
             (a.min(v), b.max(v))
@@ -935,6 +977,17 @@ fn mat_vec(a: &[f64], n: usize, v: &[f64], out: &mut [f64]) {
     }
 }
 
+/// Averages the two triangles of the n×n `c`, so that it is exactly symmetric.
+fn symmetrize(c: &mut [f64], n: usize) {
+    for i in 0..n {
+        for j in 0..i {
+            let v = 0.5 * (c[i * n + j] + c[j * n + i]);
+            c[i * n + j] = v;
+            c[j * n + i] = v;
+        }
+    }
+}
+
 /// `C += w·v·vᵀ`.
 fn rank_one(c: &mut [f64], n: usize, w: f64, v: &[f64]) {
     for (j, &vj) in v.iter().enumerate() {
@@ -974,5 +1027,38 @@ mod window_tests {
                 prop_assert_eq!(w.median(), *sel.select_nth_unstable_by(mid, f64::total_cmp).1);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod repair_tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// A C that has lost positive definiteness (one eigenvalue −0.5) is repaired at the next
+    /// decomposition as pycma does it: the smallest previous eigenvalue (here 1) is added to the
+    /// diagonal, which leaves the eigenvectors and shifts every eigenvalue by 1.
+    #[test]
+    fn a_covariance_that_lost_positive_definiteness_is_repaired() {
+        let mut es = Cmaes::new(&CmaesConfig::default(), &[0.0; 3], 1.0).unwrap();
+        // C = Q·diag(2, 1, −0.5)·Qᵀ for a rotation Q about z by 0.3 rad.
+        let (s, c) = 0.3f64.sin_cos();
+        let q = [c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0]; // columns
+        let ev = [2.0, 1.0, -0.5];
+        for i in 0..3 {
+            for j in 0..3 {
+                es.cov[j * 3 + i] = (0..3).map(|k| q[k * 3 + i] * ev[k] * q[k * 3 + j]).sum();
+            }
+        }
+        es.decompose_positive_definite().unwrap();
+        assert_eq!(es.covariance_repairs(), 1);
+        let mut got: Vec<f64> = es.d.iter().map(|d| d * d).collect();
+        got.sort_by(f64::total_cmp);
+        for (g, w) in got.iter().zip([0.5, 2.0, 3.0]) {
+            assert!((g - w).abs() < 1e-12, "{got:?}");
+        }
+        // A healthy C is left alone.
+        es.decompose_positive_definite().unwrap();
+        assert_eq!(es.covariance_repairs(), 1);
     }
 }

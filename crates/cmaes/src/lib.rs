@@ -1,9 +1,11 @@
 //! CMA-ES: the covariance matrix adaptation evolution strategy, (μ/μ_w, λ) with active
 //! covariance update, for derivative-free minimisation of `f: ℝⁿ → ℝ`.
 //!
-//! Every default follows \[Hansen2016\] (population size, recombination weights including the
-//! negative ones of active CMA, learning rates, damping, the h_σ stall, the lazy
-//! eigendecomposition), as pycma does. The caller owns the loop: [`Cmaes::ask`] draws a
+//! The defaults follow \[Hansen2016\] (population size, recombination weights including the
+//! negative ones of active CMA, learning rates, the h_σ stall) and, where pycma 4.x departs from
+//! it, pycma ([`Defaults::Pycma`]: step-size cumulation and damping, c_μ, IPOP's populations);
+//! [`Defaults::Tutorial`] gives the tutorial's formulas. C is decomposed every
+//! [`Params::eigen_gap`] generations, ten times the tutorial's interval. The caller owns the loop: [`Cmaes::ask`] draws a
 //! generation from the caller's seeded RNG, [`Cmaes::tell`] takes its fitness values — so one
 //! evaluation may be one physical experiment. Box bounds are kept by a smooth transformation
 //! (no candidate ever leaves the box) or left to a caller-supplied penalty; variables can be
@@ -55,4 +57,4 @@ pub use driver::minimize_parallel;
 pub use driver::{Report, Restarts, minimize, minimize_observed, minimize_with_restarts, run};
 pub use error::Error;
 pub use es::{Cmaes, Generation, GenerationInfo, Termination};
-pub use params::Params;
+pub use params::{Defaults, Params};

@@ -315,6 +315,24 @@ fn bad_inputs_are_typed_errors() {
         Cmaes::new(&f, &[0.5], 1.0),
         Err(Error::EmptyProblem)
     ));
+    // A start outside the box would be folded into it by the transformation: refused, with
+    // the coordinate, in either direction; on the bound is inside. Penalty mode starts anywhere.
+    let mut boxed = c.clone();
+    boxed.bounds = Some(Bounds {
+        lower: vec![0.0, -1.0],
+        upper: vec![1.0, 1.0],
+    });
+    assert!(matches!(
+        Cmaes::new(&boxed, &[0.5, 1.5], 1.0),
+        Err(Error::StartOutsideBounds { index: 1, value, .. }) if value == 1.5
+    ));
+    assert!(matches!(
+        Cmaes::new(&boxed, &[-0.1, 0.0], 1.0),
+        Err(Error::StartOutsideBounds { index: 0, .. })
+    ));
+    assert!(Cmaes::new(&boxed, &[0.0, 1.0], 1.0).is_ok());
+    boxed.bound_handling = BoundHandling::Penalty;
+    assert!(Cmaes::new(&boxed, &[0.5, 1.5], 1.0).is_ok());
     let not_spd = [1.0, 2.0, 2.0, 1.0];
     assert!(matches!(
         Cmaes::with_covariance(&c, &[0.0; 2], 1.0, &not_spd),
@@ -402,6 +420,121 @@ fn covariance_stays_symmetric_positive_definite() {
             break;
         }
     }
+}
+
+/// Whether the column-major n×n `c` is positive definite (a Cholesky factorisation succeeds).
+fn positive_definite(c: &[f64], n: usize) -> bool {
+    let mut l = vec![0.0; n * n];
+    for j in 0..n {
+        let mut d = c[j * n + j];
+        for k in 0..j {
+            d -= l[k * n + j] * l[k * n + j];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        l[j * n + j] = d;
+        for i in j + 1..n {
+            let mut v = c[j * n + i];
+            for k in 0..j {
+                v -= l[k * n + i] * l[k * n + j];
+            }
+            l[j * n + i] = v / d;
+        }
+    }
+    true
+}
+
+/// Runs `es` on `f` until it stops, checking after every generation that C is exactly symmetric
+/// and that the sampling basis is refreshed every `eigen_gap` generations, and at every
+/// decomposition that C is positive definite.
+fn check_covariance_until_stop(es: &mut Cmaes, f: impl Fn(&[f64]) -> f64, seed: u64) {
+    let n = es.dim();
+    let gap = es.params().eigen_gap;
+    let mut r = rng(seed);
+    while es.should_stop().is_none() {
+        let t = es.ask(&mut r);
+        let fit: Vec<f64> = (0..es.population_size())
+            .map(|k| f(es.candidate(k)))
+            .collect();
+        es.tell(t, &fit).unwrap();
+        let g = es.generation();
+        assert_eq!(
+            es.eigen_generation(),
+            g - g % gap,
+            "generation {g}, gap {gap}"
+        );
+        let c = es.covariance();
+        for i in 0..n {
+            for j in 0..i {
+                assert_eq!(c[i * n + j], c[j * n + i], "generation {g}");
+            }
+        }
+        // C as it was decomposed (between decompositions it only feeds the diagonal tests).
+        if g % gap == 0 {
+            assert!(
+                positive_definite(c, n),
+                "C not positive definite at generation {g}"
+            );
+        }
+    }
+}
+
+/// The default decomposes C only every `⌊1/(n(c₁+c_μ))⌋` generations (11 at n = 100). Started
+/// from the inverse Hessian of the ellipsoid of condition 1e6 at n = 100 (so C is that
+/// ill-conditioned from the first generation on), C stays exactly symmetric, is positive
+/// definite at every decomposition, never needs a repair, and the run reaches the target with
+/// C's conditioning kept.
+#[test]
+fn lazy_schedule_keeps_c_sound_on_the_100d_ellipsoid() {
+    let n = 100;
+    let mut cov = vec![0.0; n * n];
+    for i in 0..n {
+        cov[i * n + i] = 1e6f64.powf(-(i as f64) / (n as f64 - 1.0));
+    }
+    let config = target(1e-8, 100_000);
+    let mut es = Cmaes::with_covariance(&config, &vec![1.0; n], 1.0, &cov).unwrap();
+    check_covariance_until_stop(&mut es, ellipsoid, 5);
+    assert_eq!(es.params().eigen_gap, 11);
+    assert_eq!(
+        es.should_stop(),
+        Some(Termination::TargetF),
+        "{}",
+        es.best().1
+    );
+    assert_eq!(es.covariance_repairs(), 0);
+    assert!(
+        es.axis_ratio() > 300.0,
+        "C kept the ellipsoid's shape: {}",
+        es.axis_ratio()
+    );
+}
+
+/// A Hessian of condition 1e20 drives C past condition 1e14 (ConditionCov) with the lazy
+/// schedule, and C is symmetric positive definite all the way there.
+#[test]
+fn lazy_schedule_keeps_c_sound_up_to_condition_1e14() {
+    let n = 20;
+    let ill = |x: &[f64]| {
+        x.iter()
+            .enumerate()
+            .map(|(i, v)| 1e20f64.powf(i as f64 / (n as f64 - 1.0)) * v * v)
+            .sum::<f64>()
+    };
+    let config = CmaesConfig {
+        stop: cmaes::StopConfig {
+            tol_condition: Some(1e14),
+            max_evaluations: Some(400_000),
+            ..cmaes::StopConfig::without_tolerances()
+        },
+        ..CmaesConfig::default()
+    };
+    let mut es = Cmaes::new(&config, &vec![1.0; n], 1.0).unwrap();
+    check_covariance_until_stop(&mut es, ill, 3);
+    assert!(es.params().eigen_gap > 1);
+    assert_eq!(es.should_stop(), Some(Termination::ConditionCov));
+    assert_eq!(es.covariance_repairs(), 0);
 }
 
 /// Above 128 dimensions C is decomposed by faer's solver instead of the crate's own: the run

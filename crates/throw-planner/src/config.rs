@@ -52,7 +52,8 @@ pub struct SearchConfig {
     pub max_evaluations: u64,
     /// Restarts (with fresh random draws from the same start) after a run stalls. Default: 3.
     pub restarts: u32,
-    /// Generations between eigendecompositions (`None`: the tutorial's rule).
+    /// Generations between eigendecompositions (`None`: the cmaes crate's default schedule,
+    /// `cmaes::Params::eigen_gap`).
     pub eigen_interval: Option<u64>,
     /// The parameters CMA-ES varies, by name (`"<joint>.<field>"`, see
     /// `ballistic_fwd::Encoding::parameters`), or a pattern: `"*.duration"` (every name ending in

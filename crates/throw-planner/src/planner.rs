@@ -137,6 +137,17 @@ impl Planner {
             .iter()
             .map(|p| p.name.as_str())
             .collect();
+        // The search starts at the source: it must lie in the box the search keeps to.
+        for (((name, &v), &lo), &hi) in names.iter().zip(&source_x).zip(&lower).zip(&upper) {
+            if !(lo..=hi).contains(&v) {
+                return Err(PlanError::InvalidConfig {
+                    what: "source",
+                    reason: format!(
+                        "{name} = {v} is outside its search bounds [{lo}, {hi}] (joint or timing limits)"
+                    ),
+                });
+            }
+        }
         let free = free_mask("search.free", &config.search.free, &names)?;
         let template_free =
             free_mask("search.template_free", &config.search.template_free, &names)?;
@@ -296,7 +307,9 @@ impl Planner {
                     index,
                     landing: t.landing,
                 },
-                self.encoding.encode(&t.configuration)?,
+                // A template from other limits may lie outside this box: it is a hint, so it
+                // starts from the nearest point inside.
+                self.clamped(self.encoding.encode(&t.configuration)?),
                 s.template_sigma,
             ),
             None => (Start::Source, self.source_x.clone(), s.sigma),
@@ -478,6 +491,14 @@ impl Planner {
 
     /// CMA-ES settings for a run with `budget` evaluations from `x0`, varying the coordinates of
     /// `free` (`None`: all).
+    /// `x` with every parameter clamped into the search box.
+    fn clamped(&self, mut x: Vec<f64>) -> Vec<f64> {
+        for ((v, &lo), &hi) in x.iter_mut().zip(&self.lower).zip(&self.upper) {
+            *v = v.clamp(lo, hi);
+        }
+        x
+    }
+
     fn cmaes_config(&self, budget: u64, x0: &[f64], free: Option<&Vec<bool>>) -> CmaesConfig {
         let s = &self.config.search;
         let fixed = (0..x0.len())

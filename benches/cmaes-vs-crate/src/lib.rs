@@ -1,0 +1,1 @@
+//! Holds the `generation` bench only (see `benches/generation.rs`).
