@@ -27,7 +27,7 @@ use ballistic_fwd::{ForwardModel, ForwardModelConfig, ThrowConfiguration};
 use kinematics::{Model, Pose, Urdf};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use throw_planner::{Correction, PlannerConfig, TemplateLibrary, ThrowLog};
+use throw_planner::{Correction, PlannerConfig, TemplateLibrary, ThrowLog, ThrowPlan};
 
 /// Ball centre in the hand frame \[m\] (robots/README.md).
 const BALL_IN_HAND: [f64; 3] = [0.045, 0.0, -0.07];
@@ -35,13 +35,14 @@ const BALL_IN_HAND: [f64; 3] = [0.045, 0.0, -0.07];
 /// Longest time one input may take.
 const HANG: Duration = Duration::from_secs(1);
 
-const TARGETS: [&str; 6] = [
+const TARGETS: [&str; 7] = [
     "urdf",
     "config",
     "log",
     "correction",
     "templates",
     "planner",
+    "plan",
 ];
 
 /// Tokens that break readers: numbers at the edges of f64 and u64, XML and JSON structure.
@@ -176,6 +177,7 @@ fn corpus(root: &Path, target: &str) -> anyhow::Result<Vec<Vec<u8>>> {
         "correction" => vec![root.join("testdata/fuzz/correction.json")],
         "templates" => vec![root.join("testdata/fuzz/templates.json")],
         "planner" => vec![root.join("testdata/fuzz/planner.json")],
+        "plan" => vec![root.join("testdata/fuzz/plan.json")],
         _ => unreachable!("checked in parse_args"),
     };
     let mut out = Vec::new();
@@ -385,6 +387,33 @@ fn check(target: &str, input: &[u8], fx: &Fixture) -> Result<bool, String> {
                 PlannerConfig::from_json(&again).ok().as_ref() == Some(&c),
                 "re-read differs",
             )?;
+            Ok(true)
+        }
+        "plan" => {
+            let Ok(mut p) = ThrowPlan::from_json(&text) else {
+                return Ok(false);
+            };
+            ensure(
+                finite(&p.target) && finite(&p.predicted_landing) && finite(&p.corrected_landing),
+                "plan: non-finite landing",
+            )?;
+            let again = p.to_json().map_err(|e| format!("to_json: {e}"))?;
+            ensure(
+                ThrowPlan::from_json(&again).ok().as_ref() == Some(&p),
+                "re-read differs",
+            )?;
+            // Resampling a stored plan either works with finite samples or is an error (plans of
+            // a minute or more are left out: sampling them is bounded, but not within 1 s).
+            let short = p
+                .configuration
+                .trajectory()
+                .is_ok_and(|t| t.duration() <= 60.0);
+            if short && p.resample(100.0).is_ok() {
+                ensure(
+                    p.trajectory.positions.iter().all(|v| v.is_finite()),
+                    "resample: non-finite samples",
+                )?;
+            }
             Ok(true)
         }
         _ => unreachable!("checked in parse_args"),

@@ -4,7 +4,7 @@
 //! ```text
 //! cargo run --release --example throw_at -- --x 1.8 --y 0.4
 //!     [--json] [--out FILE.csv] [--seed N] [--config PLANNER.json]
-//!     [--correction CORRECTION.json] [--templates LIBRARY.json] [--robust]
+//!     [--correction CORRECTION.json] [--templates LIBRARY.json] [--robust] [--plan-out PLAN.json]
 //! ```
 //!
 //! Plans for `robots/throwbot.urdf` (chain `base_link` → `r_hand`, tool frame at the ball) from
@@ -24,7 +24,9 @@
 //! planner's `robust.release_jitter`, else the paper's 14 ms — and the probability of a hit in the
 //! paper's bin, Ø 28 cm for a tennis ball, under that jitter alone). `--robust` plans the throw that
 //! forgives the jitter (`PlannerConfig::robust`, the paper's 14 ms unless the `--config` file sets
-//! it). This interface is stable: scripts rely on it, and fields are only ever added at the end. A target that cannot be planned for exits
+//! it). `--plan-out PLAN.json` also writes the whole plan (configuration, prediction, margins;
+//! `ThrowPlan::save`), which `log_throw` turns into a log record once the landing is measured.
+//! This interface is stable: scripts rely on it, and fields are only ever added at the end. A target that cannot be planned for exits
 //! non-zero with the error on stderr.
 
 use std::path::PathBuf;
@@ -76,6 +78,7 @@ struct Args {
     correction: Option<PathBuf>,
     templates: Option<PathBuf>,
     robust: bool,
+    plan_out: Option<PathBuf>,
 }
 
 fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
@@ -89,6 +92,7 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
         correction: None,
         templates: None,
         robust: false,
+        plan_out: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -103,10 +107,11 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
             "--correction" => a.correction = Some(value()?.into()),
             "--templates" => a.templates = Some(value()?.into()),
             "--robust" => a.robust = true,
+            "--plan-out" => a.plan_out = Some(value()?.into()),
             "-h" | "--help" => {
                 println!(
                     "usage: throw_at --x M --y M [--json] [--out FILE.csv] [--seed N] \
-                     [--config PLANNER.json] [--correction FILE.json] [--templates FILE.json] [--robust]"
+                     [--config PLANNER.json] [--correction FILE.json] [--templates FILE.json] [--robust] [--plan-out PLAN.json]"
                 );
                 std::process::exit(0);
             }
@@ -154,6 +159,9 @@ fn main() -> anyhow::Result<()> {
     let plan = planner.plan([x, y])?;
     let seconds = clock.elapsed().as_secs_f64();
     let r = &plan.prediction.release;
+    if let Some(p) = &args.plan_out {
+        plan.save(p)?;
+    }
 
     if args.json {
         let out = JsonOut {

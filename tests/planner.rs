@@ -558,3 +558,42 @@ fn the_public_objective_is_the_one_the_plan_minimised() {
     let s = p.objective(&mut scratch, [1.6, -0.4], &src).unwrap();
     assert!(s.miss2 > 0.1 && s.f == s.miss2 + s.penalty);
 }
+
+/// A plan written to a file reads back equal (everything but the samples, which `resample`
+/// rebuilds exactly as the planner made them); a broken or tampered file is an error.
+#[test]
+fn a_plan_is_saved_and_loaded_back() {
+    let p = planner();
+    let plan = p.plan([1.7, 0.3]).unwrap();
+    let path = std::env::temp_dir().join(format!("throwkit-plan-{}.json", std::process::id()));
+    plan.save(&path).unwrap();
+    let mut back = ThrowPlan::load(&path).unwrap();
+    assert!(back.trajectory.time.is_empty());
+    assert_eq!(
+        ThrowPlan {
+            trajectory: plan.trajectory.clone(),
+            ..back.clone()
+        },
+        plan
+    );
+    back.resample(PlannerConfig::default().control_rate_hz)
+        .unwrap();
+    assert_eq!(back, plan);
+    // Errors: a missing file names it, an unknown field, an infinite target, a broken motion.
+    let missing = std::env::temp_dir().join("throwkit-no-such-plan.json");
+    let e = ThrowPlan::load(&missing).unwrap_err().to_string();
+    assert!(e.contains("throwkit-no-such-plan.json"), "{e}");
+    let text = plan.to_json().unwrap();
+    let extra = text.replacen('{', r#"{"bogus": 1, "#, 1);
+    assert!(ThrowPlan::from_json(&extra).is_err());
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut far = v.clone();
+    far["target"] = serde_json::json!(["TARGET", 0.0]);
+    let far = far.to_string().replace(r#""TARGET""#, "1e999");
+    assert!(ThrowPlan::from_json(&far).is_err());
+    let mut broken = v.clone();
+    broken["configuration"]["joints"][1]["active"]["duration"] = serde_json::json!(-1.0);
+    let e = ThrowPlan::from_json(&broken.to_string()).unwrap_err();
+    assert!(e.to_string().contains("torso_pitch"), "{e}");
+    std::fs::remove_file(&path).ok();
+}

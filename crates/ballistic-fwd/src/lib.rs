@@ -66,7 +66,8 @@
 //! None; serde (JSON) support is always on.
 //!
 //! # References
-//! - `[Paper]` the throwing paper this workspace implements (`PAPER.md`), §2-4, Eq. (1)-(10).
+//! - `[Paper]` *Realizing Target-Directed Throwing With a Real Robot Using Machine Learning Techniques*
+//!   (the paper this workspace implements; equation numbers are its), §2-4, Eq. (1)-(10).
 //! - `[Brent1973]` R. P. Brent, *Algorithms for Minimization without Derivatives*, ch. 4
 //!   (the root finder of the release search).
 //! - `[Hartley2004]` R. Hartley, A. Zisserman, *Multiple View Geometry in Computer Vision*, 2nd

@@ -2,7 +2,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, check_finite};
+use crate::error::{Error, check_control, check_finite};
+
+/// The largest size of a control time \[s\] or position [rad or m] a curve accepts (a million:
+/// far beyond any robot's motion, well below where its polynomials would overflow).
+pub const MAX_CONTROL_VALUE: f64 = 1e6;
 use crate::poly::{MAX_DEGREE, Poly, roots_in};
 
 /// Tolerance of the time inversion in the curve parameter `u`.
@@ -110,14 +114,15 @@ impl JointCurve {
     /// A curve from its six control points `(t[i], p[i])` (Eq. 2).
     ///
     /// `t`: time coordinates \[s\], `p`: positions [rad or m]. Requires `p[0] == p[1]` and
-    /// `p[4] == p[5]` (zero end velocity, Eq. 3-4), finite values, and `t(u)` strictly increasing on
+    /// `p[4] == p[5]` (zero end velocity, Eq. 3-4), finite values at most
+    /// [`crate::MAX_CONTROL_VALUE`] in size, and `t(u)` strictly increasing on
     /// `[0, 1]` (checked exactly at the roots of `t''(u)`, not by sampling).
     pub fn new(t: [f64; 6], p: [f64; 6]) -> Result<Self, Error> {
         for &v in &t {
-            check_finite("control time", v)?;
+            check_control("control time", v)?;
         }
         for &v in &p {
-            check_finite("control position", v)?;
+            check_control("control position", v)?;
         }
         if p[0] != p[1] {
             return Err(Error::NonZeroEndVelocity {
@@ -168,6 +173,9 @@ impl JointCurve {
         check_finite("time scale", factor)?;
         if factor <= 0.0 {
             return Err(Error::InvalidTimeScale(factor));
+        }
+        for &t in &self.t {
+            check_control("scaled control time", t * factor)?;
         }
         self.time_scale = factor;
         self.rebuild();

@@ -12,6 +12,17 @@ pub enum Error {
         /// The offending value.
         value: f64,
     },
+    /// A control time or position beyond [`crate::MAX_CONTROL_VALUE`] in size: no robot moves
+    /// that far or that long, and the curve's polynomials would overflow.
+    #[error("{what} {value:e} is beyond ±{limit:e} (s, rad or m)")]
+    TooLarge {
+        /// Which input.
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+        /// [`crate::MAX_CONTROL_VALUE`].
+        limit: f64,
+    },
     /// `p0 != p1` or `p4 != p5`: the curve would not start or end at rest (Eq. 3-4).
     #[error(
         "nonzero {end} velocity: control points p{a} = {pa} and p{b} = {pb} differ (Eq. 3-4 need them equal)"
@@ -90,6 +101,19 @@ pub enum Error {
     /// Serialising JSON failed.
     #[error("JSON serialisation failed")]
     Json(#[from] serde_json::Error),
+}
+
+/// `value` finite and at most [`crate::MAX_CONTROL_VALUE`] in size.
+pub(crate) fn check_control(what: &'static str, value: f64) -> Result<f64, Error> {
+    check_finite(what, value)?;
+    if value.abs() > crate::MAX_CONTROL_VALUE {
+        return Err(Error::TooLarge {
+            what,
+            value,
+            limit: crate::MAX_CONTROL_VALUE,
+        });
+    }
+    Ok(value)
 }
 
 pub(crate) fn check_finite(what: &'static str, value: f64) -> Result<f64, Error> {

@@ -32,7 +32,8 @@
 //! None; serde (JSON) support is always on.
 //!
 //! # References
-//! - `[Paper]` the throwing paper this workspace implements (`PAPER.md`), §2, Eq. (1)-(4).
+//! - `[Paper]` *Realizing Target-Directed Throwing With a Real Robot Using Machine Learning Techniques*
+//!   (the paper this workspace implements; equation numbers are its), §2, Eq. (1)-(4).
 //! - `[Farin]` G. Farin, *Curves and Surfaces for CAGD*, 5th ed., ch. 4-5 (Bernstein basis,
 //!   derivatives, convex hull).
 
@@ -41,7 +42,9 @@ mod error;
 mod poly;
 mod trajectory;
 
-pub use curve::{Extremum, JointCurve, JointState, PHASE_TOLERANCE, PhaseDerivatives};
+pub use curve::{
+    Extremum, JointCurve, JointState, MAX_CONTROL_VALUE, PHASE_TOLERANCE, PhaseDerivatives,
+};
 pub use error::Error;
 pub use trajectory::{Event, JointMotion, MAX_SAMPLES, Samples, Trajectory};
 

@@ -319,7 +319,7 @@ impl Trajectory {
 /// A trajectory sampled at a control rate: per tick, time and every joint's `q`, `q'`, `q''`.
 ///
 /// Joint-major within a tick: `positions[k * dof + j]` is joint `j` at tick `k`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Samples {
     /// Joint names, one per joint.
     pub joint_names: Vec<String>,

@@ -92,3 +92,28 @@ proptest! {
         prop_assert!(s.qdd.abs() <= c.max_abs_acceleration().value * (1.0 + 1e-9) + 1e-12);
     }
 }
+
+/// Control values beyond a million (s, rad or m) are refused with their name and value: no robot
+/// moves that far or that long, and the curve's polynomials would overflow (a start of -1e308
+/// once sampled to non-finite positions). Scaling time past it is refused too.
+#[test]
+fn absurd_control_values_are_refused() {
+    use bezier_traj::{Error, JointCurve, MAX_CONTROL_VALUE};
+    let t = [0.0, 0.2, 0.4, 0.6, 0.8, 1.0];
+    for (p2, start) in [(1e307, 0.5), (0.7, -1e308), (MAX_CONTROL_VALUE * 1.01, 0.0)] {
+        let e = JointCurve::new(t, [start, start, p2, 0.2, -1.0, -1.0]).unwrap_err();
+        assert!(matches!(e, Error::TooLarge { .. }), "{e}");
+    }
+    let mut far = t;
+    far[5] = 2e6;
+    assert!(matches!(
+        JointCurve::new(far, [0.0; 6]),
+        Err(Error::TooLarge { .. })
+    ));
+    let c = JointCurve::new(t, [0.0, 0.0, 0.3, 0.2, 0.1, 0.1]).unwrap();
+    assert!(matches!(
+        c.clone().with_time_scale(1e7),
+        Err(Error::TooLarge { .. })
+    ));
+    assert!(c.with_time_scale(1e5).is_ok());
+}

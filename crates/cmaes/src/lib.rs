@@ -30,7 +30,7 @@
 //! ```
 //!
 //! # Features
-//! - `rayon`: [`minimize_parallel`] evaluates each generation in parallel, bit-identical to the
+//! - `rayon`: `minimize_parallel` evaluates each generation in parallel, bit-identical to the
 //!   serial run.
 //!
 //! # References

@@ -36,13 +36,15 @@
 //! ```
 //!
 //! # Features
-//! - `proptest`: [`strategies`] with proptest strategies for joint vectors within a model's limits.
+//! - `proptest`: the `strategies` module with proptest strategies for joint vectors within a
+//!   model's limits.
 //!
 //! # References
 //! - `[URDF]` ROS URDF XML specification, `<joint>` and `<origin>` (rpy = fixed-axis X-Y-Z).
 //! - `[Siciliano2009]` B. Siciliano et al., *Robotics: Modelling, Planning and Control*, §3.1
 //!   (geometric Jacobian).
-//! - `[Paper]` the throwing paper this workspace implements (`PAPER.md`), §3 (forward kinematics of
+//! - `[Paper]` *Realizing Target-Directed Throwing With a Real Robot Using Machine Learning Techniques*
+//!   (the paper this workspace implements; equation numbers are its), §3 (forward kinematics of
 //!   the task-space trajectory).
 
 mod error;

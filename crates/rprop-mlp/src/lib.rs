@@ -45,7 +45,8 @@
 //! - `[Riedmiller1993]` M. Riedmiller, H. Braun, *A direct adaptive method for faster
 //!   backpropagation learning: the RPROP algorithm*, ICNN 1993.
 //! - `[Igel2000]` C. Igel, M. Hüsken, *Improving the Rprop learning algorithm*, NC 2000.
-//! - `[Paper]` the throwing paper (`PAPER.md`), §5 and §7.3, Eq. (11)-(12).
+//! - `[Paper]` *Realizing Target-Directed Throwing With a Real Robot Using Machine Learning Techniques*
+//!   (the paper this workspace implements), §5 and §7.3, Eq. (11)-(12).
 
 mod cv;
 mod data;

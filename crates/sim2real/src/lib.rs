@@ -42,7 +42,7 @@
 //!
 //! # Features
 //! - `progress` (default): a progress bar for campaigns that take longer than a second.
-//! - `plots`: SVG plots ([`plots`]) with plotters.
+//! - `plots`: SVG plots (the `plots` module) with plotters.
 //! - `rayon`: parallel evaluation in the planner; the diagnosis fits its candidates in parallel.
 //!
 //! # References

@@ -2,12 +2,13 @@
 //! feasibility report and the trajectory at the control rate.
 
 use std::io::Write;
+use std::path::Path;
 
 use ballistic_fwd::{Prediction, ThrowConfiguration};
-use bezier_traj::Samples;
+use bezier_traj::{Event, Samples};
 use serde::{Deserialize, Serialize};
 
-use crate::error::PlanError;
+use crate::error::{DataError, PlanError};
 
 /// The name of the trajectory event at which to send the hand's open command.
 pub const OPEN_HAND: &str = "open_hand";
@@ -69,9 +70,11 @@ impl Feasibility {
     }
 }
 
-/// A planned throw. Serialises (JSON) without the sampled trajectory, which has its own
-/// exports.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// A planned throw. Serialises (JSON, [`Self::save`] / [`Self::load`]) without the sampled
+/// trajectory, which has its own exports and is rebuilt from the configuration by
+/// [`Self::resample`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ThrowPlan {
     /// The target \[m\].
     pub target: [f64; 2],
@@ -103,7 +106,8 @@ pub struct ThrowPlan {
     pub generations: u64,
     /// Restarts needed.
     pub restarts: u32,
-    /// The joint trajectory at the planner's control rate (`t, q, q', q''` per joint).
+    /// The joint trajectory at the planner's control rate (`t, q, q', q''` per joint), with the
+    /// `open_hand` event. Not stored: empty in a plan read back until [`Self::resample`].
     #[serde(skip)]
     pub trajectory: Samples,
     /// `∂g/∂t`: how far the forward model's landing moves per second that the hand opens later
@@ -117,6 +121,58 @@ pub struct ThrowPlan {
 }
 
 impl ThrowPlan {
+    /// Samples the configuration's joint trajectory at `rate_hz` into [`Self::trajectory`], with
+    /// the `open_hand` event at [`Self::open_command_time`]: what the planner did, for a plan
+    /// read back from a file.
+    pub fn resample(&mut self, rate_hz: f64) -> Result<(), PlanError> {
+        let mut trajectory = self.configuration.trajectory()?.sample(rate_hz)?;
+        trajectory.events.push(Event {
+            name: OPEN_HAND.into(),
+            time: self.open_command_time,
+        });
+        self.trajectory = trajectory;
+        Ok(())
+    }
+
+    /// The plan as JSON (everything but the sampled trajectory).
+    pub fn to_json(&self) -> Result<String, DataError> {
+        Ok(serde_json::to_string_pretty(self)?)
+    }
+
+    /// Reads a plan written by [`Self::to_json`]: unknown fields, non-finite landings and a
+    /// configuration that does not make a trajectory are errors. The trajectory is empty until
+    /// [`Self::resample`].
+    pub fn from_json(text: &str) -> Result<ThrowPlan, DataError> {
+        let plan: ThrowPlan = serde_json::from_str(text)?;
+        let numbers = [
+            plan.target,
+            plan.predicted_landing,
+            plan.corrected_landing,
+            plan.release_time_sensitivity,
+            plan.release_time_curvature,
+        ];
+        if !(numbers.iter().flatten().all(|v| v.is_finite())
+            && plan.opening_delay.is_finite()
+            && plan.open_command_time.is_finite())
+        {
+            return Err(DataError::NonFinite {
+                what: "plan".to_string(),
+            });
+        }
+        plan.configuration.trajectory()?;
+        Ok(plan)
+    }
+
+    /// Writes the plan to a JSON file (atomically: the old file or the new one, never half).
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<(), DataError> {
+        crate::files::write_atomically(path.as_ref(), self.to_json()?.as_bytes())
+    }
+
+    /// Reads a plan from a JSON file written by [`Self::save`].
+    pub fn load(path: impl AsRef<Path>) -> Result<ThrowPlan, DataError> {
+        ThrowPlan::from_json(&crate::files::read_to_string(path.as_ref())?)
+    }
+
     /// The RMS shift of the landing under a release-timing jitter of standard deviation
     /// `release_jitter` \[s\], to second order: `√(σₜ²|g′|² + ¾σₜ⁴|g″|²)` \[m\] with `g′`, `g″` the
     /// landing's first and second derivative in the release time.

@@ -4,7 +4,7 @@
 use ballistic_fwd::{
     Encoding, ForwardData, ForwardModel, ForwardModelConfig, Prediction, ThrowConfiguration,
 };
-use bezier_traj::{Event, JointMotion};
+use bezier_traj::{JointMotion, Samples};
 use cmaes::{BoundHandling, Bounds, Cmaes, CmaesConfig, StopConfig};
 use kinematics::Model;
 use rand::{Rng, SeedableRng};
@@ -14,7 +14,7 @@ use rprop_mlp::Workspace;
 use crate::config::{PlannerConfig, RobustConfig, matches};
 use crate::correction::{Correction, distance2};
 use crate::error::PlanError;
-use crate::plan::{Feasibility, JointMargins, OPEN_HAND, Start, ThrowPlan};
+use crate::plan::{Feasibility, JointMargins, Start, ThrowPlan};
 use crate::residual::ResidualCorrection;
 use crate::templates::TemplateLibrary;
 
@@ -699,16 +699,9 @@ impl Planner {
                 &self.encoding,
                 x,
             )?;
-        let mut trajectory = configuration
-            .trajectory()?
-            .sample(self.config.control_rate_hz)?;
         let opening_delay = self.config.opening_delay;
         let open_command_time = prediction.release.planned_time - opening_delay;
-        trajectory.events.push(Event {
-            name: OPEN_HAND.into(),
-            time: open_command_time,
-        });
-        Ok(ThrowPlan {
+        let mut plan = ThrowPlan {
             target,
             opening_delay,
             open_command_time,
@@ -720,10 +713,12 @@ impl Planner {
             evaluations,
             generations,
             restarts,
-            trajectory,
+            trajectory: Samples::default(),
             configuration,
             release_time_sensitivity,
             release_time_curvature,
-        })
+        };
+        plan.resample(self.config.control_rate_hz)?;
+        Ok(plan)
     }
 }
