@@ -27,7 +27,7 @@ use ballistic_fwd::{ForwardModel, ForwardModelConfig, ThrowConfiguration};
 use kinematics::{Model, Pose, Urdf};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use throw_planner::{Correction, PlannerConfig, TemplateLibrary, ThrowLog, ThrowPlan};
+use throw_planner::{Correction, PlannerConfig, Region, TemplateLibrary, ThrowLog, ThrowPlan};
 
 /// Ball centre in the hand frame \[m\] (robots/README.md).
 const BALL_IN_HAND: [f64; 3] = [0.045, 0.0, -0.07];
@@ -35,7 +35,7 @@ const BALL_IN_HAND: [f64; 3] = [0.045, 0.0, -0.07];
 /// Longest time one input may take.
 const HANG: Duration = Duration::from_secs(1);
 
-const TARGETS: [&str; 7] = [
+const TARGETS: [&str; 8] = [
     "urdf",
     "config",
     "log",
@@ -43,6 +43,7 @@ const TARGETS: [&str; 7] = [
     "templates",
     "planner",
     "plan",
+    "region",
 ];
 
 /// Tokens that break readers: numbers at the edges of f64 and u64, XML and JSON structure.
@@ -178,6 +179,7 @@ fn corpus(root: &Path, target: &str) -> anyhow::Result<Vec<Vec<u8>>> {
         "templates" => vec![root.join("testdata/fuzz/templates.json")],
         "planner" => vec![root.join("testdata/fuzz/planner.json")],
         "plan" => vec![root.join("testdata/fuzz/plan.json")],
+        "region" => vec![root.join("testdata/fuzz/region.json")],
         _ => unreachable!("checked in parse_args"),
     };
     let mut out = Vec::new();
@@ -413,6 +415,24 @@ fn check(target: &str, input: &[u8], fx: &Fixture) -> Result<bool, String> {
                     p.trajectory.positions.iter().all(|v| v.is_finite()),
                     "resample: non-finite samples",
                 )?;
+            }
+            Ok(true)
+        }
+        "region" => {
+            let Ok(r) = Region::from_json(&text) else {
+                return Ok(false);
+            };
+            ensure(r.area() > 0.0, "region: not a positive area")?;
+            let again = r.to_json().map_err(|e| format!("to_json: {e}"))?;
+            ensure(
+                Region::from_json(&again).ok().as_ref() == Some(&r),
+                "re-read differs",
+            )?;
+            // The nearest point of the region to any point is finite and inside it.
+            for p in [[0.0, 0.0], [1e6, -1e6], r.polygon[0], [1.5, 0.3]] {
+                let n = r.nearest(p);
+                ensure(finite(&n), "nearest: non-finite")?;
+                ensure(r.contains(n), "nearest: outside the region")?;
             }
             Ok(true)
         }

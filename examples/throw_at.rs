@@ -5,10 +5,14 @@
 //! cargo run --release --example throw_at -- --x 1.8 --y 0.4
 //!     [--json] [--out FILE.csv] [--seed N] [--config PLANNER.json]
 //!     [--correction CORRECTION.json] [--templates LIBRARY.json] [--robust] [--plan-out PLAN.json]
+//!     [--urdf FILE --base LINK --tip LINK] [--mount X,Y,Z,ROLL,PITCH,YAW] [--ball X,Y,Z]
+//!     [--aperture X,Y,Z] [--bin-height H] [--source SOURCE.json] [--region REGION.json]
 //! ```
 //!
 //! Plans for `robots/throwbot.urdf` (chain `base_link` → `r_hand`, tool frame at the ball) from
-//! the source configuration `robots/throwbot_source.json`, prints the plan summary (landing
+//! the source configuration `robots/throwbot_source.json`, or for any robot with the options of
+//! `first_throw` and the `--source` (and `--region`, which becomes the operating range) it
+//! wrote; prints the plan summary (landing
 //! error, release speed and angle, when to send the open command, limit margins, time taken) and
 //! writes the trajectory (`time,<joint>.q,<joint>.qd,<joint>.qdd,…,open_hand`) to `FILE.csv`
 //! (default `target/throw_at_trajectory.csv`).
@@ -33,13 +37,14 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
-use kinematics::{Pose, Urdf};
+use ballistic_fwd::ThrowConfiguration;
 use serde::Serialize;
-use throw_planner::{Correction, Planner, PlannerConfig, RobustConfig, Start, TemplateLibrary};
+use throw_planner::{
+    Correction, Planner, PlannerConfig, Region, RobustConfig, Start, TemplateLibrary,
+};
 
-/// Ball centre in the hand frame \[m\] (robots/README.md).
-const BALL_IN_HAND: [f64; 3] = [0.045, 0.0, -0.07];
+#[path = "common/robot.rs"]
+mod robot;
 
 /// The `--json` output, fields in the documented order.
 #[derive(Serialize)]
@@ -79,6 +84,9 @@ struct Args {
     templates: Option<PathBuf>,
     robust: bool,
     plan_out: Option<PathBuf>,
+    robot: robot::RobotArgs,
+    source: Option<PathBuf>,
+    region: Option<PathBuf>,
 }
 
 fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
@@ -93,11 +101,19 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
         templates: None,
         robust: false,
         plan_out: None,
+        robot: robot::RobotArgs::default(),
+        source: None,
+        region: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
         let mut value = || it.next().with_context(|| format!("{flag} needs a value"));
+        if a.robot.take(&flag, &mut value)? {
+            continue;
+        }
         match flag.as_str() {
+            "--source" => a.source = Some(value()?.into()),
+            "--region" => a.region = Some(value()?.into()),
             "--x" => a.x = Some(value()?.parse().context("--x: not a number")?),
             "--y" => a.y = Some(value()?.parse().context("--y: not a number")?),
             "--json" => a.json = true,
@@ -111,7 +127,9 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
             "-h" | "--help" => {
                 println!(
                     "usage: throw_at --x M --y M [--json] [--out FILE.csv] [--seed N] \
-                     [--config PLANNER.json] [--correction FILE.json] [--templates FILE.json] [--robust] [--plan-out PLAN.json]"
+                     [--config PLANNER.json] [--correction FILE.json] [--templates FILE.json] [--robust] \
+                     [--plan-out PLAN.json] {} [--source SOURCE.json] [--region REGION.json]",
+                    robot::USAGE
                 );
                 std::process::exit(0);
             }
@@ -127,16 +145,36 @@ fn main() -> anyhow::Result<()> {
     let (Some(x), Some(y)) = (args.x, args.y) else {
         bail!("give the target with --x M --y M (e.g. --x 1.8 --y 0.4)");
     };
-    let model = Urdf::from_file(root.join("robots/throwbot.urdf"))?
-        .chain("base_link", "r_hand")?
-        .with_tool(Pose::from_xyz_rpy(BALL_IN_HAND, [0.0; 3]))?;
-    let source = ThrowConfiguration::from_file(root.join("robots/throwbot_source.json"))?;
+    let (model, forward) = args.robot.build(root)?;
+    let source = match (&args.source, args.robot.urdf.is_some()) {
+        (Some(p), _) => ThrowConfiguration::from_file(p)?,
+        (None, false) => ThrowConfiguration::from_file(root.join("robots/throwbot_source.json"))?,
+        (None, true) => bail!(
+            "--urdf needs --source SOURCE.json: a throw configuration for that robot \
+             (`first_throw` writes one)"
+        ),
+    };
     let mut config = match &args.config {
         Some(p) => PlannerConfig::from_json(
             &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
         )?,
         None => PlannerConfig::default(),
     };
+    if let Some(h) = args.robot.bin_height {
+        config.bin_height = h;
+    }
+    if let Some(p) = &args.region {
+        let region = Region::load(p)?;
+        if region.bin_height != config.bin_height {
+            bail!(
+                "{} is a region at the bin height {} m, but the plan is for {} m (--bin-height)",
+                p.display(),
+                region.bin_height,
+                config.bin_height
+            );
+        }
+        config.region = Some(region);
+    }
     if let Some(seed) = args.seed {
         config.seed = seed;
     }
@@ -147,7 +185,7 @@ fn main() -> anyhow::Result<()> {
         .robust
         .as_ref()
         .map_or(PAPER_JITTER, |r| r.release_jitter);
-    let mut planner = Planner::new(model, ForwardModelConfig::default(), source, config)?;
+    let mut planner = Planner::new(model, forward, source, config)?;
     if let Some(p) = &args.correction {
         planner.set_correction(Some(Correction::load(p)?));
     }

@@ -6,6 +6,7 @@ mod ballistic;
 mod diagnosis;
 mod effects;
 mod fann_reference;
+mod first_throw;
 mod fk_reference;
 mod kinematics_props;
 mod planner;

@@ -67,3 +67,58 @@ fn panda_matches_its_published_dh_parameters() {
         (-0.0175, 3.7525, 2.61, 12.0)
     );
 }
+
+/// Standard DH: `Rz(θ) Tz(d) Tx(a) Rx(α)` per row, the product from the base.
+fn standard_dh(rows: &[[f64; 3]], q: &[f64]) -> nalgebra::Isometry3<f64> {
+    use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+    rows.iter()
+        .zip(q)
+        .fold(Isometry3::identity(), |t, (&[d, a, alpha], &theta)| {
+            t * Isometry3::from_parts(
+                Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), theta),
+            ) * Isometry3::translation(a, 0.0, d)
+                * Isometry3::from_parts(
+                    Translation3::identity(),
+                    UnitQuaternion::from_axis_angle(&Vector3::x_axis(), alpha),
+                )
+        })
+}
+
+#[test]
+fn ur5_matches_its_published_dh_parameters() {
+    use std::f64::consts::FRAC_PI_2;
+    let model = Model::from_urdf_file(repo("robots/ur5.urdf"), "base", "tool0").unwrap();
+    assert_eq!(model.dof(), 6);
+    // Universal Robots' published standard DH table (d, a, α) of the UR5.
+    let rows = [
+        [0.089159, 0.0, FRAC_PI_2],
+        [0.0, -0.425, 0.0],
+        [0.0, -0.39225, 0.0],
+        [0.10915, 0.0, FRAC_PI_2],
+        [0.09465, 0.0, -FRAC_PI_2],
+        [0.0823, 0.0, 0.0],
+    ];
+    for q in [
+        [0.0; 6],
+        [0.3, -1.2, 1.4, -0.5, 1.1, 2.0],
+        [-2.5, 0.7, -2.2, 3.0, -1.6, -4.0],
+    ] {
+        let p = model.forward_once(&q).unwrap();
+        let dh = standard_dh(&rows, &q);
+        assert_relative_eq!(p.translation, dh.translation.vector, epsilon = 1e-12);
+        assert_relative_eq!(
+            p.rotation,
+            dh.rotation.to_rotation_matrix().into_inner(),
+            epsilon = 1e-12
+        );
+    }
+    for j in model.joints() {
+        let l = j.limits();
+        assert_eq!(
+            (l.lower, l.upper),
+            (-std::f64::consts::TAU, std::f64::consts::TAU)
+        );
+        assert_eq!(l.velocity, std::f64::consts::PI);
+    }
+}

@@ -207,9 +207,12 @@ pub enum Error {
         /// Which value (`origin xyz`, `axis`).
         field: &'static str,
     },
-    /// A tool frame whose rotation is not a proper rotation (orthonormal, determinant +1).
-    #[error("tool frame rotation is not orthonormal with determinant +1 (deviation {deviation:e})")]
-    NonOrthonormalTool {
+    /// A tool frame or base placement whose rotation is not a proper rotation (orthonormal,
+    /// determinant +1).
+    #[error("{what} rotation is not orthonormal with determinant +1 (deviation {deviation:e})")]
+    NotARotation {
+        /// `"tool frame"` or `"base placement"`.
+        what: &'static str,
         /// Largest entry of `|RᵀR − I|`, or `|det R − 1|`.
         deviation: f64,
     },

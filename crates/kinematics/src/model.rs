@@ -160,7 +160,7 @@ impl ChainLink {
 ///
 /// Fixed joints are folded into the following moving joint's origin (or into the tip offset), so
 /// the kernel does one rigid-transform product and one rotation per moving joint. Poses are in the
-/// base link's frame.
+/// world frame: the base link's frame unless the robot is mounted elsewhere ([`Model::with_base`]).
 #[derive(Clone, Debug)]
 pub struct Model {
     robot: String,
@@ -174,6 +174,10 @@ pub struct Model {
     tip_from_tool: Pose,
     /// `last_from_tip * tip_from_tool`.
     last_from_tool: Pose,
+    /// From the base link to the world frame (identity unless set by [`Model::with_base`]).
+    world_from_base: Pose,
+    /// `world_from_base` as the kernel's starting frame.
+    start: Frame,
     /// One kernel step per moving joint.
     pub(crate) steps: Vec<Step>,
 }
@@ -198,6 +202,8 @@ impl Model {
             last_from_tip,
             tip_from_tool: Pose::IDENTITY,
             last_from_tool: last_from_tip,
+            world_from_base: Pose::IDENTITY,
+            start: Frame::IDENTITY,
         };
         model.check_reach()?;
         Ok(model)
@@ -245,24 +251,35 @@ impl Model {
     /// coordinates to tip-link coordinates (e.g. the ball's centre and the hand's aperture axis).
     /// Every evaluation then reports the tool frame as the "tip". Replaces any earlier tool.
     pub fn with_tool(mut self, tip_from_tool: Pose) -> Result<Model, Error> {
-        if !tip_from_tool.is_finite() {
-            return Err(Error::NonFinite {
-                element: "tool frame".into(),
-                field: "pose",
-            });
-        }
-        let r = tip_from_tool.rotation;
-        let deviation = ((r.transpose() * r) - Matrix3::identity())
-            .abs()
-            .max()
-            .max((r.determinant() - 1.0).abs());
-        if deviation > 1e-9 {
-            return Err(Error::NonOrthonormalTool { deviation });
-        }
+        check_rigid(&tip_from_tool, "tool frame")?;
         self.tip_from_tool = tip_from_tool;
         self.last_from_tool = self.last_from_tip.compose(&tip_from_tool);
         self.check_reach()?;
         Ok(self)
+    }
+
+    /// The same chain mounted at `world_from_base`: the base link's pose in the world frame (e.g.
+    /// an arm on a table, `Pose::from_xyz_rpy([0.0, 0.0, 0.8], [0.0; 3])`). Every evaluation then
+    /// reports poses, axes, Jacobians and velocities in the world frame, in which the ballistic
+    /// model's gravity points along −z. Replaces any earlier base placement.
+    pub fn with_base(mut self, world_from_base: Pose) -> Result<Model, Error> {
+        check_rigid(&world_from_base, "base placement")?;
+        if world_from_base.translation.norm() > MAX_REACH {
+            return Err(Error::ChainTooLong {
+                base: self.base.clone(),
+                tip: self.tip.clone(),
+                reach: world_from_base.translation.norm(),
+                limit: MAX_REACH,
+            });
+        }
+        self.world_from_base = world_from_base;
+        self.start = Frame::IDENTITY.compose(&world_from_base);
+        Ok(self)
+    }
+
+    /// The base link's pose in the world frame (identity unless set by [`Self::with_base`]).
+    pub fn base_placement(&self) -> &Pose {
+        &self.world_from_base
     }
 
     /// The tool frame in the tip link's frame (identity unless set by [`Self::with_tool`]).
@@ -352,7 +369,7 @@ impl Model {
                 *sc = crate::sincos::sin_cos(angle_sign * qi);
             }
         }
-        let mut cur = Frame::IDENTITY;
+        let mut cur = self.start;
         for (i, step) in self.steps.iter().enumerate() {
             let (origin, axis) = cur.step(step, q[i], data.sin_cos[i]);
             if JAC {
@@ -384,6 +401,25 @@ impl Model {
             }
         }
     }
+}
+
+/// Refuses a pose that is not finite or whose rotation is not a rotation.
+fn check_rigid(pose: &Pose, what: &'static str) -> Result<(), Error> {
+    if !pose.is_finite() {
+        return Err(Error::NonFinite {
+            element: what.into(),
+            field: "pose",
+        });
+    }
+    let r = pose.rotation;
+    let deviation = ((r.transpose() * r) - Matrix3::identity())
+        .abs()
+        .max()
+        .max((r.determinant() - 1.0).abs());
+    if deviation > 1e-9 {
+        return Err(Error::NotARotation { what, deviation });
+    }
+    Ok(())
 }
 
 /// Scratch space for evaluating one [`Model`]; create with [`Model::make_data`], one per thread.
@@ -590,7 +626,7 @@ pub fn link_poses<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'
     model.run::<false, true>(data, q);
     for (k, l) in model.links.iter().enumerate() {
         data.link_poses[k] = match l.body {
-            None => l.body_from_link,
+            None => model.world_from_base.compose(&l.body_from_link),
             Some(b) => data.bodies[b].compose(&l.body_from_link),
         };
     }

@@ -390,6 +390,91 @@ fn point_acceleration_of_a_spinning_arm_is_centripetal_plus_tangential() {
     ));
 }
 
+proptest! {
+    /// A mounted chain is the plain chain seen from the world: every pose is `world_from_base`
+    /// times the plain one, every velocity and acceleration the plain one rotated.
+    #[test]
+    fn a_mounted_chain_is_the_plain_chain_moved_rigidly(
+        q in mixed_q(),
+        qd in prop::collection::vec(-3.0..3.0f64, 5),
+        qdd in prop::collection::vec(-10.0..10.0f64, 5),
+        xyz in prop::array::uniform3(-2.0..2.0f64),
+        rpy in prop::array::uniform3(-3.0..3.0f64),
+    ) {
+        let mount = Pose::from_xyz_rpy(xyz, rpy);
+        let plain = mixed();
+        let mounted = mixed().with_base(mount).unwrap();
+        prop_assert_eq!(mounted.base_placement(), &mount);
+        let point = Point3::new(0.02, -0.01, 0.05);
+        let (mut d1, mut d2) = (plain.make_data(), mounted.make_data());
+        let (p1, j1) = forward_with_jacobian(&plain, &mut d1, &q).unwrap();
+        let (p1, j1) = (*p1, j1.clone());
+        let (p2, j2) = forward_with_jacobian(&mounted, &mut d2, &q).unwrap();
+        let expected = mount * p1;
+        prop_assert!((p2.translation - expected.translation).norm() < 1e-12);
+        prop_assert!((p2.rotation - expected.rotation).abs().max() < 1e-12);
+        for c in 0..5 {
+            let (lin, ang) = (j1.fixed_view::<3, 1>(0, c), j1.fixed_view::<3, 1>(3, c));
+            prop_assert!((j2.fixed_view::<3, 1>(0, c) - mount.rotation * lin).norm() < 1e-12);
+            prop_assert!((j2.fixed_view::<3, 1>(3, c) - mount.rotation * ang).norm() < 1e-12);
+        }
+        let a1 = point_acceleration(&plain, &mut d1, &q, &qd, &qdd, &point).unwrap();
+        let a2 = point_acceleration(&mounted, &mut d2, &q, &qd, &qdd, &point).unwrap();
+        let r = mount.rotation;
+        prop_assert!((a2.velocity.position - mount.transform_point(&a1.velocity.position)).norm() < 1e-12);
+        prop_assert!((a2.velocity.linear - r * a1.velocity.linear).norm() < 1e-11);
+        prop_assert!((a2.velocity.angular - r * a1.velocity.angular).norm() < 1e-11);
+        prop_assert!((a2.linear - r * a1.linear).norm() < 1e-10);
+        prop_assert!((a2.angular - r * a1.angular).norm() < 1e-10);
+        let v2 = point_velocity(&mounted, &mut d2, &q, &qd, &point).unwrap();
+        prop_assert!((v2.linear - r * a1.velocity.linear).norm() < 1e-11);
+        let l1 = link_poses(&plain, &mut d1, &q).unwrap().to_vec();
+        let l2 = link_poses(&mounted, &mut d2, &q).unwrap();
+        for (a, b) in l1.iter().zip(l2) {
+            let e = mount * *a;
+            prop_assert!((b.translation - e.translation).norm() < 1e-12);
+            prop_assert!((b.rotation - e.rotation).abs().max() < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn a_base_placement_must_be_a_finite_rigid_motion() {
+    let mut bad = Pose::IDENTITY;
+    bad.translation.z = f64::INFINITY;
+    assert!(matches!(
+        mixed().with_base(bad),
+        Err(Error::NonFinite { .. })
+    ));
+    let mut skew = Pose::IDENTITY;
+    skew.rotation[(1, 1)] = 0.5;
+    assert!(matches!(
+        mixed().with_base(skew),
+        Err(Error::NotARotation {
+            what: "base placement",
+            ..
+        })
+    ));
+    let far = Pose::from_xyz_rpy([2e6, 0.0, 0.0], [0.0; 3]);
+    assert!(matches!(
+        mixed().with_base(far),
+        Err(Error::ChainTooLong { .. })
+    ));
+    // A tool and a base compose: the order of the two calls does not matter.
+    let (tool, mount) = (
+        Pose::from_xyz_rpy([0.0, 0.05, 0.1], [0.0, 1.0, 0.0]),
+        Pose::from_xyz_rpy([0.3, 0.0, 0.8], [0.0, 0.0, 1.2]),
+    );
+    let q = [0.3, -0.5, 0.2, 2.5, -0.7];
+    let a = mixed().with_tool(tool).unwrap().with_base(mount).unwrap();
+    let b = mixed().with_base(mount).unwrap().with_tool(tool).unwrap();
+    let expected = mount * mixed().forward_once(&q).unwrap() * tool;
+    for m in [a, b] {
+        let p = m.forward_once(&q).unwrap();
+        assert_relative_eq!(p.translation, expected.translation, epsilon = 1e-13);
+    }
+}
+
 #[test]
 fn tool_frame_moves_the_evaluated_point() {
     let tool = Pose::from_xyz_rpy([0.0, 0.05, 0.1], [0.0, 1.0, 0.0]);
@@ -416,13 +501,13 @@ fn tool_frame_moves_the_evaluated_point() {
     skew.rotation[(0, 0)] = 2.0;
     assert!(matches!(
         mixed().with_tool(skew),
-        Err(Error::NonOrthonormalTool { .. })
+        Err(Error::NotARotation { .. })
     ));
     let mut mirror = Pose::IDENTITY;
     mirror.rotation[(2, 2)] = -1.0;
     assert!(matches!(
         mixed().with_tool(mirror),
-        Err(Error::NonOrthonormalTool { .. })
+        Err(Error::NotARotation { .. })
     ));
 }
 

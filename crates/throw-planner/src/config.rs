@@ -4,6 +4,7 @@ use ballistic_fwd::{EncodingConfig, PenaltyWeights};
 use serde::{Deserialize, Serialize};
 
 use crate::error::PlanError;
+use crate::region::Region;
 
 /// The highest control rate a plan is sampled at \[Hz\]: 1 MHz, far above any robot's.
 pub const MAX_CONTROL_RATE_HZ: f64 = 1e6;
@@ -133,11 +134,17 @@ impl Default for RobustConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlannerConfig {
-    /// Height of the bin's rim above the floor \[m\]: the forward model predicts where the ball
-    /// crosses it. Overrides the forward model's own setting. Default: 0.34 (§7).
+    /// Height of the bin's rim in the world frame \[m\]: the forward model predicts where the ball
+    /// comes down through it. Any finite height: below the robot's base too, when the robot is
+    /// mounted on a table (`kinematics::Model::with_base`) and the bin stands on the floor.
+    /// Overrides the forward model's own setting. Default: 0.34 (§7).
     pub bin_height: f64,
-    /// Where targets may be.
+    /// Where targets may be, as a box; see [`Self::region`].
     pub range: OperatingRange,
+    /// Where targets may be, as the robot's reachable region (`first_throw` computes it): when
+    /// set it replaces [`Self::range`] and a target outside it fails at once with the nearest
+    /// reachable point. Default: none.
+    pub region: Option<Region>,
     /// Penalty weights `α` of Eq. 10.
     pub penalty: PenaltyWeights,
     /// Valid ranges of the throw parameters.
@@ -166,6 +173,7 @@ impl Default for PlannerConfig {
         PlannerConfig {
             bin_height: 0.34,
             range: OperatingRange::default(),
+            region: None,
             penalty: PenaltyWeights::default(),
             encoding: EncodingConfig::default(),
             search: SearchConfig::default(),
@@ -204,10 +212,10 @@ impl PlannerConfig {
 
     /// Checks every setting and that they agree with one another.
     pub fn validate(&self) -> Result<(), PlanError> {
-        if !self.bin_height.is_finite() || self.bin_height < 0.0 {
+        if !self.bin_height.is_finite() {
             return Err(invalid(
                 "bin_height",
-                format!("{} must be finite and ≥ 0", self.bin_height),
+                format!("{} must be finite", self.bin_height),
             ));
         }
         for (what, [lo, hi]) in [("range.x", self.range.x), ("range.y", self.range.y)] {
@@ -226,6 +234,9 @@ impl PlannerConfig {
                     self.range.x[0]
                 ),
             ));
+        }
+        if let Some(r) = &self.region {
+            r.validate().map_err(|reason| invalid("region", reason))?;
         }
         let w = &self.penalty;
         for (what, v) in [

@@ -59,6 +59,37 @@ pub enum PlanError {
         /// centimetre off is still inside a bin).
         closest_plan: Option<Box<ThrowPlan>>,
     },
+    /// The target lies outside the robot's reachable region ([`crate::Region`], set as
+    /// [`crate::PlannerConfig::region`]): refused before any search.
+    #[error(
+        "target ({x:.3}, {y:.3}) m is outside the robot's reachable region; the nearest reachable point is ({:.3}, {:.3}) m", nearest[0], nearest[1]
+    )]
+    OutsideRegion {
+        /// Forward coordinate \[m\].
+        x: f64,
+        /// Lateral coordinate \[m\].
+        y: f64,
+        /// The nearest point of the region \[m\].
+        nearest: [f64; 2],
+    },
+    /// The robot cannot throw: the farthest landing the search for a first throw found
+    /// ([`crate::first_throw`]) carries the ball less than the required distance.
+    #[error(
+        "this robot cannot throw: its best throw lands {best_distance:.3} m from {origin:?}, carrying the ball {carry:.3} m beyond its release point (at least {min_carry} m needed){}",
+        hint
+    )]
+    CannotThrow {
+        /// The farthest landing from the region's origin \[m\].
+        best_distance: f64,
+        /// That throw's horizontal carry from release to landing \[m\].
+        carry: f64,
+        /// The carry asked for \[m\].
+        min_carry: f64,
+        /// Where the distance is measured from \[m\].
+        origin: [f64; 2],
+        /// What limits it, as a sentence (may be empty).
+        hint: String,
+    },
     /// A planner setting is out of range or contradicts another.
     #[error("invalid planner setting {what}: {reason}")]
     InvalidConfig {
@@ -70,6 +101,9 @@ pub enum PlanError {
     /// The forward model, the encoding or a configuration refused an input.
     #[error(transparent)]
     Model(#[from] ballistic_fwd::Error),
+    /// The robot chain refused an input.
+    #[error(transparent)]
+    Kinematics(#[from] kinematics::Error),
     /// The optimiser refused its set-up.
     #[error(transparent)]
     Optimiser(#[from] cmaes::Error),
@@ -132,6 +166,12 @@ pub enum DataError {
         version: u32,
         /// The version supported.
         supported: u32,
+    },
+    /// A region file whose polygon is not a valid region (`Region::validate`).
+    #[error("invalid region: {reason}")]
+    InvalidRegion {
+        /// What is wrong.
+        reason: String,
     },
     /// An encoder trace whose shape or values are wrong.
     #[error("invalid encoder trace: {reason}")]

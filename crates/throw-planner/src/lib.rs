@@ -15,6 +15,9 @@
 //!   (`docs/throw-log.md`); [`Correction::train`] fits the paper's 2-5-2 tanh network by RPROP on
 //!   them (`rprop_mlp`) and reports training and leave-one-out RMS in metres; a planner
 //!   [`with_correction`](Planner::with_correction) solves `n(g(c)) = d`.
+//! - **A first throw (beyond the paper).** [`first_throw`] finds a new robot's source throw
+//!   from its chain's limits alone, and the [`Region`] of the floor it can reach, which
+//!   [`PlannerConfig::region`] makes the operating range.
 //! - **Templates (§6).** A [`TemplateLibrary`] of earlier throws, searched by landing point,
 //!   persisted as JSON and grown from logs.
 //!
@@ -43,9 +46,11 @@ mod config;
 mod correction;
 mod error;
 mod files;
+mod first_throw;
 mod log;
 mod plan;
 mod planner;
+mod region;
 mod residual;
 mod templates;
 
@@ -56,9 +61,11 @@ pub use correction::{
     CORRECTION_VERSION, Correction, CorrectionConfig, CorrectionReport, EarlyStopping,
 };
 pub use error::{DataError, PlanError};
+pub use first_throw::{FirstThrow, FirstThrowConfig, Reach, first_throw};
 pub use log::{EncoderTrace, LOG_VERSION, LogEntry, ReleaseObservation, ThrowLog};
 pub use plan::{Feasibility, JointMargins, OPEN_HAND, Start, ThrowPlan};
 pub use planner::{Planner, Score, Scratch};
+pub use region::{MAX_REGION_EXTENT, REGION_VERSION, Region};
 pub use residual::{
     FEATURE_NAMES, FEATURES, RESIDUAL_VERSION, ResidualCandidate, ResidualConfig,
     ResidualCorrection, ResidualForm, ResidualReport, features,

@@ -250,11 +250,22 @@ impl Planner {
         &self.templates
     }
 
-    /// Checks a target: finite, in front of the robot, inside the operating range.
+    /// Checks a target: finite, and inside the reachable region when one is set, else in front
+    /// of the robot and inside the operating range.
     pub fn check_target(&self, target: [f64; 2]) -> Result<(), PlanError> {
         let [x, y] = target;
         if !(x.is_finite() && y.is_finite()) {
             return Err(PlanError::NonFiniteTarget { x, y });
+        }
+        if let Some(region) = &self.config.region {
+            if region.contains(target) {
+                return Ok(());
+            }
+            return Err(PlanError::OutsideRegion {
+                x,
+                y,
+                nearest: region.nearest(target),
+            });
         }
         if x <= 0.0 {
             return Err(PlanError::BehindRobot { x, y });

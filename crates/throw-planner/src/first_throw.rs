@@ -1,0 +1,777 @@
+//! A robot's first throw (beyond the paper, which starts from a hand-made source configuration,
+//! §7.3): a source throw found from the chain's limits alone, and the region of the floor the
+//! robot can reach from it.
+//!
+//! 1. **Roles.** At the rest posture (every joint in the middle of its limits) the first revolute
+//!    joint whose axis is within 25° of vertical aims (it turns the whole throw about the
+//!    vertical); every other joint may move.
+//! 2. **Farthest throw.** CMA-ES (IPOP restarts) searches a reduced family of throws — each
+//!    moving joint follows an S-shaped degree-5 curve from a start to an end position in its own
+//!    duration (`t₁…t₄ = 0.2…0.8`, `p₂ = start`, `p₃ = end`) — for the landing farthest along
+//!    +x of the world, within the velocity limits scaled by [`FirstThrowConfig::velocity_scale`],
+//!    with the release elevation within [`FirstThrowConfig::elevation`]. If the ball cannot be
+//!    carried [`FirstThrowConfig::min_carry`] beyond its release point, the robot cannot throw
+//!    ([`PlanError::CannotThrow`], with the best distance).
+//! 3. **Nearest throw** along the same ray, then the **source**: a throw planned by the
+//!    [`Planner`] to the point [`FirstThrowConfig::nominal`] of the way from the nearest to the
+//!    farthest landing. Joints that barely move are fixed.
+//! 4. **Region.** The same two searches along [`FirstThrowConfig::rays`] directions within
+//!    ±[`FirstThrowConfig::max_azimuth`] of +x give each ray's nearest and farthest landing; the
+//!    region is the polygon through them, shrunk by [`FirstThrowConfig::margin`] of each ray's
+//!    span at both ends, so that plans inside it do not sit at a limit.
+
+use ballistic_fwd::{
+    ActiveCurve, Encoding, EncodingConfig, ForwardData, ForwardModel, ForwardModelConfig,
+    JointConfig, JointRole, PenaltyWeights, ThrowConfiguration,
+};
+use cmaes::{BoundHandling, Bounds, CmaesConfig, Restarts, StopConfig};
+use kinematics::{JointKind, Model};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::config::{OperatingRange, PlannerConfig};
+use crate::error::PlanError;
+use crate::planner::Planner;
+use crate::region::Region;
+
+/// A candidate whose throw cannot be followed to the bin's plane costs this much (plus its
+/// penalty, which leads back to valid throws).
+const FAILED: f64 = 1e3;
+/// Weight of the sideways miss from a ray in the reach objective (per metre).
+const WEIGHT: f64 = 10.0;
+/// Weight of the Eq. 10 penalty and of a release outside its bounds in the reach objective:
+/// above what a metre of reach gains from exceeding a bound by a unit, so that the best throw
+/// keeps to the bounds.
+const BOUND_WEIGHT: f64 = 100.0;
+/// How far a reach search's best throw may stray over a bound (units of the penalty: 10⁻³
+/// rad/s is far inside the velocity margin; the source is re-planned exactly).
+const SLACK: f64 = 1e-3;
+/// A joint whose start and end differ by less than this is fixed in the source \[rad or m\].
+const STILL: f64 = 0.02;
+/// The half-width searched for a joint without position limits \[rad or m\].
+const UNBOUNDED_HALF_RANGE: f64 = std::f64::consts::PI;
+/// The reduced curves' inner control times.
+const INNER_TIMES: [f64; 4] = [0.2, 0.4, 0.6, 0.8];
+
+/// Settings of [`first_throw`]; all serde with defaults.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FirstThrowConfig {
+    /// Height of the bin's rim in the world frame \[m\]. Default: 0.34 (the paper's bin, §7).
+    pub bin_height: f64,
+    /// Fraction of each joint's velocity limit the searched throws may use, in `(0, 1]`: the
+    /// margin a real controller needs. Default: 0.9.
+    pub velocity_scale: f64,
+    /// Bounds on the release velocity's elevation above the horizontal \[rad\]. Default:
+    /// `[0, 1.2]` (0° to 69°: no throw downwards).
+    pub elevation: [f64; 2],
+    /// The shortest horizontal flight from release to landing, along the throw's direction,
+    /// that counts as a throw \[m\]: a robot whose farthest throw carries the ball less than
+    /// this cannot throw, and the region's nearest landings are this far ahead of the release.
+    /// Default: 0.3.
+    pub min_carry: f64,
+    /// Half-width of the region's fan of directions about +x \[rad\], in `(0, π/2]`. Default:
+    /// 1.2 (±69°).
+    pub max_azimuth: f64,
+    /// Directions of the region's fan (odd numbers include +x itself), in `[2, 64]`. Default: 9.
+    pub rays: usize,
+    /// Where the source lands between the nearest (0) and the farthest (1) landing along +x.
+    /// Default: 0.5.
+    pub nominal: f64,
+    /// Fraction of each ray's span the region keeps clear at both ends, in `[0, 0.4]`.
+    /// Default: 0.1.
+    pub margin: f64,
+    /// Evaluation budget of the search for the farthest throw; each ray gets a quarter of it.
+    /// Default: 40 000.
+    pub max_evaluations: u64,
+    /// Seed of every random choice.
+    pub seed: u64,
+}
+
+impl Default for FirstThrowConfig {
+    fn default() -> Self {
+        FirstThrowConfig {
+            bin_height: 0.34,
+            velocity_scale: 0.9,
+            elevation: [0.0, 1.2],
+            min_carry: 0.3,
+            max_azimuth: 1.2,
+            rays: 9,
+            nominal: 0.5,
+            margin: 0.1,
+            max_evaluations: 40_000,
+            seed: 0,
+        }
+    }
+}
+
+fn invalid(what: &'static str, reason: String) -> PlanError {
+    PlanError::InvalidConfig { what, reason }
+}
+
+impl FirstThrowConfig {
+    /// Checks every setting.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if !self.bin_height.is_finite() {
+            return Err(invalid(
+                "bin_height",
+                format!("{} must be finite", self.bin_height),
+            ));
+        }
+        if !(self.velocity_scale > 0.0 && self.velocity_scale <= 1.0) {
+            return Err(invalid(
+                "velocity_scale",
+                format!("{} must be in (0, 1]", self.velocity_scale),
+            ));
+        }
+        let [lo, hi] = self.elevation;
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        if !(lo.is_finite() && hi.is_finite() && -half_pi <= lo && lo < hi && hi <= half_pi) {
+            return Err(invalid(
+                "elevation",
+                format!("[{lo}, {hi}] must satisfy −π/2 ≤ min < max ≤ π/2"),
+            ));
+        }
+        if !(self.min_carry.is_finite() && self.min_carry >= 0.0) {
+            return Err(invalid(
+                "min_carry",
+                format!("{} must be ≥ 0", self.min_carry),
+            ));
+        }
+        if !(self.max_azimuth > 0.0 && self.max_azimuth <= half_pi) {
+            return Err(invalid(
+                "max_azimuth",
+                format!("{} must be in (0, π/2]", self.max_azimuth),
+            ));
+        }
+        if !(2..=64).contains(&self.rays) {
+            return Err(invalid("rays", format!("{} must be in [2, 64]", self.rays)));
+        }
+        if !(0.0..=1.0).contains(&self.nominal) {
+            return Err(invalid(
+                "nominal",
+                format!("{} must be in [0, 1]", self.nominal),
+            ));
+        }
+        if !(0.0..=0.4).contains(&self.margin) {
+            return Err(invalid(
+                "margin",
+                format!("{} must be in [0, 0.4]", self.margin),
+            ));
+        }
+        if !(1000..=100_000_000).contains(&self.max_evaluations) {
+            return Err(invalid(
+                "max_evaluations",
+                format!("{} must be in [1000, 10^8]", self.max_evaluations),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One ray's reach.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Reach {
+    /// Direction from the region's origin, about +x, counter-clockwise \[rad\].
+    pub azimuth: f64,
+    /// Distance of the nearest landing along it \[m\].
+    pub nearest: f64,
+    /// Distance of the farthest landing along it \[m\].
+    pub farthest: f64,
+}
+
+/// What [`first_throw`] found.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FirstThrow {
+    /// The source throw configuration: a throw that lands `landing`, within the velocity margin.
+    pub source: ThrowConfiguration,
+    /// Where the source lands \[m\].
+    pub landing: [f64; 2],
+    /// The farthest landing from the region's origin found along +x \[m\].
+    pub best_distance: f64,
+    /// The reachable region (shrunk by the margin).
+    pub region: Region,
+    /// Each ray's reach, from −`max_azimuth` to +`max_azimuth` (rays that found no throw are
+    /// left out).
+    pub reach: Vec<Reach>,
+    /// The aiming joint, if the chain has one.
+    pub aiming_joint: Option<String>,
+    /// Forward-model evaluations spent.
+    pub evaluations: u64,
+}
+
+/// Where each entry of the encoding's vector comes from in the reduced search vector.
+#[derive(Clone, Copy, Debug)]
+enum Source {
+    Reduced(usize),
+    Constant(f64),
+}
+
+/// The reduced family of throws: per moving joint a start, an end and a duration, plus the aim.
+struct Family {
+    forward: ForwardModel,
+    encoding: Encoding,
+    weights: PenaltyWeights,
+    /// Encoding index ← reduced index or constant.
+    map: Vec<Source>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    /// Reduced index of the aim angle, and the sign of the aiming axis along +z.
+    aim: Option<(usize, f64)>,
+    origin: [f64; 2],
+    elevation: [f64; 2],
+    min_carry: f64,
+}
+
+/// How hard one reach search tries: its step size (a fraction of each range), evaluation
+/// budget, IPOP restarts and seed.
+#[derive(Clone, Copy, Debug)]
+struct Effort {
+    sigma: f64,
+    budget: u64,
+    restarts: u32,
+    seed: u64,
+}
+
+/// What one reach search minimises.
+#[derive(Clone, Copy, Debug)]
+enum Goal {
+    Farthest,
+    Nearest,
+}
+
+impl Family {
+    fn expand(&self, z: &[f64], x: &mut [f64]) {
+        for (xi, s) in x.iter_mut().zip(&self.map) {
+            *xi = match *s {
+                Source::Reduced(k) => z[k],
+                Source::Constant(v) => v,
+            };
+        }
+    }
+
+    /// The reach objective of `z` along the unit direction `u`, and the landing.
+    fn score(
+        &self,
+        data: &mut ForwardData,
+        x: &mut [f64],
+        z: &[f64],
+        u: [f64; 2],
+        goal: Goal,
+    ) -> (f64, Option<Landing>) {
+        self.expand(z, x);
+        let penalty = self.encoding.penalty(x, &self.weights).unwrap_or(FAILED);
+        let Ok(p) = self.forward.predict_encoded(data, &self.encoding, x) else {
+            return (FAILED + penalty, None);
+        };
+        let r = &p.release;
+        let [vx, vy, vz] = r.velocity;
+        let elevation = vz.atan2(vx.hypot(vy));
+        let [lo, hi] = self.elevation;
+        let off_elevation = (lo - elevation).max(0.0) + (elevation - hi).max(0.0);
+        // The flight's horizontal progress along the ray.
+        let carry = (p.landing[0] - r.position[0]) * u[0] + (p.landing[1] - r.position[1]) * u[1];
+        let rel = [p.landing[0] - self.origin[0], p.landing[1] - self.origin[1]];
+        let along = rel[0] * u[0] + rel[1] * u[1];
+        let sideways = (-rel[0] * u[1] + rel[1] * u[0]).abs();
+        // Every throw carries the ball forward; the nearest also lands that far ahead.
+        let short = match goal {
+            Goal::Farthest => (self.min_carry - carry).max(0.0),
+            Goal::Nearest => (self.min_carry - carry)
+                .max(self.min_carry - along)
+                .max(0.0),
+        };
+        let sign = match goal {
+            Goal::Farthest => -1.0,
+            Goal::Nearest => 1.0,
+        };
+        let f = sign * along + WEIGHT * sideways + BOUND_WEIGHT * (penalty + off_elevation + short);
+        // An optimum of an exact penalty sits on the boundary, within rounding of it.
+        let clean = penalty + off_elevation + short <= SLACK;
+        let landing = Landing {
+            along,
+            sideways,
+            carry,
+            clean,
+        };
+        (f, Some(landing))
+    }
+
+    /// The best `goal` throw along `u` from `z0`.
+    fn search(
+        &self,
+        z0: &[f64],
+        (u, goal): ([f64; 2], Goal),
+        effort: Effort,
+    ) -> Result<(Vec<f64>, Option<Landing>, u64), PlanError> {
+        let Effort {
+            sigma,
+            budget,
+            restarts,
+            seed,
+        } = effort;
+        let scale: Vec<f64> = self
+            .lower
+            .iter()
+            .zip(&self.upper)
+            .map(|(lo, hi)| hi - lo)
+            .collect();
+        let config = CmaesConfig {
+            sigma_scaling: Some(scale),
+            bounds: Some(Bounds {
+                lower: self.lower.clone(),
+                upper: self.upper.clone(),
+            }),
+            bound_handling: BoundHandling::Transform,
+            stop: StopConfig {
+                max_evaluations: Some(budget),
+                ..StopConfig::default()
+            },
+            ..CmaesConfig::default()
+        };
+        let mut data = self.forward.make_data();
+        let mut x = vec![0.0; self.encoding.len()];
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let report = cmaes::minimize_with_restarts(
+            &config,
+            z0,
+            sigma,
+            Restarts::Ipop {
+                max_restarts: restarts,
+                factor: 2.0,
+            },
+            &mut rng,
+            |z| self.score(&mut data, &mut x, z, u, goal).0,
+        )?;
+        let (_, landing) = self.score(&mut data, &mut x, &report.best_x, u, goal);
+        Ok((report.best_x, landing, report.evaluations))
+    }
+
+    /// The throw configuration of `z`; joints that move less than [`STILL`] are fixed.
+    fn configuration(&self, z: &[f64]) -> Result<ThrowConfiguration, PlanError> {
+        let mut x = vec![0.0; self.encoding.len()];
+        self.expand(z, &mut x);
+        let c = self.encoding.decode(&x)?;
+        let joints = c
+            .joints()
+            .iter()
+            .map(|j| match j.role {
+                JointRole::Active(a) if (a.end - a.start).abs() < STILL => JointConfig {
+                    name: j.name.clone(),
+                    role: JointRole::Fixed(0.5 * (a.start + a.end)),
+                },
+                _ => j.clone(),
+            })
+            .collect();
+        Ok(ThrowConfiguration::new(joints)?.with_release(*c.release()))
+    }
+}
+
+/// A throw's landing as the reach search sees it.
+#[derive(Clone, Copy, Debug)]
+struct Landing {
+    along: f64,
+    sideways: f64,
+    carry: f64,
+    /// Within the velocity margin, the elevation bounds and the shortest carry.
+    clean: bool,
+}
+
+/// Finds a source throw for `model` (tool frame at the ball's centre; mounted with
+/// `Model::with_base` if its base is not on the floor) and the forward-model settings
+/// `forward` (its aperture axis and release rule; its bin height is replaced by
+/// `config.bin_height`), and the region of the floor it can reach (module docs).
+///
+/// Errors: [`PlanError::CannotThrow`] when the farthest throw found carries the ball less than
+/// [`FirstThrowConfig::min_carry`] (a slow arm can only drop it), with the best distance; a
+/// setting out of range; a chain with no joint that can move.
+pub fn first_throw(
+    model: &Model,
+    forward: &ForwardModelConfig,
+    config: &FirstThrowConfig,
+) -> Result<FirstThrow, PlanError> {
+    config.validate()?;
+    let forward_config = ForwardModelConfig {
+        bin_height: config.bin_height,
+        ..forward.clone()
+    };
+    let family = family(model, &forward_config, config)?;
+    let z0 = initial_throw(model, &family)?;
+    let ahead = [1.0, 0.0];
+    let budget = config.max_evaluations;
+    let (far_z, far, mut evaluations) = family.search(
+        &z0,
+        (ahead, Goal::Farthest),
+        Effort {
+            sigma: 0.2,
+            budget,
+            restarts: 4,
+            seed: config.seed,
+        },
+    )?;
+    let best_distance = far.map_or(0.0, |l| l.along);
+    match far {
+        Some(l) if l.clean && l.sideways < 0.01 => {}
+        _ => {
+            return Err(PlanError::CannotThrow {
+                best_distance,
+                carry: far.map_or(0.0, |l| l.carry),
+                min_carry: config.min_carry,
+                origin: family.origin,
+                hint: cannot_throw_hint(model, config),
+            });
+        }
+    }
+    let ray_budget = (budget / 4).max(1000);
+    let (near_z, near, e) = family.search(
+        &far_z,
+        (ahead, Goal::Nearest),
+        Effort {
+            sigma: 0.1,
+            budget: ray_budget,
+            restarts: 2,
+            seed: config.seed + 1,
+        },
+    )?;
+    evaluations += e;
+    let nearest = near.filter(|l| l.clean).map_or(best_distance, |l| l.along);
+
+    // The source: planned to the nominal point, with the planner's own search.
+    let rough = family.configuration(&far_z)?;
+    let d = nearest + config.nominal * (best_distance - nearest);
+    let target = [family.origin[0] + d, family.origin[1]];
+    let planner_config = PlannerConfig {
+        bin_height: config.bin_height,
+        range: OperatingRange {
+            x: [f64::MIN_POSITIVE.max(target[0] - 1.0), target[0] + 1.0],
+            y: [-1.0, 1.0],
+        },
+        encoding: EncodingConfig {
+            velocity_scale: config.velocity_scale,
+            ..EncodingConfig::default()
+        },
+        seed: config.seed,
+        ..PlannerConfig::default()
+    };
+    let planner = Planner::new(model.clone(), forward_config, rough, planner_config)?;
+    let plan = planner.plan(target)?;
+    evaluations += plan.evaluations;
+
+    // The region: each ray's nearest and farthest throw, from those along +x turned towards it.
+    let turned = |z: &[f64], azimuth: f64| {
+        let mut z = z.to_vec();
+        if let Some((i, sign)) = family.aim {
+            z[i] = (z[i] + sign * azimuth).clamp(family.lower[i], family.upper[i]);
+        }
+        z
+    };
+    // Outwards from the ray nearest +x, each ray starting from its neighbour's throws (the
+    // reach changes smoothly with the direction).
+    let azimuths: Vec<f64> = (0..config.rays)
+        .map(|k| {
+            -config.max_azimuth + 2.0 * config.max_azimuth * k as f64 / (config.rays - 1) as f64
+        })
+        .collect();
+    let centre = (0..config.rays)
+        .min_by(|&a, &b| azimuths[a].abs().total_cmp(&azimuths[b].abs()))
+        .unwrap_or(0);
+    let order = (centre..config.rays).chain((0..centre).rev());
+    let ray_effort = |seed| Effort {
+        sigma: 0.05,
+        budget: ray_budget,
+        restarts: 1,
+        seed,
+    };
+    let mut found: Vec<Option<Reach>> = vec![None; config.rays];
+    // The throws the next ray starts from (turned from their azimuth to the ray's).
+    let mut start = (0.0, far_z.clone(), near_z.clone());
+    let mut after_centre = start.clone();
+    for k in order {
+        if k + 1 == centre {
+            // The left side starts again from the centre ray.
+            start = after_centre.clone();
+        }
+        let azimuth = azimuths[k];
+        let u = [azimuth.cos(), azimuth.sin()];
+        let seed = config.seed + 10 + 2 * k as u64;
+        let turn = azimuth - start.0;
+        let (z_far, z_near) = (turned(&start.1, turn), turned(&start.2, turn));
+        let (best_far, far, e1) = family.search(&z_far, (u, Goal::Farthest), ray_effort(seed))?;
+        let (best_near, near, e2) =
+            family.search(&z_near, (u, Goal::Nearest), ray_effort(seed + 1))?;
+        evaluations += e1 + e2;
+        let on_ray = |l: Option<Landing>| l.filter(|l| l.clean && l.sideways < 0.01);
+        if let (Some(f), Some(n)) = (on_ray(far), on_ray(near))
+            && f.along > n.along
+        {
+            found[k] = Some(Reach {
+                azimuth,
+                nearest: n.along,
+                farthest: f.along,
+            });
+            start = (azimuth, best_far, best_near);
+        }
+        if k == centre {
+            after_centre = start.clone();
+        }
+    }
+    let reach: Vec<Reach> = found.into_iter().flatten().collect();
+    let region = region_of(&reach, family.origin, config)?;
+    Ok(FirstThrow {
+        source: plan.configuration,
+        landing: plan.predicted_landing,
+        best_distance,
+        region,
+        reach,
+        aiming_joint: aiming_joint(model).map(|i| model.joints()[i].name().to_string()),
+        evaluations,
+    })
+}
+
+/// The polygon through the rays' shrunk nearest and farthest landings, counter-clockwise.
+fn region_of(
+    reach: &[Reach],
+    origin: [f64; 2],
+    config: &FirstThrowConfig,
+) -> Result<Region, PlanError> {
+    let point = |r: &Reach, d: f64| {
+        [
+            origin[0] + d * r.azimuth.cos(),
+            origin[1] + d * r.azimuth.sin(),
+        ]
+    };
+    let shrink = |r: &Reach| config.margin * (r.farthest - r.nearest);
+    // Outer arc with the azimuth rising (counter-clockwise about the origin), inner arc back.
+    let mut polygon: Vec<[f64; 2]> = reach
+        .iter()
+        .map(|r| point(r, r.farthest - shrink(r)))
+        .collect();
+    polygon.extend(reach.iter().rev().map(|r| point(r, r.nearest + shrink(r))));
+    let region = Region {
+        polygon,
+        bin_height: config.bin_height,
+        origin,
+    };
+    region.validate().map_err(|reason| {
+        invalid(
+            "rays",
+            format!("the reachable directions do not enclose a region ({reason})"),
+        )
+    })?;
+    Ok(region)
+}
+
+/// The first revolute joint whose axis is within 25° of vertical at the rest posture.
+fn aiming_joint(model: &Model) -> Option<usize> {
+    let q = rest_posture(model);
+    let mut data = model.make_data();
+    let (_, jac) = kinematics::forward_with_jacobian(model, &mut data, &q).ok()?;
+    model.joints().iter().enumerate().position(|(i, j)| {
+        j.kind() != JointKind::Prismatic
+            && jac[(5, i)].abs() >= 25f64.to_radians().cos()
+            && j.limits().upper - j.limits().lower >= 0.5
+    })
+}
+
+/// Every joint in the middle of its limits (0 without limits).
+fn rest_posture(model: &Model) -> Vec<f64> {
+    model
+        .joints()
+        .iter()
+        .map(|j| {
+            let l = j.limits();
+            if l.lower.is_finite() && l.upper.is_finite() {
+                0.5 * (l.lower + l.upper)
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// The joint's search range: its limits, or ±π about the rest posture without them.
+fn joint_range(lower: f64, upper: f64, rest: f64) -> [f64; 2] {
+    if lower.is_finite() && upper.is_finite() {
+        [lower, upper]
+    } else {
+        [rest - UNBOUNDED_HALF_RANGE, rest + UNBOUNDED_HALF_RANGE]
+    }
+}
+
+fn family(
+    model: &Model,
+    forward: &ForwardModelConfig,
+    config: &FirstThrowConfig,
+) -> Result<Family, PlanError> {
+    let q = rest_posture(model);
+    let aim = aiming_joint(model);
+    if model.dof() == 0 || (model.dof() == 1 && aim.is_some()) {
+        return Err(invalid(
+            "chain",
+            format!(
+                "{} → {} has no joint that can swing the ball",
+                model.base(),
+                model.tip()
+            ),
+        ));
+    }
+    let encoding_config = EncodingConfig {
+        velocity_scale: config.velocity_scale,
+        shape: false,
+        ..EncodingConfig::default()
+    };
+    let [dmin, dmax] = encoding_config.duration;
+    let template_joints = model
+        .joints()
+        .iter()
+        .enumerate()
+        .map(|(i, j)| JointConfig {
+            name: j.name().to_string(),
+            role: if Some(i) == aim {
+                JointRole::Aiming(q[i])
+            } else {
+                JointRole::Active(s_curve(q[i], q[i], 1.0))
+            },
+        })
+        .collect();
+    let template = ThrowConfiguration::new(template_joints)?;
+    let forward_model = ForwardModel::new(model.clone(), forward.clone())?;
+    let encoding = Encoding::new(model, &template, &encoding_config)?;
+    let (mut map, mut lower, mut upper) = (Vec::new(), Vec::new(), Vec::new());
+    let mut aim_slot = None;
+    let mut push = |lo: f64, hi: f64| {
+        lower.push(lo);
+        upper.push(hi);
+        lower.len() - 1
+    };
+    for (i, j) in model.joints().iter().enumerate() {
+        let l = j.limits();
+        let [lo, hi] = joint_range(l.lower, l.upper, q[i]);
+        if Some(i) == aim {
+            let k = push(lo, hi);
+            map.push(Source::Reduced(k));
+            aim_slot = Some(k);
+            continue;
+        }
+        let (s, e, d) = (push(lo, hi), push(lo, hi), push(dmin, dmax));
+        // start, end, t1, t2, p2, t3, p3, t4, duration (the encoding's order).
+        map.extend([
+            Source::Reduced(s),
+            Source::Reduced(e),
+            Source::Constant(INNER_TIMES[0]),
+            Source::Constant(INNER_TIMES[1]),
+            Source::Reduced(s),
+            Source::Constant(INNER_TIMES[2]),
+            Source::Reduced(e),
+            Source::Constant(INNER_TIMES[3]),
+            Source::Reduced(d),
+        ]);
+    }
+    debug_assert_eq!(map.len(), encoding.len());
+    // The aiming axis: its sign along +z and where it meets the floor.
+    let mut data = model.make_data();
+    let (_, jac) = kinematics::forward_with_jacobian(model, &mut data, &q)?;
+    let (aim, origin) = match (aim, aim_slot) {
+        (Some(i), Some(k)) => {
+            let o = joint_origin(model, &q, i)?;
+            (Some((k, jac[(5, i)].signum())), o)
+        }
+        _ => {
+            let b = model.base_placement().translation;
+            (None, [b.x, b.y])
+        }
+    };
+    Ok(Family {
+        forward: forward_model,
+        encoding,
+        weights: PenaltyWeights::default(),
+        map,
+        lower,
+        upper,
+        aim,
+        origin,
+        elevation: config.elevation,
+        min_carry: config.min_carry,
+    })
+}
+
+/// The world `[x, y]` of joint `i`'s axis (its origin at posture `q`).
+fn joint_origin(model: &Model, q: &[f64], i: usize) -> Result<[f64; 2], PlanError> {
+    // The origin of joint i is where the tip Jacobian's columns pivot: recover it from the
+    // linear column `z × (p − o)` and the tip `p`.
+    let mut data = model.make_data();
+    let (tip, jac) = kinematics::forward_with_jacobian(model, &mut data, q)?;
+    let z = nalgebra::Vector3::new(jac[(3, i)], jac[(4, i)], jac[(5, i)]);
+    let v = nalgebra::Vector3::new(jac[(0, i)], jac[(1, i)], jac[(2, i)]);
+    // With r = p − o and a unit z: z × v = z × (z × r) = z (z·r) − r, so p + z × v is a point
+    // of the axis.
+    let r_perp = -z.cross(&v);
+    let o = tip.translation - r_perp;
+    Ok([o.x, o.y])
+}
+
+/// `start → end` in `duration` by the reduced family's S-curve.
+fn s_curve(start: f64, end: f64, duration: f64) -> ActiveCurve {
+    ActiveCurve {
+        start,
+        end,
+        t1: INNER_TIMES[0],
+        t2: INNER_TIMES[1],
+        p2: start,
+        t3: INNER_TIMES[2],
+        p3: end,
+        t4: INNER_TIMES[3],
+        duration,
+    }
+}
+
+/// A first guess that moves the ball along the aperture axis: each joint swings through a
+/// third of its range (at most 1 rad) in the direction that speeds the ball along the axis, at
+/// about half its velocity limit.
+fn initial_throw(model: &Model, family: &Family) -> Result<Vec<f64>, PlanError> {
+    let q = rest_posture(model);
+    let mut data = model.make_data();
+    let (tip, jac) = kinematics::forward_with_jacobian(model, &mut data, &q)?;
+    let axis = nalgebra::Vector3::from(family.forward.config().aperture_axis).normalize();
+    let a = tip.rotation * axis;
+    let a = [a.x, a.y, a.z];
+    let mut z = vec![0.0; family.lower.len()];
+    let mut k = 0;
+    for (i, j) in model.joints().iter().enumerate() {
+        if family.aim.is_some_and(|(slot, _)| slot == k) {
+            z[k] = q[i];
+            k += 1;
+            continue;
+        }
+        let (lo, hi) = (family.lower[k], family.upper[k]);
+        let along = jac[(0, i)] * a[0] + jac[(1, i)] * a[1] + jac[(2, i)] * a[2];
+        let half = ((hi - lo) / 6.0).min(0.5);
+        let s = if along >= 0.0 { 1.0 } else { -1.0 };
+        let (start, end) = (
+            (q[i] - s * half).clamp(lo, hi),
+            (q[i] + s * half).clamp(lo, hi),
+        );
+        // The S-curve's peak speed is about 2·|end − start| / duration.
+        let v = 0.5 * j.limits().velocity.min(1e3);
+        let [dmin, dmax] = [family.lower[k + 2], family.upper[k + 2]];
+        let duration = (2.0 * (end - start).abs() / v).clamp(dmin, dmax);
+        z[k..k + 3].copy_from_slice(&[start, end, duration]);
+        k += 3;
+    }
+    Ok(z)
+}
+
+/// What limits a robot that cannot throw, in a sentence.
+fn cannot_throw_hint(model: &Model, config: &FirstThrowConfig) -> String {
+    let fastest = model
+        .joints()
+        .iter()
+        .map(|j| j.limits().velocity)
+        .fold(0.0, f64::max);
+    format!(
+        " — its fastest joint moves at {fastest:.2} rad/s (velocity scale {}); a throw needs \
+         a hand speed of a few m/s",
+        config.velocity_scale
+    )
+}

@@ -1,0 +1,194 @@
+//! `first_throw`: finds a robot's first throw from its URDF alone — which joints aim and swing,
+//! a source throw configuration that lands in the middle of its reach, and the region of the
+//! floor it can reach — and writes them for `throw_at`.
+//!
+//! ```text
+//! cargo run --release --example first_throw -- --urdf FILE --base LINK --tip LINK
+//!     [--mount X,Y,Z,ROLL,PITCH,YAW] [--ball X,Y,Z] [--aperture X,Y,Z] [--bin-height H]
+//!     --out DIR [--json] [--seed N] [--velocity-scale S]
+//! ```
+//!
+//! `--mount`: the base link's pose in the world (metres, URDF roll-pitch-yaw in radians), e.g.
+//! `0,0,0.8,0,0,0` for an arm on a 0.8 m table; the world's z is up and the bin's height is in
+//! the world frame. `--ball`: the ball's centre in the tip link's frame (default its origin);
+//! `--aperture`: the direction the opening hand lets the ball go, in the tip link's frame
+//! (default +z, the ROS `tool0` approach axis). Without `--urdf`: the shipped robot.
+//!
+//! Writes `DIR/source.json` (a throw configuration, `docs/throw-configuration.md`) and
+//! `DIR/region.json` (`throw_planner::Region`: `{"version": 1, "polygon": [[x, y], …],
+//! "bin_height": h, "origin": [x, y]}`, counter-clockwise, world frame). With `--json` it prints
+//! `{"reachable": true, "best_distance": m, "landing": [x, y], "aiming_joint": name,
+//! "active_joints": [...], "region": {"polygon": [[x, y], …]}, "evaluations": n, "seconds": s}`.
+//! A robot that cannot throw exits with status 2 and says how far it gets (with `--json`:
+//! `{"reachable": false, "best_distance": m, "reason": "..."}`).
+
+#[path = "common/robot.rs"]
+mod robot;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use ballistic_fwd::JointRole;
+use serde::Serialize;
+use throw_planner::{FirstThrowConfig, PlanError, first_throw};
+
+#[derive(Serialize)]
+struct JsonRegion<'a> {
+    polygon: &'a [[f64; 2]],
+}
+
+#[derive(Serialize)]
+struct JsonOut<'a> {
+    reachable: bool,
+    best_distance: f64,
+    landing: [f64; 2],
+    aiming_joint: Option<&'a str>,
+    active_joints: Vec<&'a str>,
+    region: JsonRegion<'a>,
+    evaluations: u64,
+    seconds: f64,
+}
+
+#[derive(Serialize)]
+struct JsonFailure {
+    reachable: bool,
+    best_distance: f64,
+    reason: String,
+}
+
+fn main() -> anyhow::Result<()> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut robot = robot::RobotArgs::default();
+    let (mut out, mut json) = (None::<PathBuf>, false);
+    let mut config = FirstThrowConfig::default();
+    let mut it = std::env::args().skip(1);
+    while let Some(flag) = it.next() {
+        let mut value = || it.next().with_context(|| format!("{flag} needs a value"));
+        if robot.take(&flag, &mut value)? {
+            continue;
+        }
+        match flag.as_str() {
+            "--out" => out = Some(value()?.into()),
+            "--json" => json = true,
+            "--seed" => config.seed = value()?.parse().context("--seed: not an integer")?,
+            "--velocity-scale" => {
+                config.velocity_scale = value()?.parse().context("--velocity-scale")?;
+            }
+            "-h" | "--help" => {
+                println!(
+                    "usage: first_throw {} --out DIR [--json] [--seed N] [--velocity-scale S]",
+                    robot::USAGE
+                );
+                return Ok(());
+            }
+            other => bail!("unknown argument {other:?} (try --help)"),
+        }
+    }
+    let Some(out) = out else {
+        bail!("give the output folder with --out DIR");
+    };
+    let (model, forward) = robot.build(root)?;
+    config.bin_height = robot.bin_height();
+
+    let clock = Instant::now();
+    let found = match first_throw(&model, &forward, &config) {
+        Ok(f) => f,
+        Err(e @ PlanError::CannotThrow { best_distance, .. }) => {
+            if json {
+                let failure = JsonFailure {
+                    reachable: false,
+                    best_distance,
+                    reason: e.to_string(),
+                };
+                println!("{}", serde_json::to_string(&failure)?);
+            } else {
+                eprintln!("{e}");
+            }
+            std::process::exit(2);
+        }
+        Err(e) => return Err(e.into()),
+    };
+    let seconds = clock.elapsed().as_secs_f64();
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let source_path = out.join("source.json");
+    std::fs::write(&source_path, found.source.to_json()?)
+        .with_context(|| format!("writing {}", source_path.display()))?;
+    found.region.save(out.join("region.json"))?;
+
+    let active: Vec<&str> = found
+        .source
+        .joints()
+        .iter()
+        .filter(|j| matches!(j.role, JointRole::Active(_)))
+        .map(|j| j.name.as_str())
+        .collect();
+    if json {
+        let o = JsonOut {
+            reachable: true,
+            best_distance: found.best_distance,
+            landing: found.landing,
+            aiming_joint: found.aiming_joint.as_deref(),
+            active_joints: active,
+            region: JsonRegion {
+                polygon: &found.region.polygon,
+            },
+            evaluations: found.evaluations,
+            seconds,
+        };
+        println!("{}", serde_json::to_string(&o)?);
+        return Ok(());
+    }
+    println!(
+        "robot             {} ({} → {}, {} joints)",
+        model.robot_name(),
+        model.base(),
+        model.tip(),
+        model.dof()
+    );
+    println!(
+        "aiming joint      {}",
+        found
+            .aiming_joint
+            .as_deref()
+            .unwrap_or("none (no joint turns about the vertical)")
+    );
+    println!("swinging joints   {}", active.join(", "));
+    println!(
+        "farthest throw    {:.3} m ahead of ({:.3}, {:.3}) m",
+        found.best_distance, found.region.origin[0], found.region.origin[1]
+    );
+    println!(
+        "source throw      lands at ({:.3}, {:.3}) m -> {}",
+        found.landing[0],
+        found.landing[1],
+        source_path.display()
+    );
+    println!("reach             (azimuth: nearest .. farthest from the origin)");
+    for r in &found.reach {
+        println!(
+            "  {:+6.1}°  {:.3} .. {:.3} m",
+            r.azimuth.to_degrees(),
+            r.nearest,
+            r.farthest
+        );
+    }
+    println!(
+        "region            {} vertices, {:.2} m², margin {:.0} % of each ray -> {}",
+        found.region.polygon.len(),
+        found.region.area(),
+        config.margin * 100.0,
+        out.join("region.json").display()
+    );
+    println!(
+        "search            {} evaluations, {:.1} s",
+        found.evaluations, seconds
+    );
+    println!(
+        "next              cargo run --release --example throw_at -- <the same robot options> \
+         --source {} --region {} --x X --y Y",
+        source_path.display(),
+        out.join("region.json").display()
+    );
+    Ok(())
+}

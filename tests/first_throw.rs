@@ -1,0 +1,212 @@
+//! A first throw for robots the project did not hand-tune: the source throw and the reachable
+//! region found from the URDF alone, then plans across that region with the planner's defaults.
+
+use ballistic_fwd::ForwardModelConfig;
+use kinematics::{Model, Pose, Urdf};
+use throw_planner::{FirstThrowConfig, PlanError, Planner, PlannerConfig, Region, first_throw};
+
+use crate::repo;
+
+/// A grid over the region's bounding box, `spacing` apart, the points inside.
+fn grid(region: &Region, spacing: f64) -> Vec<[f64; 2]> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in &region.polygon {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let mut points = Vec::new();
+    let mut x = lo[0] + spacing / 2.0;
+    while x < hi[0] {
+        let mut y = lo[1] + spacing / 2.0;
+        while y < hi[1] {
+            if region.contains([x, y]) {
+                points.push([x, y]);
+            }
+            y += spacing;
+        }
+        x += spacing;
+    }
+    points
+}
+
+/// The robot of URDF text `urdf` mounted on a 0.8 m table, a gripper's ball 12 cm out along the
+/// flange's z (the approach axis, which is also the way the hand opens), the bin on the floor.
+fn mounted(urdf: &str, base: &str, tip: &str) -> (Model, ForwardModelConfig) {
+    let model = Urdf::from_text(urdf)
+        .unwrap()
+        .chain(base, tip)
+        .unwrap()
+        .with_tool(Pose::from_xyz_rpy([0.0, 0.0, 0.12], [0.0; 3]))
+        .unwrap()
+        .with_base(Pose::from_xyz_rpy([0.0, 0.0, 0.8], [0.0; 3]))
+        .unwrap();
+    let forward = ForwardModelConfig {
+        aperture_axis: [0.0, 0.0, 1.0],
+        ..ForwardModelConfig::default()
+    };
+    (model, forward)
+}
+
+/// Plans a grid of targets across the region `first_throw` found: at least 20 targets, 95 % of
+/// them planned within 1 mm and feasible with the planner's defaults.
+fn plans_across_the_region(urdf: &str, base: &str, tip: &str) {
+    let (model, forward) = mounted(&std::fs::read_to_string(repo(urdf)).unwrap(), base, tip);
+    let config = FirstThrowConfig {
+        seed: 1,
+        ..FirstThrowConfig::default()
+    };
+    let found = first_throw(&model, &forward, &config).unwrap();
+    let region = found.region.clone();
+    assert!(
+        region.validate().is_ok() && region.area() > 0.5,
+        "{region:?}"
+    );
+    assert!(region.contains(found.landing), "{:?}", found.landing);
+    assert!(found.best_distance > 1.0, "{}", found.best_distance);
+    // The region is saved and read back unchanged.
+    let back = Region::from_json(&region.to_json().unwrap()).unwrap();
+    assert_eq!(back, region);
+
+    let planner = Planner::new(
+        model,
+        forward,
+        found.source.clone(),
+        PlannerConfig {
+            region: Some(region.clone()),
+            ..PlannerConfig::default()
+        },
+    )
+    .unwrap();
+    // The source itself is a feasible throw that lands where it says.
+    let (p, _) = planner.predict(&found.source).unwrap();
+    assert!((p.landing[0] - found.landing[0]).hypot(p.landing[1] - found.landing[1]) < 1e-9);
+    assert_eq!(planner.feasibility(&found.source).unwrap().penalty, 0.0);
+
+    let spacing = (region.area() / 30.0).sqrt();
+    let targets = grid(&region, spacing);
+    let planned = targets
+        .iter()
+        .filter(|&&t| {
+            planner
+                .plan(t)
+                .is_ok_and(|plan| plan.landing_error() <= 1e-3 && plan.feasibility.penalty == 0.0)
+        })
+        .count();
+    // A target outside fails at once, naming the nearest reachable point.
+    let far = [
+        region.origin[0] + 3.0 * found.best_distance,
+        region.origin[1],
+    ];
+    match planner.plan(far) {
+        Err(PlanError::OutsideRegion { nearest, .. }) => {
+            assert!(region.contains(nearest), "{nearest:?}");
+            assert!(nearest[0] > found.landing[0], "{nearest:?}");
+        }
+        other => panic!("{other:?}"),
+    }
+    eprintln!(
+        "{urdf}: reach {:.3} m, region {:.2} m², {planned} of {} targets planned, {} evaluations",
+        found.best_distance,
+        region.area(),
+        targets.len(),
+        found.evaluations
+    );
+    let n = targets.len();
+    assert!(n >= 20, "{n} targets");
+    assert!(
+        planned as f64 >= 0.95 * n as f64,
+        "{planned} of {n} planned"
+    );
+}
+
+#[test]
+fn a_table_mounted_panda_throws_across_the_region_it_found() {
+    plans_across_the_region("robots/panda.urdf", "panda_link0", "panda_link8");
+}
+
+#[test]
+fn a_ur5_throws_across_the_region_it_found() {
+    plans_across_the_region("robots/ur5.urdf", "base", "tool0");
+}
+
+#[test]
+fn a_slow_arm_cannot_throw_and_says_how_far_it_gets() {
+    // The Panda with every joint slowed to 0.3 rad/s: it can only drop the ball.
+    let text = std::fs::read_to_string(repo("robots/panda.urdf")).unwrap();
+    let slow = ["2.175", "2.61"].iter().fold(text, |t, v| {
+        t.replace(&format!("velocity=\"{v}\""), "velocity=\"0.3\"")
+    });
+    assert!(!slow.contains("velocity=\"2."), "every limit replaced");
+    let (model, forward) = mounted(&slow, "panda_link0", "panda_link8");
+    let config = FirstThrowConfig {
+        max_evaluations: 10_000,
+        ..FirstThrowConfig::default()
+    };
+    match first_throw(&model, &forward, &config) {
+        Err(
+            e @ PlanError::CannotThrow {
+                best_distance,
+                carry,
+                ..
+            },
+        ) => {
+            assert!(carry < 0.3, "{carry}");
+            assert!(
+                best_distance.is_finite() && best_distance < 1.5,
+                "{best_distance}"
+            );
+            assert!(e.to_string().contains("cannot throw"), "{e}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn first_throw_settings_are_checked() {
+    let ur5 = std::fs::read_to_string(repo("robots/ur5.urdf")).unwrap();
+    let (model, forward) = mounted(&ur5, "base", "tool0");
+    for (what, config) in [
+        (
+            "velocity_scale",
+            FirstThrowConfig {
+                velocity_scale: 1.5,
+                ..Default::default()
+            },
+        ),
+        (
+            "elevation",
+            FirstThrowConfig {
+                elevation: [1.0, 0.5],
+                ..Default::default()
+            },
+        ),
+        (
+            "rays",
+            FirstThrowConfig {
+                rays: 1,
+                ..Default::default()
+            },
+        ),
+        (
+            "margin",
+            FirstThrowConfig {
+                margin: 0.6,
+                ..Default::default()
+            },
+        ),
+        (
+            "bin_height",
+            FirstThrowConfig {
+                bin_height: f64::NAN,
+                ..Default::default()
+            },
+        ),
+    ] {
+        match first_throw(&model, &forward, &config) {
+            Err(PlanError::InvalidConfig { what: w, .. }) => assert_eq!(w, what),
+            other => panic!("{what}: {other:?}"),
+        }
+    }
+}
