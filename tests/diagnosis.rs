@@ -111,7 +111,16 @@ fn a_late_hand_is_identified_with_its_size_and_the_gap_shrinks_to_the_floor() {
             .sum();
         (s / train.len() as f64).sqrt()
     };
-    assert!(miss(&fitted) < 0.7 * miss(&paper_model()));
+    // It fits the log as well as the truth does (the 14 ms jitter dominates what is left), and
+    // better than the paper's model.
+    let truth: ForwardModelConfig =
+        serde_json::from_str(r#"{"effects": [{"release_delay": {"delay": 0.025}}]}"#).unwrap();
+    let truth = ForwardModel::new(throwbot(), truth).unwrap();
+    let (with, without, best) = (miss(&fitted), miss(&paper_model()), miss(&truth));
+    assert!(
+        with <= 1.02 * best && with < 0.9 * without,
+        "{with} vs {without}, truth {best}"
+    );
 }
 
 #[test]

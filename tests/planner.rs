@@ -8,8 +8,8 @@ use proptest::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use throw_planner::{
-    Correction, CorrectionConfig, LogEntry, PlanError, Planner, PlannerConfig, Start,
-    TemplateLibrary, ThrowLog, ThrowPlan,
+    Correction, CorrectionConfig, LogEntry, PlanError, Planner, PlannerConfig, ReleaseBounds,
+    Start, TemplateLibrary, ThrowLog, ThrowPlan,
 };
 
 use crate::ballistic::{source, throwbot};
@@ -596,4 +596,103 @@ fn a_plan_is_saved_and_loaded_back() {
     let e = ThrowPlan::from_json(&broken.to_string()).unwrap_err();
     assert!(e.to_string().contains("torso_pitch"), "{e}");
     std::fs::remove_file(&path).ok();
+}
+
+#[test]
+fn default_plans_keep_a_five_percent_velocity_margin() {
+    let p = planner();
+    assert_eq!(p.config().encoding.velocity_scale, 0.95);
+    for target in [[1.2, -0.8], [1.8, 0.4], [2.4, 0.9]] {
+        let plan = p.plan(target).unwrap();
+        for j in &plan.feasibility.joints {
+            assert!(
+                j.peak_velocity <= 0.95 * j.velocity_limit + 1e-9,
+                "{target:?}: {} at {} of {}",
+                j.name,
+                j.peak_velocity,
+                j.velocity_limit
+            );
+        }
+    }
+}
+
+#[test]
+fn release_bounds_hold_in_every_plan_and_a_bound_nothing_meets_fails() {
+    let free = planner().plan([1.8, 0.4]).unwrap();
+    let (speed, elevation, height) = (
+        free.release_speed(),
+        free.release_elevation(),
+        free.prediction.release.position[2],
+    );
+    // Bounds that the unbounded plan breaks (elevation at least 5° above its own), and loose
+    // speed and height bounds.
+    let bounds = ReleaseBounds {
+        elevation: Some([elevation + 0.09, 1.2]),
+        speed: Some([0.0, speed * 1.5]),
+        height: Some([height - 0.3, height + 0.3]),
+    };
+    let p = Planner::new(
+        throwbot(),
+        ForwardModelConfig::default(),
+        source(),
+        PlannerConfig {
+            release: bounds,
+            ..PlannerConfig::default()
+        },
+    )
+    .unwrap();
+    let plan = p.plan([1.8, 0.4]).unwrap();
+    assert!(plan.landing_error() <= 1e-3);
+    let e = plan.release_elevation();
+    assert!(
+        e >= elevation + 0.09 - 1e-12 && e <= 1.2,
+        "{e} vs {elevation}"
+    );
+    assert!(plan.release_speed() <= speed * 1.5);
+    let h = plan.prediction.release.position[2];
+    assert!((h - height).abs() <= 0.3 + 1e-12, "{h} vs {height}");
+    assert_eq!(
+        bounds.violation(
+            plan.prediction.release.position,
+            plan.prediction.release.velocity
+        ),
+        0.0
+    );
+    // A release faster than any this robot can throw: no plan, and the error says so.
+    let impossible = Planner::new(
+        throwbot(),
+        ForwardModelConfig::default(),
+        source(),
+        PlannerConfig {
+            release: ReleaseBounds {
+                speed: Some([40.0, 50.0]),
+                ..ReleaseBounds::default()
+            },
+            search: throw_planner::SearchConfig {
+                max_evaluations: 2000,
+                ..Default::default()
+            },
+            ..PlannerConfig::default()
+        },
+    )
+    .unwrap();
+    assert!(matches!(
+        impossible.plan([1.8, 0.4]),
+        Err(PlanError::Unreachable { closest: None, .. })
+    ));
+    // Contradictory bounds are a typed error.
+    let bad = PlannerConfig {
+        release: ReleaseBounds {
+            elevation: Some([1.0, 0.5]),
+            ..ReleaseBounds::default()
+        },
+        ..PlannerConfig::default()
+    };
+    assert!(matches!(
+        bad.validate(),
+        Err(PlanError::InvalidConfig {
+            what: "release.elevation",
+            ..
+        })
+    ));
 }

@@ -106,6 +106,10 @@ pub use model::{
 };
 pub use prediction::{FlightState, HandTrace, Prediction, ReleaseState};
 pub use sensitivity::Sensitivities;
+/// The crates whose types this one's API exposes (`bezier_traj::Error` in configurations,
+/// `kinematics::Model` in the forward model), re-exported so that users name them at matching
+/// versions: `ballistic_fwd::kinematics::Model`.
+pub use {bezier_traj, kinematics};
 
 #[cfg(test)]
 mod tests;

@@ -67,6 +67,9 @@ pub use model::{
 pub use pose::Pose;
 pub use scan::{MAX_URDF_BYTES, MAX_URDF_DEPTH};
 pub use urdf::Urdf;
+/// The URDF parser whose `Robot` [`Urdf::robot`] exposes, re-exported so that users need no
+/// matching version of it.
+pub use urdf_rs;
 
 /// Re-exported so users need not depend on nalgebra to name poses and Jacobians.
 pub use nalgebra;

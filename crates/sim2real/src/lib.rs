@@ -80,6 +80,9 @@ pub use preset::{PRESET_NAMES, Preset};
 pub use robot::{Truth, VirtualRobot, VirtualThrow};
 pub use study::{StudyCase, StudySetup, study_case};
 pub use throw_planner::{EncoderTrace, ReleaseObservation};
+/// The crates whose types this one's API exposes, re-exported so that users name them at
+/// matching versions: `sim2real::throw_planner::ThrowLog`.
+pub use {ballistic_fwd, bezier_traj, kinematics, throw_planner};
 
 #[cfg(test)]
 mod tests {

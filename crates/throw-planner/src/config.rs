@@ -130,6 +130,66 @@ impl Default for RobustConfig {
     }
 }
 
+/// Bounds on the release a plan may have (beyond the paper): nobody throws downwards or from
+/// above their head by accident. A candidate outside them is infeasible, like one over a joint
+/// limit (its distance outside, in m/s, rad or m, is added to the Eq. 10 penalty). Default: no
+/// bounds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ReleaseBounds {
+    /// `[min, max]` ball speed at release \[m/s\].
+    pub speed: Option<[f64; 2]>,
+    /// `[min, max]` elevation of the ball's release velocity above the horizontal \[rad\]
+    /// (`[0.0, 1.2]`: rising, at most 69°).
+    pub elevation: Option<[f64; 2]>,
+    /// `[min, max]` height of the ball's centre at release, in the world frame \[m\].
+    pub height: Option<[f64; 2]>,
+}
+
+impl ReleaseBounds {
+    /// How far the release `(position, velocity)` lies outside the bounds (0 inside).
+    pub fn violation(&self, position: [f64; 3], velocity: [f64; 3]) -> f64 {
+        let outside = |bounds: Option<[f64; 2]>, v: f64| {
+            bounds.map_or(0.0, |[lo, hi]| (lo - v).max(0.0) + (v - hi).max(0.0))
+        };
+        let [vx, vy, vz] = velocity;
+        let horizontal = vx.hypot(vy);
+        outside(self.speed, horizontal.hypot(vz))
+            + outside(self.elevation, vz.atan2(horizontal))
+            + outside(self.height, position[2])
+    }
+
+    fn validate(&self) -> Result<(), PlanError> {
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        for (what, b, lo_min, hi_max) in [
+            ("release.speed", self.speed, 0.0, f64::INFINITY),
+            ("release.elevation", self.elevation, -half_pi, half_pi),
+            (
+                "release.height",
+                self.height,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+            ),
+        ] {
+            if let Some([lo, hi]) = b
+                && !(lo.is_finite() && hi.is_finite() && lo <= hi && lo >= lo_min && hi <= hi_max)
+            {
+                return Err(invalid(
+                    what,
+                    format!(
+                        "[{lo}, {hi}] must be finite with min ≤ max, within [{lo_min}, {hi_max}]"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The planner's default share of each velocity limit: 95 %, a 5 % margin that a real
+/// trajectory controller accepts (a plan right at a limit is refused by most drivers).
+pub const DEFAULT_VELOCITY_SCALE: f64 = 0.95;
+
 /// Everything the planner needs besides the robot and the forward model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -147,8 +207,12 @@ pub struct PlannerConfig {
     pub region: Option<Region>,
     /// Penalty weights `α` of Eq. 10.
     pub penalty: PenaltyWeights,
-    /// Valid ranges of the throw parameters.
+    /// Valid ranges of the throw parameters. Default: `EncodingConfig`'s, with
+    /// `velocity_scale` [`DEFAULT_VELOCITY_SCALE`] (0.95): every plan keeps 5 % below each
+    /// joint's velocity limit; 1 lets plans run up to the limits.
     pub encoding: EncodingConfig,
+    /// Bounds on the release speed, elevation and height. Default: none.
+    pub release: ReleaseBounds,
     /// CMA-ES settings.
     pub search: SearchConfig,
     /// A plan is done when its (corrected) landing is within this distance of the target \[m\]
@@ -175,7 +239,11 @@ impl Default for PlannerConfig {
             range: OperatingRange::default(),
             region: None,
             penalty: PenaltyWeights::default(),
-            encoding: EncodingConfig::default(),
+            encoding: EncodingConfig {
+                velocity_scale: DEFAULT_VELOCITY_SCALE,
+                ..EncodingConfig::default()
+            },
+            release: ReleaseBounds::default(),
             search: SearchConfig::default(),
             tolerance: 1e-3,
             seed: 0,
@@ -251,6 +319,7 @@ impl PlannerConfig {
             positive(what, v)?;
         }
         self.encoding.validate()?;
+        self.release.validate()?;
         let s = &self.search;
         positive("search.sigma", s.sigma)?;
         positive("search.template_sigma", s.template_sigma)?;

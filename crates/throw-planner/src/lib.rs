@@ -55,7 +55,8 @@ mod residual;
 mod templates;
 
 pub use config::{
-    MAX_CONTROL_RATE_HZ, MAX_POPULATION, OperatingRange, PlannerConfig, RobustConfig, SearchConfig,
+    DEFAULT_VELOCITY_SCALE, MAX_CONTROL_RATE_HZ, MAX_POPULATION, OperatingRange, PlannerConfig,
+    ReleaseBounds, RobustConfig, SearchConfig,
 };
 pub use correction::{
     CORRECTION_VERSION, Correction, CorrectionConfig, CorrectionReport, EarlyStopping,
@@ -71,3 +72,7 @@ pub use residual::{
     ResidualCorrection, ResidualForm, ResidualReport, features,
 };
 pub use templates::{LIBRARY_VERSION, Template, TemplateLibrary};
+/// The crates whose types this one's API exposes (the robot model, the forward model and its
+/// configurations, the optimiser's and the network's errors), re-exported so that users name
+/// them at matching versions: `throw_planner::kinematics::Model`.
+pub use {ballistic_fwd, bezier_traj, cmaes, kinematics, rprop_mlp};

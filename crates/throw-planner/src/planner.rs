@@ -574,6 +574,11 @@ impl Planner {
             Ok(p) => {
                 let landing = self.correct(&mut scratch.ws, &p)?;
                 let miss2 = distance2(landing, target);
+                let penalty = penalty
+                    + self
+                        .config
+                        .release
+                        .violation(p.release.position, p.release.velocity);
                 Ok(Score {
                     f: miss2 + penalty,
                     miss2,
