@@ -17,7 +17,7 @@ use ballistic_fwd::{
     ForwardModelConfig, PeakSearch, PenaltyWeights, ThrowConfiguration,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
-use kinematics::{Pose, Urdf};
+use kinematics::Urdf;
 
 fn root(path: &str) -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
@@ -26,10 +26,8 @@ fn root(path: &str) -> std::path::PathBuf {
 fn bench(c: &mut Criterion) {
     let model = Urdf::from_file(root("robots/throwbot.urdf"))
         .expect("shipped robot")
-        .chain("base_link", "r_hand")
-        .expect("throwing chain")
-        .with_tool(Pose::from_xyz_rpy([0.045, 0.0, -0.07], [0.0; 3]))
-        .expect("tool");
+        .chain("base_link", "ball")
+        .expect("throwing chain");
     let cfg = ThrowConfiguration::from_file(root("robots/throwbot_source.json"))
         .expect("source configuration");
     let enc = Encoding::new(&model, &cfg, &EncodingConfig::default()).expect("encoding");

@@ -17,7 +17,7 @@
 #![allow(clippy::expect_used)] // bench setup on shipped files: a failure should stop the bench
 
 use ballistic_fwd::ThrowConfiguration;
-use kinematics::{Pose, Urdf};
+use kinematics::Urdf;
 use sim2real::{DiagnosisConfig, PRESET_NAMES, StudyCase, StudySetup, Verdict, study_case};
 
 fn root(path: &str) -> std::path::PathBuf {
@@ -64,10 +64,8 @@ fn main() {
         });
     let model = Urdf::from_file(root("robots/throwbot.urdf"))
         .expect("shipped robot")
-        .chain("base_link", "r_hand")
-        .expect("throwing chain")
-        .with_tool(Pose::from_xyz_rpy([0.045, 0.0, -0.07], [0.0; 3]))
-        .expect("tool");
+        .chain("base_link", "ball")
+        .expect("throwing chain");
     let source = ThrowConfiguration::from_file(root("robots/throwbot_source.json"))
         .expect("source configuration");
     let config = DiagnosisConfig::default();

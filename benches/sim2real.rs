@@ -15,7 +15,7 @@ use std::hint::black_box;
 
 use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
 use criterion::Criterion;
-use kinematics::{Model, Pose, Urdf};
+use kinematics::{Model, Urdf};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sim2real::{CampaignConfig, DiagnosisConfig, Preset, VirtualRobot, diagnose, exploration_logs};
@@ -28,10 +28,8 @@ fn root(path: &str) -> std::path::PathBuf {
 fn shipped() -> (Model, ThrowConfiguration) {
     let model = Urdf::from_file(root("robots/throwbot.urdf"))
         .expect("shipped robot")
-        .chain("base_link", "r_hand")
-        .expect("throwing chain")
-        .with_tool(Pose::from_xyz_rpy([0.045, 0.0, -0.07], [0.0; 3]))
-        .expect("tool");
+        .chain("base_link", "ball")
+        .expect("throwing chain");
     let source = ThrowConfiguration::from_file(root("robots/throwbot_source.json"))
         .expect("source configuration");
     (model, source)

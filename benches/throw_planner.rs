@@ -27,7 +27,7 @@ use std::time::Instant;
 
 use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
 use criterion::Criterion;
-use kinematics::{Pose, Urdf};
+use kinematics::Urdf;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use throw_planner::{Planner, PlannerConfig, RobustConfig, TemplateLibrary};
@@ -40,10 +40,8 @@ fn planner_with(parallel: bool, robust: bool) -> Planner {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let model = Urdf::from_file(root.join("robots/throwbot.urdf"))
         .expect("shipped URDF")
-        .chain("base_link", "r_hand")
-        .expect("chain")
-        .with_tool(Pose::from_xyz_rpy([0.045, 0.0, -0.07], [0.0; 3]))
-        .expect("tool");
+        .chain("base_link", "ball")
+        .expect("chain");
     let source =
         ThrowConfiguration::from_file(root.join("robots/throwbot_source.json")).expect("source");
     let mut config = match std::env::var("THROW_PLANNER_CONFIG") {

@@ -10,7 +10,7 @@
 //! ```
 //!
 //! Reads a throw log (`docs/throw-log.md`) of the robot — by default the shipped one
-//! (`robots/throwbot.urdf`, chain `base_link` → `r_hand`, tool frame at the ball) — re-predicts
+//! (`robots/throwbot.urdf`, chain `base_link` → `ball`, the ball's link in the hand) — re-predicts
 //! every throw with the paper's model — or with `--model`, a `ballistic_fwd::ForwardModelConfig`
 //! (JSON: `gravity`, `bin_height`, `aperture_axis`, `search`, and `effects` you already model,
 //! which are then not tried again) — and fits every effect of the catalogue to it
@@ -70,8 +70,8 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
         test: None,
         urdf: root.join("robots/throwbot.urdf"),
         base: "base_link".into(),
-        tip: "r_hand".into(),
-        tool: [0.045, 0.0, -0.07],
+        tip: "ball".into(),
+        tool: [0.0; 3],
         tool_rpy: [0.0; 3],
         model: None,
         source: root.join("robots/throwbot_source.json"),

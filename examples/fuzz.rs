@@ -24,13 +24,10 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
 use ballistic_fwd::{ForwardModel, ForwardModelConfig, ThrowConfiguration};
-use kinematics::{Model, Pose, Urdf};
+use kinematics::{Model, Urdf};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use throw_planner::{Correction, PlannerConfig, Region, TemplateLibrary, ThrowLog, ThrowPlan};
-
-/// Ball centre in the hand frame \[m\] (robots/README.md).
-const BALL_IN_HAND: [f64; 3] = [0.045, 0.0, -0.07];
 
 /// Longest time one input may take.
 const HANG: Duration = Duration::from_secs(1);
@@ -150,9 +147,8 @@ struct Fixture {
 
 impl Fixture {
     fn new(root: &Path) -> anyhow::Result<Fixture> {
-        let model = Urdf::from_file(root.join("robots/throwbot.urdf"))?
-            .chain("base_link", "r_hand")?
-            .with_tool(Pose::from_xyz_rpy(BALL_IN_HAND, [0.0; 3]))?;
+        let model =
+            Urdf::from_file(root.join("robots/throwbot.urdf"))?.chain("base_link", "ball")?;
         let forward = ForwardModel::new(model, ForwardModelConfig::default())?;
         Ok(Fixture { forward })
     }

@@ -17,15 +17,12 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use ballistic_fwd::{ForwardModel, ForwardModelConfig, ThrowConfiguration};
-use kinematics::{Model, Pose, Urdf};
+use kinematics::{Model, Urdf};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use throw_planner::{
     Correction, CorrectionConfig, LogEntry, Planner, PlannerConfig, TemplateLibrary, ThrowLog,
 };
-
-/// Ball centre in the hand frame \[m\] (robots/README.md).
-const BALL_IN_HAND: [f64; 3] = [0.045, 0.0, -0.07];
 
 fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
@@ -54,9 +51,8 @@ fn main() -> anyhow::Result<()> {
         }
     }
     std::fs::create_dir_all(&out)?;
-    let model: Model = Urdf::from_file(root.join("robots/throwbot.urdf"))?
-        .chain("base_link", "r_hand")?
-        .with_tool(Pose::from_xyz_rpy(BALL_IN_HAND, [0.0; 3]))?;
+    let model: Model =
+        Urdf::from_file(root.join("robots/throwbot.urdf"))?.chain("base_link", "ball")?;
     let source = ThrowConfiguration::from_file(root.join("robots/throwbot_source.json"))?;
     let config = PlannerConfig::default();
     let forward = ForwardModelConfig {

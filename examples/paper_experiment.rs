@@ -44,7 +44,7 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
-use kinematics::{Pose, Urdf};
+use kinematics::Urdf;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -53,9 +53,6 @@ use sim2real::{
     VirtualRobot, run_paper_experiment,
 };
 use throw_planner::{Planner, PlannerConfig};
-
-/// Ball centre in the hand frame \[m\] (robots/README.md).
-const BALL_IN_HAND: [f64; 3] = [0.045, 0.0, -0.07];
 
 struct Args {
     preset: String,
@@ -225,9 +222,7 @@ fn print_report(r: &ExperimentReport, description: &str, config: &ExperimentConf
 fn main() -> anyhow::Result<()> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let args = parse_args(root)?;
-    let model = Urdf::from_file(root.join("robots/throwbot.urdf"))?
-        .chain("base_link", "r_hand")?
-        .with_tool(Pose::from_xyz_rpy(BALL_IN_HAND, [0.0; 3]))?;
+    let model = Urdf::from_file(root.join("robots/throwbot.urdf"))?.chain("base_link", "ball")?;
     let source = ThrowConfiguration::from_file(root.join("robots/throwbot_source.json"))?;
     let preset = Preset::named(&args.preset, &source)?;
     let robot = VirtualRobot::new(model.clone(), ForwardModelConfig::default(), preset.truth)?;

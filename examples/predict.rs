@@ -6,8 +6,8 @@
 //!     [--bin-height M] [--rate HZ] [--effects EFFECTS.json]
 //! ```
 //!
-//! Loads the robot (default: the shipped `robots/throwbot.urdf`, chain `base_link` → `r_hand`,
-//! tool frame at the ball's centre `(0.045, 0, −0.07)` of `r_hand`, whose x axis is the aperture
+//! Loads the robot (default: the shipped `robots/throwbot.urdf`, chain `base_link` → `ball`, the
+//! ball's link at `(0.045, 0, −0.07)` of `r_hand` with its axes, whose x axis is the aperture
 //! axis) and a throw configuration (default: `robots/throwbot_source.json`), prints the release
 //! state and the landing point at the bin height (default 0.34 m), and writes the hand trajectory
 //! (`predict_hand.csv`: `time,x,y,z,vx,vy,vz,ax,ay,az,speed_along_axis`) and the joint trajectory
@@ -75,8 +75,8 @@ fn parse_args() -> anyhow::Result<Args> {
         out: root.join("target"),
         urdf: root.join("robots/throwbot.urdf"),
         base: "base_link".into(),
-        tip: "r_hand".into(),
-        tool: Pose::from_xyz_rpy([0.045, 0.0, -0.07], [0.0; 3]),
+        tip: "ball".into(),
+        tool: Pose::IDENTITY,
         bin_height: ForwardModelConfig::default().bin_height,
         rate: 100.0,
         effects: None,

@@ -18,12 +18,10 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use ballistic_fwd::{ForwardModel, ForwardModelConfig};
-use kinematics::{Pose, Urdf};
+use kinematics::Urdf;
 use serde::Serialize;
 use throw_planner::{Correction, PlannerConfig, ResidualCorrection, ThrowLog};
 
-/// Ball centre in the hand frame \[m\] (robots/README.md).
-const BALL_IN_HAND: [f64; 3] = [0.045, 0.0, -0.07];
 /// The paper's bin (Ø 28 cm) less a tennis ball's radius: the largest miss that is a hit \[m\].
 const HIT_RADIUS: f64 = 0.14 - 0.0335;
 
@@ -81,9 +79,8 @@ fn main() -> anyhow::Result<()> {
                 )?,
                 None => PlannerConfig::default(),
             };
-            let model = Urdf::from_file(root.join("robots/throwbot.urdf"))?
-                .chain("base_link", "r_hand")?
-                .with_tool(Pose::from_xyz_rpy(BALL_IN_HAND, [0.0; 3]))?;
+            let model =
+                Urdf::from_file(root.join("robots/throwbot.urdf"))?.chain("base_link", "ball")?;
             let forward = ForwardModel::new(
                 model,
                 ForwardModelConfig {

@@ -9,7 +9,7 @@
 //!     [--aperture X,Y,Z] [--bin-height H] [--source SOURCE.json] [--region REGION.json]
 //! ```
 //!
-//! Plans for `robots/throwbot.urdf` (chain `base_link` → `r_hand`, tool frame at the ball) from
+//! Plans for `robots/throwbot.urdf` (chain `base_link` → `ball`, the ball in the hand) from
 //! the source configuration `robots/throwbot_source.json`, or for any robot with the options of
 //! `first_throw` and the `--source` (and `--region`, which becomes the operating range) it
 //! wrote; prints the plan summary (landing

@@ -11,10 +11,8 @@ use ballistic_fwd::{
     Differentiation, Encoding, EncodingConfig, ForwardModel, ForwardModelConfig, JointRole,
     PeakSearch, PenaltyWeights, ThrowConfiguration,
 };
-use kinematics::{Pose, Urdf};
+use kinematics::Urdf;
 
-/// Ball centre in the hand frame \[m\] (robots/README.md).
-const BALL_IN_HAND: [f64; 3] = [0.045, 0.0, -0.07];
 /// Control rate of the exported trajectory \[Hz\].
 const CONTROL_RATE: f64 = 100.0;
 
@@ -26,9 +24,7 @@ fn main() -> anyhow::Result<()> {
         .unwrap_or_else(|| root.join("target/throw_demo_trajectory.csv"));
 
     // Tool frame at the ball's centre; its x axis is the hand's aperture axis (palm normal).
-    let model = Urdf::from_file(root.join("robots/throwbot.urdf"))?
-        .chain("base_link", "r_hand")?
-        .with_tool(Pose::from_xyz_rpy(BALL_IN_HAND, [0.0; 3]))?;
+    let model = Urdf::from_file(root.join("robots/throwbot.urdf"))?.chain("base_link", "ball")?;
     let cfg = ThrowConfiguration::from_file(root.join("robots/throwbot_source.json"))?;
     println!(
         "robot {:?}: chain {} -> {}, {} joints; source throw of {:.2} s",

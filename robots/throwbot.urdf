@@ -99,6 +99,13 @@
       <inertia ixx="0.001685" ixy="0" ixz="0" iyy="0.001360" iyz="0" izz="0.000485"/>
     </inertial>
   </link>
+  <link name="ball">
+    <inertial>
+      <origin xyz="0.0000 0.0000 0.0000" rpy="0 0 0"/>
+      <mass value="0.057"/>
+      <inertia ixx="0.000047" ixy="0" ixz="0" iyy="0.000047" iyz="0" izz="0.000047"/>
+    </inertial>
+  </link>
   <link name="neck">
     <inertial>
       <origin xyz="0.0000 0.0000 0.0300" rpy="0 0 0"/>
@@ -199,6 +206,11 @@
     <parent link="r_wrist_link3"/>
     <child link="r_hand"/>
     <origin xyz="0 0 -0.04" rpy="0 0 0"/>
+  </joint>
+  <joint name="ball_joint" type="fixed">
+    <parent link="r_hand"/>
+    <child link="ball"/>
+    <origin xyz="0.045 0 -0.07" rpy="0 0 0"/>
   </joint>
   <joint name="head_pan" type="revolute">
     <parent link="chest"/>

@@ -16,8 +16,7 @@
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! let robots = concat!(env!("CARGO_MANIFEST_DIR"), "/robots");
 //! let model = Urdf::from_file(format!("{robots}/throwbot.urdf"))?
-//!     .chain("base_link", "r_hand")?
-//!     .with_tool(Pose::from_xyz_rpy([0.045, 0.0, -0.07], [0.0; 3]))?; // the ball
+//!     .chain("base_link", "ball")?; // the ball
 //! let source = ThrowConfiguration::from_file(format!("{robots}/throwbot_source.json"))?;
 //! let planner = Planner::new(model, ForwardModelConfig::default(), source, PlannerConfig::default())?;
 //! let plan = planner.plan([1.8, 0.4])?;

@@ -5,7 +5,7 @@ use ballistic_fwd::{
     ConstraintKind, Differentiation, Encoding, EncodingConfig, Error, ForwardModel,
     ForwardModelConfig, JointRole, PeakSearch, PenaltyWeights, ThrowConfiguration,
 };
-use kinematics::{Pose, Urdf};
+use kinematics::Urdf;
 use proptest::prelude::*;
 
 use crate::repo;
@@ -15,9 +15,7 @@ use crate::repo;
 pub(crate) fn throwbot() -> kinematics::Model {
     Urdf::from_file(repo("robots/throwbot.urdf"))
         .unwrap()
-        .chain("base_link", "r_hand")
-        .unwrap()
-        .with_tool(Pose::from_xyz_rpy([0.045, 0.0, -0.07], [0.0; 3]))
+        .chain("base_link", "ball")
         .unwrap()
 }
 

@@ -3,16 +3,13 @@
 
 use kinematics::nalgebra::{Point3, Vector3};
 use kinematics::strategies::{joint_positions, joint_velocities};
-use kinematics::{Model, Pose, forward_with_jacobian, point_velocity};
+use kinematics::{Model, forward_with_jacobian, point_velocity};
 use proptest::prelude::*;
 
 use crate::repo;
 
 fn throwbot() -> Model {
-    Model::from_urdf_file(repo("robots/throwbot.urdf"), "base_link", "r_hand")
-        .unwrap()
-        .with_tool(Pose::from_xyz_rpy([0.045, 0.0, -0.07], [0.0; 3]))
-        .unwrap()
+    Model::from_urdf_file(repo("robots/throwbot.urdf"), "base_link", "ball").unwrap()
 }
 
 proptest! {

@@ -100,12 +100,7 @@ fn trajectory_evaluation_and_sampling_do_not_allocate() {
 fn throwbot_with_ball() -> kinematics::Model {
     Urdf::from_file(repo("robots/throwbot.urdf"))
         .unwrap()
-        .chain("base_link", "r_hand")
-        .unwrap()
-        .with_tool(kinematics::Pose::from_xyz_rpy(
-            [0.045, 0.0, -0.07],
-            [0.0; 3],
-        ))
+        .chain("base_link", "ball")
         .unwrap()
 }
 

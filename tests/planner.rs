@@ -411,7 +411,25 @@ fn bad_settings_are_typed_errors() {
         }
         other => panic!("expected the source to be refused, got {:?}", other.err()),
     }
-    assert!(PlannerConfig::from_json(r#"{"tolerance": 0.002, "bogus": 1}"#).is_err());
+    // JSON that is not the settings: serde's error, structured, with where it is.
+    match PlannerConfig::from_json("{\n  \"tolerance\": 0.002,\n  \"bogus\": 1\n}") {
+        Err(PlanError::ConfigJson(e)) => {
+            assert_eq!(e.line(), 3, "{e}");
+            assert!(e.to_string().contains("bogus"), "{e}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(matches!(
+        PlannerConfig::from_json(r#"{"tolerance": "small"}"#),
+        Err(PlanError::ConfigJson(_))
+    ));
+    assert!(matches!(
+        PlannerConfig::from_json(r#"{"tolerance": -1.0}"#),
+        Err(PlanError::InvalidConfig {
+            what: "tolerance",
+            ..
+        })
+    ));
     let c = PlannerConfig::from_json(r#"{"tolerance": 0.002}"#).unwrap();
     assert_eq!(c.tolerance, 0.002);
     assert_eq!(c.range, PlannerConfig::default().range);
@@ -695,4 +713,38 @@ fn release_bounds_hold_in_every_plan_and_a_bound_nothing_meets_fails() {
             ..
         })
     ));
+}
+
+#[test]
+fn a_source_without_aiming_joints_plans_with_the_default_settings() {
+    // The shipped source with its two aiming joints held: the default "*.angle" pattern
+    // matches nothing and is left out; a pattern the caller chose must still match.
+    let text = source()
+        .to_json()
+        .unwrap()
+        .replace("\"aiming\"", "\"fixed\"");
+    let still = ThrowConfiguration::from_json(&text).unwrap();
+    let p = Planner::new(
+        throwbot(),
+        ForwardModelConfig::default(),
+        still.clone(),
+        PlannerConfig::default(),
+    )
+    .unwrap();
+    let plan = p.plan([2.1, 0.0]).unwrap();
+    assert!(plan.landing_error() <= 1e-3);
+    let chosen = PlannerConfig {
+        search: throw_planner::SearchConfig {
+            free: vec!["*.angle".into(), "*.end".into()],
+            ..Default::default()
+        },
+        ..PlannerConfig::default()
+    };
+    match Planner::new(throwbot(), ForwardModelConfig::default(), still, chosen) {
+        Err(PlanError::InvalidConfig { what, reason }) => {
+            assert_eq!(what, "search.free");
+            assert!(reason.contains("*.angle"), "{reason}");
+        }
+        other => panic!("{:?}", other.err()),
+    }
 }

@@ -122,3 +122,27 @@ fn ur5_matches_its_published_dh_parameters() {
         assert_eq!(l.velocity, std::f64::consts::PI);
     }
 }
+
+#[test]
+fn throwbot_s_ball_link_is_the_ball_tool_frame() {
+    use kinematics::Pose;
+    let urdf = Urdf::from_file(repo("robots/throwbot.urdf")).unwrap();
+    let ball = urdf.chain("base_link", "ball").unwrap();
+    let tool = urdf
+        .chain("base_link", "r_hand")
+        .unwrap()
+        .with_tool(Pose::from_xyz_rpy([0.045, 0.0, -0.07], [0.0; 3]))
+        .unwrap();
+    assert_eq!(ball.dof(), 11);
+    for q in [
+        [0.0; 11],
+        [0.3, 0.2, -0.1, 0.1, -1.2, -0.2, 0.4, -0.9, 0.5, -0.6, 0.3],
+    ] {
+        let (a, b) = (
+            ball.forward_once(&q).unwrap(),
+            tool.forward_once(&q).unwrap(),
+        );
+        assert_relative_eq!(a.translation, b.translation, epsilon = 1e-15);
+        assert_relative_eq!(a.rotation, b.rotation, epsilon = 1e-15);
+    }
+}

@@ -85,6 +85,10 @@ joint("r_wrist_yaw", "revolute", "r_forearm", "r_wrist_link1", (0, 0, -0.14), Z,
 joint("r_wrist_pitch", "revolute", "r_wrist_link1", "r_wrist_link2", (0, 0, -0.14), Y, (-1.2, 1.2, 6.0, 15))
 joint("r_wrist_roll", "revolute", "r_wrist_link2", "r_wrist_link3", (0, 0, 0), X, (-0.7, 0.7, 6.0, 15))
 joint("r_hand_joint", "fixed", "r_wrist_link3", "r_hand", (0, 0, -0.04))
+# The ball in the hand (a 7 cm ball of 57 g, a thin shell: I = 2/3 m r^2), its frame at the
+# ball's centre with the axes of r_hand, so that +x is the aperture axis: chain base_link -> ball.
+link("ball", 0.057, (0, 0, 0), (2 / 3 * 0.057 * 0.035**2,) * 3)
+joint("ball_joint", "fixed", "r_hand", "ball", (0.045, 0, -0.07))
 
 # Head (pan, tilt) with the cameras: off the throwing chain.
 link("neck", 0.5, (0, 0, 0.03), cyl(0.5, 0.04, 0.06))

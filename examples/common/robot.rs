@@ -7,9 +7,6 @@ use anyhow::{Context, bail};
 use ballistic_fwd::ForwardModelConfig;
 use kinematics::{Model, Pose, Urdf};
 
-/// Ball centre in the shipped robot's `r_hand` frame \[m\] (robots/README.md).
-pub(crate) const THROWBOT_BALL: [f64; 3] = [0.045, 0.0, -0.07];
-
 /// `--urdf FILE --base LINK --tip LINK [--mount X,Y,Z,ROLL,PITCH,YAW] [--ball X,Y,Z]
 /// [--aperture X,Y,Z] [--bin-height H]`; without `--urdf`, the shipped robot.
 #[derive(Debug, Default)]
@@ -69,8 +66,8 @@ impl RobotArgs {
     /// The chain (ball as its tool frame, mounted) and the forward-model settings (aperture
     /// axis in the ball frame, which is parallel to the tip link's frame; bin height).
     ///
-    /// The shipped robot: `robots/throwbot.urdf`, `base_link` → `r_hand`, ball at
-    /// [`THROWBOT_BALL`], aperture +x (the palm normal). Another URDF: `--base` and `--tip` are
+    /// The shipped robot: `robots/throwbot.urdf`, `base_link` → `ball` (the ball's link in the
+    /// hand), aperture +x (the palm normal). Another URDF: `--base` and `--tip` are
     /// needed; the ball defaults to the tip link's origin and the aperture to +z (the ROS
     /// `tool0` convention: z is the approach axis, out of the gripper).
     pub(crate) fn build(&self, root: &Path) -> anyhow::Result<(Model, ForwardModelConfig)> {
@@ -82,8 +79,8 @@ impl RobotArgs {
                 (
                     root.join("robots/throwbot.urdf"),
                     "base_link".to_string(),
-                    "r_hand".to_string(),
-                    self.ball.unwrap_or(THROWBOT_BALL),
+                    "ball".to_string(),
+                    self.ball.unwrap_or([0.0; 3]),
                     self.aperture.unwrap_or([1.0, 0.0, 0.0]),
                 )
             }

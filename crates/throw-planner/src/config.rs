@@ -270,10 +270,11 @@ fn positive(what: &'static str, v: f64) -> Result<(), PlanError> {
 }
 
 impl PlannerConfig {
-    /// Reads a configuration from JSON (unknown fields are errors; missing ones take defaults).
+    /// Reads a configuration from JSON (unknown fields are errors; missing ones take defaults):
+    /// [`PlanError::ConfigJson`] for JSON that does not parse into the settings (with its line
+    /// and column), [`PlanError::InvalidConfig`] for a value out of range.
     pub fn from_json(text: &str) -> Result<PlannerConfig, PlanError> {
-        let c: PlannerConfig = serde_json::from_str(text)
-            .map_err(|e| invalid("planner configuration", e.to_string()))?;
+        let c: PlannerConfig = serde_json::from_str(text).map_err(PlanError::ConfigJson)?;
         c.validate()?;
         Ok(c)
     }

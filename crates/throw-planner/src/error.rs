@@ -90,6 +90,10 @@ pub enum PlanError {
         /// What limits it, as a sentence (may be empty).
         hint: String,
     },
+    /// A planner configuration that is not valid JSON or not of the right shape (an unknown
+    /// field, a wrong type): serde's error, with its line and column.
+    #[error("planner configuration: {0}")]
+    ConfigJson(#[source] serde_json::Error),
     /// A planner setting is out of range or contradicts another.
     #[error("invalid planner setting {what}: {reason}")]
     InvalidConfig {

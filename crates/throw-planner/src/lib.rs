@@ -27,8 +27,7 @@
 //! use throw_planner::{Planner, PlannerConfig};
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! let model = Urdf::from_file("robots/throwbot.urdf")?
-//!     .chain("base_link", "r_hand")?
-//!     .with_tool(Pose::from_xyz_rpy([0.045, 0.0, -0.07], [0.0; 3]))?;
+//!     .chain("base_link", "ball")?;
 //! let source = ThrowConfiguration::from_file("robots/throwbot_source.json")?;
 //! let planner = Planner::new(model, ForwardModelConfig::default(), source, PlannerConfig::default())?;
 //! let plan = planner.plan([1.8, 0.4])?;

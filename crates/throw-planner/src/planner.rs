@@ -11,7 +11,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rprop_mlp::Workspace;
 
-use crate::config::{PlannerConfig, RobustConfig, matches};
+use crate::config::{PlannerConfig, RobustConfig, SearchConfig, matches};
 use crate::correction::{Correction, distance2};
 use crate::error::PlanError;
 use crate::plan::{Feasibility, JointMargins, Start, ThrowPlan};
@@ -76,17 +76,21 @@ pub struct Score {
     pub landing: [f64; 2],
 }
 
-/// The coordinates matched by `patterns` (all when empty); every pattern must match one.
+/// The coordinates matched by `patterns` (all when empty). Every pattern the caller chose must
+/// match one; the default patterns (`defaults`) adapt to the family: one that matches nothing
+/// (`"*.angle"` for a throw without an aiming joint) is left out.
 fn free_mask(
     what: &'static str,
     patterns: &[String],
+    defaults: &[String],
     names: &[&str],
 ) -> Result<Vec<bool>, PlanError> {
     if patterns.is_empty() {
         return Ok(vec![true; names.len()]);
     }
+    let chosen = patterns != defaults;
     for pattern in patterns {
-        if !names.iter().any(|n| matches(pattern, n)) {
+        if chosen && !names.iter().any(|n| matches(pattern, n)) {
             return Err(PlanError::InvalidConfig {
                 what,
                 reason: format!("{pattern:?} matches no parameter of the encoding"),
@@ -148,9 +152,14 @@ impl Planner {
                 });
             }
         }
-        let free = free_mask("search.free", &config.search.free, &names)?;
-        let template_free =
-            free_mask("search.template_free", &config.search.template_free, &names)?;
+        let defaults = SearchConfig::default();
+        let free = free_mask("search.free", &config.search.free, &defaults.free, &names)?;
+        let template_free = free_mask(
+            "search.template_free",
+            &config.search.template_free,
+            &defaults.template_free,
+            &names,
+        )?;
         Ok(Planner {
             forward,
             encoding,
