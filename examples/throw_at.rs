@@ -29,7 +29,9 @@
 //! paper's bin, Ø 28 cm for a tennis ball, under that jitter alone). `--robust` plans the throw that
 //! forgives the jitter (`PlannerConfig::robust`, the paper's 14 ms unless the `--config` file sets
 //! it). `--plan-out PLAN.json` also writes the whole plan (configuration, prediction, margins;
-//! `ThrowPlan::save`), which `log_throw` turns into a log record once the landing is measured.
+//! `ThrowPlan::save`), which `log_throw` turns into a log record once the landing is measured;
+//! `--ros2-out GOAL.json` the trajectory as a ROS 2 `FollowJointTrajectory` goal
+//! (docs/trajectory-export.md).
 //! This interface is stable: scripts rely on it, and fields are only ever added at the end. A target that cannot be planned for exits
 //! non-zero with the error on stderr.
 
@@ -84,6 +86,7 @@ struct Args {
     templates: Option<PathBuf>,
     robust: bool,
     plan_out: Option<PathBuf>,
+    ros2_out: Option<PathBuf>,
     robot: robot::RobotArgs,
     source: Option<PathBuf>,
     region: Option<PathBuf>,
@@ -101,6 +104,7 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
         templates: None,
         robust: false,
         plan_out: None,
+        ros2_out: None,
         robot: robot::RobotArgs::default(),
         source: None,
         region: None,
@@ -124,11 +128,13 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
             "--templates" => a.templates = Some(value()?.into()),
             "--robust" => a.robust = true,
             "--plan-out" => a.plan_out = Some(value()?.into()),
+            "--ros2-out" => a.ros2_out = Some(value()?.into()),
             "-h" | "--help" => {
                 println!(
                     "usage: throw_at --x M --y M [--json] [--out FILE.csv] [--seed N] \
                      [--config PLANNER.json] [--correction FILE.json] [--templates FILE.json] [--robust] \
-                     [--plan-out PLAN.json] {} [--source SOURCE.json] [--region REGION.json]",
+                     [--plan-out PLAN.json] [--ros2-out GOAL.json] {} [--source SOURCE.json] \
+                     [--region REGION.json]",
                     robot::USAGE
                 );
                 std::process::exit(0);
@@ -199,6 +205,10 @@ fn main() -> anyhow::Result<()> {
     let r = &plan.prediction.release;
     if let Some(p) = &args.plan_out {
         plan.save(p)?;
+    }
+    if let Some(p) = &args.ros2_out {
+        let file = std::fs::File::create(p).with_context(|| format!("creating {}", p.display()))?;
+        plan.write_ros2_goal_json(std::io::BufWriter::new(file))?;
     }
 
     if args.json {

@@ -46,7 +46,7 @@ pub use curve::{
     Extremum, JointCurve, JointState, MAX_CONTROL_VALUE, PHASE_TOLERANCE, PhaseDerivatives,
 };
 pub use error::Error;
-pub use trajectory::{Event, JointMotion, MAX_SAMPLES, Samples, Trajectory};
+pub use trajectory::{Event, JointMotion, MAX_SAMPLES, RosDuration, Samples, Trajectory};
 
 #[cfg(test)]
 mod tests {

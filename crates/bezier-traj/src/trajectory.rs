@@ -374,7 +374,89 @@ struct ExportView<'a> {
     events: &'a [Event],
 }
 
+/// `builtin_interfaces/Duration` (and `Time`): whole seconds and nanoseconds in `[0, 10⁹)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct RosDuration {
+    /// Whole seconds.
+    pub sec: i32,
+    /// Nanoseconds, `0 ..= 999_999_999`.
+    pub nanosec: u32,
+}
+
+impl RosDuration {
+    /// `t` seconds (≥ 0, below 2³¹ s), rounded to the nearest nanosecond.
+    pub fn from_seconds(t: f64) -> RosDuration {
+        let total = (t.max(0.0) * 1e9).round();
+        let sec = (total / 1e9).floor();
+        let nanosec = total - sec * 1e9;
+        RosDuration {
+            sec: sec.min(f64::from(i32::MAX)) as i32,
+            nanosec: nanosec.clamp(0.0, 999_999_999.0) as u32,
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct RosPoint<'a> {
+    positions: &'a [f64],
+    velocities: &'a [f64],
+    accelerations: &'a [f64],
+    effort: [f64; 0],
+    time_from_start: RosDuration,
+}
+
+#[derive(Serialize)]
+struct RosHeader {
+    stamp: RosDuration,
+    frame_id: &'static str,
+}
+
+#[derive(Serialize)]
+struct RosTrajectory<'a> {
+    header: RosHeader,
+    joint_names: &'a [String],
+    points: Vec<RosPoint<'a>>,
+}
+
+#[derive(Serialize)]
+struct RosGoal<'a> {
+    trajectory: RosTrajectory<'a>,
+}
+
 impl Samples {
+    /// Writes the samples as a ROS 2 `control_msgs/action/FollowJointTrajectory` goal in JSON
+    /// (which is YAML, so `ros2 action send_goal … "$(cat goal.json)"` takes it):
+    /// `{"trajectory": {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": ""},
+    /// "joint_names": [...], "points": [{"positions": [...], "velocities": [...],
+    /// "accelerations": [...], "effort": [], "time_from_start": {"sec": s, "nanosec": ns}}]}}` —
+    /// the `trajectory_msgs/msg/JointTrajectory` message field for field; the goal's other fields
+    /// take their defaults. A zero stamp means "start on receipt". The first point is at
+    /// `time_from_start` 0: move the robot there first (docs/trajectory-export.md). Events (the
+    /// hand's open command) have no place in the message and are left out.
+    pub fn write_ros2_goal_json<W: Write>(&self, w: W) -> Result<(), Error> {
+        let points = (0..self.len())
+            .map(|k| RosPoint {
+                positions: self.positions_at(k),
+                velocities: self.velocities_at(k),
+                accelerations: self.accelerations_at(k),
+                effort: [],
+                time_from_start: RosDuration::from_seconds(self.time[k]),
+            })
+            .collect();
+        let goal = RosGoal {
+            trajectory: RosTrajectory {
+                header: RosHeader {
+                    stamp: RosDuration { sec: 0, nanosec: 0 },
+                    frame_id: "",
+                },
+                joint_names: &self.joint_names,
+                points,
+            },
+        };
+        serde_json::to_writer(w, &goal)?;
+        Ok(())
+    }
+
     /// Sets the rate and the tick times `k / rate`.
     fn fill_ticks(&mut self, rate_hz: f64) {
         self.rate_hz = rate_hz;
@@ -495,6 +577,63 @@ fn check_samples_count(samples: f64) -> Result<(), Error> {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn durations_split_into_seconds_and_nanoseconds() {
+        let d = |t| {
+            let r = RosDuration::from_seconds(t);
+            (r.sec, r.nanosec)
+        };
+        assert_eq!(d(0.0), (0, 0));
+        assert_eq!(d(0.002), (0, 2_000_000));
+        assert_eq!(d(1.5), (1, 500_000_000));
+        assert_eq!(d(2.9999999999), (3, 0));
+        assert_eq!(d(0.1 + 0.2), (0, 300_000_000));
+    }
+
+    #[test]
+    fn the_ros2_goal_has_the_message_s_fields_and_every_tick() {
+        let s = traj().sample(100.0).unwrap();
+        let mut out = Vec::new();
+        s.write_ros2_goal_json(&mut out).unwrap();
+        let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+        // The fields, in sorted order (serde_json's map).
+        let keys = |v: &serde_json::Value| -> Vec<String> {
+            v.as_object().unwrap().keys().cloned().collect()
+        };
+        assert_eq!(keys(&v), ["trajectory"]);
+        let t = &v["trajectory"];
+        assert_eq!(keys(t), ["header", "joint_names", "points"]);
+        assert_eq!(t["header"]["stamp"]["sec"], 0);
+        assert_eq!(t["header"]["frame_id"], "");
+        let points = t["points"].as_array().unwrap();
+        assert_eq!(points.len(), s.len());
+        for (k, p) in points.iter().enumerate() {
+            assert_eq!(
+                keys(p),
+                [
+                    "accelerations",
+                    "effort",
+                    "positions",
+                    "time_from_start",
+                    "velocities"
+                ]
+            );
+            assert_eq!(
+                p["positions"].as_array().unwrap().len(),
+                s.joint_names.len()
+            );
+            let tfs = &p["time_from_start"];
+            let (sec, ns) = (
+                tfs["sec"].as_i64().unwrap(),
+                tfs["nanosec"].as_u64().unwrap(),
+            );
+            assert!(ns < 1_000_000_000);
+            let t = sec as f64 + ns as f64 * 1e-9;
+            assert!((t - s.time[k]).abs() <= 0.5e-9, "{t} vs {}", s.time[k]);
+            assert_eq!(p["positions"][0].as_f64().unwrap(), s.positions_at(k)[0]);
+        }
+    }
 
     fn traj() -> Trajectory {
         let a = JointCurve::zero_end_velocity([0.1, 0.3, 0.5, 0.7, 0.9, 1.2], 0.0, 1.0, 2.0, 1.5)

@@ -246,4 +246,11 @@ impl ThrowPlan {
     pub fn write_trajectory_json<W: Write>(&self, w: W) -> Result<(), PlanError> {
         Ok(self.trajectory.write_json(w)?)
     }
+
+    /// Writes the trajectory as a ROS 2 `control_msgs/action/FollowJointTrajectory` goal
+    /// (`bezier_traj::Samples::write_ros2_goal_json`). The hand's open command is not part of
+    /// it: send it [`Self::open_command_time`] after the motion starts.
+    pub fn write_ros2_goal_json<W: Write>(&self, w: W) -> Result<(), PlanError> {
+        Ok(self.trajectory.write_ros2_goal_json(w)?)
+    }
 }
