@@ -42,7 +42,7 @@ use anyhow::{Context, bail};
 use ballistic_fwd::ThrowConfiguration;
 use serde::Serialize;
 use throw_planner::{
-    Correction, Planner, PlannerConfig, Region, RobustConfig, Start, TemplateLibrary,
+    Correction, LimitKind, Planner, PlannerConfig, Region, RobustConfig, Start, TemplateLibrary,
 };
 
 #[path = "common/robot.rs"]
@@ -299,14 +299,8 @@ fn main() -> anyhow::Result<()> {
             j.velocity_margin
         );
     }
-    if let Some(j) = plan
-        .feasibility
-        .joints
-        .iter()
-        .min_by(|a, b| a.relative_margin.total_cmp(&b.relative_margin))
-    {
-        let range = j.position_limits[1] - j.position_limits[0];
-        let velocity = j.velocity_margin / j.velocity_limit <= j.position_margin / range;
+    if let Some((j, limit)) = plan.feasibility.tightest() {
+        let velocity = limit == LimitKind::Velocity;
         println!(
             "smallest margin   {:.1} % of its limit ({}'s {} limit)",
             plan.feasibility.min_relative_margin * 100.0,

@@ -8,8 +8,8 @@ use proptest::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use throw_planner::{
-    Correction, CorrectionConfig, LogEntry, PlanError, Planner, PlannerConfig, ReleaseBounds,
-    Start, TemplateLibrary, ThrowLog, ThrowPlan,
+    Correction, CorrectionConfig, LimitKind, LogEntry, PlanError, Planner, PlannerConfig,
+    ReleaseBounds, Start, TemplateLibrary, ThrowLog, ThrowPlan,
 };
 
 use crate::ballistic::{source, throwbot};
@@ -622,6 +622,17 @@ fn default_plans_keep_a_five_percent_velocity_margin() {
     assert_eq!(p.config().encoding.velocity_scale, 0.95);
     for target in [[1.2, -0.8], [1.8, 0.4], [2.4, 0.9]] {
         let plan = p.plan(target).unwrap();
+        // The tightest joint is the one with the smallest relative margin, and its binding
+        // limit is the one that margin was taken from.
+        let (j, limit) = plan.feasibility.tightest().unwrap();
+        assert_eq!(j.relative_margin, plan.feasibility.min_relative_margin);
+        let velocity_share = j.velocity_margin / j.velocity_limit;
+        let expected = if velocity_share == j.relative_margin {
+            LimitKind::Velocity
+        } else {
+            LimitKind::Position
+        };
+        assert_eq!(limit, expected, "{j:?}");
         for j in &plan.feasibility.joints {
             assert!(
                 j.peak_velocity <= 0.95 * j.velocity_limit + 1e-9,

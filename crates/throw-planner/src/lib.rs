@@ -63,7 +63,7 @@ pub use correction::{
 pub use error::{DataError, PlanError};
 pub use first_throw::{FirstThrow, FirstThrowConfig, Reach, first_throw};
 pub use log::{EncoderTrace, LOG_VERSION, LogEntry, ReleaseObservation, ThrowLog};
-pub use plan::{Feasibility, JointMargins, OPEN_HAND, Start, ThrowPlan};
+pub use plan::{Feasibility, JointMargins, LimitKind, OPEN_HAND, Start, ThrowPlan};
 pub use planner::{Planner, Score, Scratch};
 pub use region::{MAX_REGION_EXTENT, REGION_VERSION, Region};
 pub use residual::{

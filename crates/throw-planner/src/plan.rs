@@ -63,7 +63,52 @@ pub struct Feasibility {
     pub penalty: f64,
 }
 
+/// Which limit of a joint binds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LimitKind {
+    /// The position limit (margin relative to the joint's range).
+    Position,
+    /// The velocity limit (margin relative to the limit).
+    Velocity,
+}
+
+/// A margin as a fraction of its limit's size: ∞ for an unbounded limit that holds, −1 for one
+/// that is broken.
+pub(crate) fn relative(margin: f64, size: f64) -> f64 {
+    if size.is_finite() && size > 0.0 {
+        margin / size
+    } else if margin < 0.0 {
+        -1.0
+    } else {
+        f64::INFINITY
+    }
+}
+
+impl JointMargins {
+    /// Which of the joint's limits is nearer, relative to its size.
+    pub fn binding_limit(&self) -> LimitKind {
+        let range = self.position_limits[1] - self.position_limits[0];
+        if relative(self.velocity_margin, self.velocity_limit)
+            <= relative(self.position_margin, range)
+        {
+            LimitKind::Velocity
+        } else {
+            LimitKind::Position
+        }
+    }
+}
+
 impl Feasibility {
+    /// The joint nearest to one of its limits (relative to the limit's size) and which limit
+    /// that is; `None` for a chain without joints.
+    pub fn tightest(&self) -> Option<(&JointMargins, LimitKind)> {
+        self.joints
+            .iter()
+            .min_by(|a, b| a.relative_margin.total_cmp(&b.relative_margin))
+            .map(|j| (j, j.binding_limit()))
+    }
+
     /// True when every limit holds and the penalty is zero.
     pub fn is_feasible(&self) -> bool {
         self.min_relative_margin >= 0.0 && self.penalty == 0.0

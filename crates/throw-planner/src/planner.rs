@@ -14,7 +14,7 @@ use rprop_mlp::Workspace;
 use crate::config::{PlannerConfig, RobustConfig, SearchConfig, matches};
 use crate::correction::{Correction, distance2};
 use crate::error::PlanError;
-use crate::plan::{Feasibility, JointMargins, Start, ThrowPlan};
+use crate::plan::{Feasibility, JointMargins, Start, ThrowPlan, relative};
 use crate::residual::ResidualCorrection;
 use crate::templates::TemplateLibrary;
 
@@ -468,15 +468,6 @@ impl Planner {
             };
             let position_margin = (range[0] - lim.lower).min(lim.upper - range[1]);
             let velocity_margin = lim.velocity - peak;
-            let relative = |margin: f64, size: f64| {
-                if size.is_finite() && size > 0.0 {
-                    margin / size
-                } else if margin < 0.0 {
-                    -1.0
-                } else {
-                    f64::INFINITY
-                }
-            };
             let relative_margin = relative(position_margin, lim.upper - lim.lower)
                 .min(relative(velocity_margin, lim.velocity));
             joints.push(JointMargins {
