@@ -210,3 +210,57 @@ fn first_throw_settings_are_checked() {
         }
     }
 }
+
+#[test]
+fn a_robot_standing_behind_the_world_origin_finds_its_region_around_itself() {
+    // The Panda 2.5 m behind and 1 m left of the world's origin, turned 0.5 rad: its throws
+    // land at negative x, where the planner's default box range would refuse every target.
+    let text = std::fs::read_to_string(repo("robots/panda.urdf")).unwrap();
+    let model = Urdf::from_text(&text)
+        .unwrap()
+        .chain("panda_link0", "panda_link8")
+        .unwrap()
+        .with_tool(Pose::from_xyz_rpy([0.0, 0.0, 0.12], [0.0; 3]))
+        .unwrap()
+        .with_base(Pose::from_xyz_rpy([-2.5, 1.0, 0.8], [0.0, 0.0, 0.5]))
+        .unwrap();
+    let forward = ForwardModelConfig {
+        aperture_axis: [0.0, 0.0, 1.0],
+        ..ForwardModelConfig::default()
+    };
+    let config = FirstThrowConfig {
+        rays: 5,
+        max_evaluations: 20_000,
+        seed: 2,
+        ..FirstThrowConfig::default()
+    };
+    let found = first_throw(&model, &forward, &config).unwrap();
+    let o = found.region.origin;
+    assert!(
+        (o[0] + 2.5).abs() < 1e-9 && (o[1] - 1.0).abs() < 1e-9,
+        "{o:?}"
+    );
+    assert!(found.landing[0] < 0.0 && found.region.contains(found.landing));
+    let planner = Planner::new(
+        model,
+        forward,
+        found.source,
+        PlannerConfig {
+            region: Some(found.region.clone()),
+            ..PlannerConfig::default()
+        },
+    )
+    .unwrap();
+    let ahead = found
+        .reach
+        .iter()
+        .min_by(|a, b| a.azimuth.abs().total_cmp(&b.azimuth.abs()))
+        .unwrap();
+    assert_eq!(ahead.azimuth, 0.0);
+    let d = 0.5 * (ahead.nearest + ahead.farthest);
+    for dy in [-0.3, 0.0, 0.3] {
+        let target = [o[0] + d, o[1] + dy];
+        let plan = planner.plan(target).unwrap();
+        assert!(plan.landing_error() <= 1e-3, "{target:?}");
+    }
+}

@@ -30,7 +30,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{OperatingRange, PlannerConfig};
+use crate::config::PlannerConfig;
 use crate::error::PlanError;
 use crate::planner::Planner;
 use crate::region::Region;
@@ -441,12 +441,21 @@ pub fn first_throw(
     let rough = family.configuration(&far_z)?;
     let d = nearest + config.nominal * (best_distance - nearest);
     let target = [family.origin[0] + d, family.origin[1]];
+    // Around the target, wherever the robot stands in the world (behind the origin too).
+    let [tx, ty] = target;
+    let around = Region {
+        polygon: vec![
+            [tx - 1.0, ty - 1.0],
+            [tx + 1.0, ty - 1.0],
+            [tx + 1.0, ty + 1.0],
+            [tx - 1.0, ty + 1.0],
+        ],
+        bin_height: config.bin_height,
+        origin: family.origin,
+    };
     let planner_config = PlannerConfig {
         bin_height: config.bin_height,
-        range: OperatingRange {
-            x: [f64::MIN_POSITIVE.max(target[0] - 1.0), target[0] + 1.0],
-            y: [-1.0, 1.0],
-        },
+        region: Some(around),
         encoding: EncodingConfig {
             velocity_scale: config.velocity_scale,
             ..EncodingConfig::default()
