@@ -254,7 +254,7 @@ impl Default for PlannerConfig {
     }
 }
 
-fn invalid(what: &'static str, reason: impl Into<String>) -> PlanError {
+pub(crate) fn invalid(what: &'static str, reason: impl Into<String>) -> PlanError {
     PlanError::InvalidConfig {
         what,
         reason: reason.into(),

@@ -25,12 +25,13 @@ use ballistic_fwd::{
     JointConfig, JointRole, PenaltyWeights, ThrowConfiguration,
 };
 use cmaes::{BoundHandling, Bounds, CmaesConfig, Restarts, StopConfig};
-use kinematics::{JointKind, Model};
+use kinematics::nalgebra::{Matrix6xX, Vector3};
+use kinematics::{JointKind, Model, Pose};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::config::PlannerConfig;
+use crate::config::{PlannerConfig, ReleaseBounds, invalid};
 use crate::error::PlanError;
 use crate::planner::Planner;
 use crate::region::Region;
@@ -104,10 +105,6 @@ impl Default for FirstThrowConfig {
             seed: 0,
         }
     }
-}
-
-fn invalid(what: &'static str, reason: String) -> PlanError {
-    PlanError::InvalidConfig { what, reason }
 }
 
 impl FirstThrowConfig {
@@ -219,9 +216,16 @@ struct Family {
     upper: Vec<f64>,
     /// Reduced index of the aim angle, and the sign of the aiming axis along +z.
     aim: Option<(usize, f64)>,
+    /// The aiming joint's index in the chain.
+    aim_joint: Option<usize>,
     origin: [f64; 2],
-    elevation: [f64; 2],
+    /// The release elevation bounds (the only bound set).
+    release: ReleaseBounds,
     min_carry: f64,
+    /// The rest posture, the tool pose there and its Jacobian.
+    rest: Vec<f64>,
+    rest_tip: Pose,
+    rest_jacobian: Matrix6xX<f64>,
 }
 
 /// How hard one reach search tries: its step size (a fraction of each range), evaluation
@@ -266,10 +270,7 @@ impl Family {
             return (FAILED + penalty, None);
         };
         let r = &p.release;
-        let [vx, vy, vz] = r.velocity;
-        let elevation = vz.atan2(vx.hypot(vy));
-        let [lo, hi] = self.elevation;
-        let off_elevation = (lo - elevation).max(0.0) + (elevation - hi).max(0.0);
+        let off_elevation = self.release.violation(r.position, r.velocity);
         // The flight's horizontal progress along the ray.
         let carry = (p.landing[0] - r.position[0]) * u[0] + (p.landing[1] - r.position[1]) * u[1];
         let rel = [p.landing[0] - self.origin[0], p.landing[1] - self.origin[1]];
@@ -397,7 +398,7 @@ pub fn first_throw(
         ..forward.clone()
     };
     let family = family(model, &forward_config, config)?;
-    let z0 = initial_throw(model, &family)?;
+    let z0 = initial_throw(model, &family);
     let ahead = [1.0, 0.0];
     let budget = config.max_evaluations;
     let (far_z, far, mut evaluations) = family.search(
@@ -533,7 +534,9 @@ pub fn first_throw(
         best_distance,
         region,
         reach,
-        aiming_joint: aiming_joint(model).map(|i| model.joints()[i].name().to_string()),
+        aiming_joint: family
+            .aim_joint
+            .map(|i| model.joints()[i].name().to_string()),
         evaluations,
     })
 }
@@ -571,11 +574,9 @@ fn region_of(
     Ok(region)
 }
 
-/// The first revolute joint whose axis is within 25° of vertical at the rest posture.
-fn aiming_joint(model: &Model) -> Option<usize> {
-    let q = rest_posture(model);
-    let mut data = model.make_data();
-    let (_, jac) = kinematics::forward_with_jacobian(model, &mut data, &q).ok()?;
+/// The first revolute joint whose axis is within 25° of vertical, from the Jacobian `jac` at the
+/// rest posture.
+fn aiming_joint(model: &Model, jac: &Matrix6xX<f64>) -> Option<usize> {
     model.joints().iter().enumerate().position(|(i, j)| {
         j.kind() != JointKind::Prismatic
             && jac[(5, i)].abs() >= 25f64.to_radians().cos()
@@ -614,7 +615,10 @@ fn family(
     config: &FirstThrowConfig,
 ) -> Result<Family, PlanError> {
     let q = rest_posture(model);
-    let aim = aiming_joint(model);
+    let mut data = model.make_data();
+    let (tip, jac) = kinematics::forward_with_jacobian(model, &mut data, &q)?;
+    let (tip, jac) = (*tip, jac.clone());
+    let aim = aiming_joint(model, &jac);
     if model.dof() == 0 || (model.dof() == 1 && aim.is_some()) {
         return Err(invalid(
             "chain",
@@ -679,13 +683,8 @@ fn family(
     }
     debug_assert_eq!(map.len(), encoding.len());
     // The aiming axis: its sign along +z and where it meets the floor.
-    let mut data = model.make_data();
-    let (_, jac) = kinematics::forward_with_jacobian(model, &mut data, &q)?;
-    let (aim, origin) = match (aim, aim_slot) {
-        (Some(i), Some(k)) => {
-            let o = joint_origin(model, &q, i)?;
-            (Some((k, jac[(5, i)].signum())), o)
-        }
+    let (aim_slot, origin) = match (aim, aim_slot) {
+        (Some(i), Some(k)) => (Some((k, jac[(5, i)].signum())), axis_point(&tip, &jac, i)),
         _ => {
             let b = model.base_placement().translation;
             (None, [b.x, b.y])
@@ -698,26 +697,31 @@ fn family(
         map,
         lower,
         upper,
-        aim,
+        aim: aim_slot,
+        aim_joint: aim,
         origin,
-        elevation: config.elevation,
+        release: ReleaseBounds {
+            elevation: Some(config.elevation),
+            ..ReleaseBounds::default()
+        },
         min_carry: config.min_carry,
+        rest: q,
+        rest_tip: tip,
+        rest_jacobian: jac,
     })
 }
 
-/// The world `[x, y]` of joint `i`'s axis (its origin at posture `q`).
-fn joint_origin(model: &Model, q: &[f64], i: usize) -> Result<[f64; 2], PlanError> {
+/// The world `[x, y]` of joint `i`'s axis, from the tool pose `tip` and its Jacobian `jac`.
+fn axis_point(tip: &Pose, jac: &Matrix6xX<f64>, i: usize) -> [f64; 2] {
     // The origin of joint i is where the tip Jacobian's columns pivot: recover it from the
     // linear column `z × (p − o)` and the tip `p`.
-    let mut data = model.make_data();
-    let (tip, jac) = kinematics::forward_with_jacobian(model, &mut data, q)?;
-    let z = nalgebra::Vector3::new(jac[(3, i)], jac[(4, i)], jac[(5, i)]);
-    let v = nalgebra::Vector3::new(jac[(0, i)], jac[(1, i)], jac[(2, i)]);
+    let z = Vector3::new(jac[(3, i)], jac[(4, i)], jac[(5, i)]);
+    let v = Vector3::new(jac[(0, i)], jac[(1, i)], jac[(2, i)]);
     // With r = p − o and a unit z: z × v = z × (z × r) = z (z·r) − r, so p + z × v is a point
     // of the axis.
     let r_perp = -z.cross(&v);
     let o = tip.translation - r_perp;
-    Ok([o.x, o.y])
+    [o.x, o.y]
 }
 
 /// `start → end` in `duration` by the reduced family's S-curve.
@@ -738,12 +742,10 @@ fn s_curve(start: f64, end: f64, duration: f64) -> ActiveCurve {
 /// A first guess that moves the ball along the aperture axis: each joint swings through a
 /// third of its range (at most 1 rad) in the direction that speeds the ball along the axis, at
 /// about half its velocity limit.
-fn initial_throw(model: &Model, family: &Family) -> Result<Vec<f64>, PlanError> {
-    let q = rest_posture(model);
-    let mut data = model.make_data();
-    let (tip, jac) = kinematics::forward_with_jacobian(model, &mut data, &q)?;
-    let axis = nalgebra::Vector3::from(family.forward.config().aperture_axis).normalize();
-    let a = tip.rotation * axis;
+fn initial_throw(model: &Model, family: &Family) -> Vec<f64> {
+    let (q, jac) = (&family.rest, &family.rest_jacobian);
+    let axis = Vector3::from(family.forward.config().aperture_axis).normalize();
+    let a = family.rest_tip.rotation * axis;
     let a = [a.x, a.y, a.z];
     let mut z = vec![0.0; family.lower.len()];
     let mut k = 0;
@@ -768,7 +770,7 @@ fn initial_throw(model: &Model, family: &Family) -> Result<Vec<f64>, PlanError> 
         z[k..k + 3].copy_from_slice(&[start, end, duration]);
         k += 3;
     }
-    Ok(z)
+    z
 }
 
 /// What limits a robot that cannot throw, in a sentence.
