@@ -687,6 +687,23 @@ fn release_bounds_hold_in_every_plan_and_a_bound_nothing_meets_fails() {
         ),
         0.0
     );
+    // The jitter-robust search keeps to them too.
+    let robust = Planner::new(
+        throwbot(),
+        ForwardModelConfig::default(),
+        source(),
+        PlannerConfig {
+            release: bounds,
+            robust: Some(throw_planner::RobustConfig::default()),
+            ..PlannerConfig::default()
+        },
+    )
+    .unwrap()
+    .plan([1.8, 0.4])
+    .unwrap();
+    let r = &robust.prediction.release;
+    assert_eq!(bounds.violation(r.position, r.velocity), 0.0, "{r:?}");
+    assert!(robust.landing_error() <= 1e-3);
     // A release faster than any this robot can throw: no plan, and the error says so.
     let impossible = Planner::new(
         throwbot(),

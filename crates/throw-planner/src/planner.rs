@@ -559,6 +559,14 @@ impl Planner {
         self.score(scratch, target, x)
     }
 
+    /// How far a predicted release lies outside [`PlannerConfig::release`], added to the
+    /// penalty by every search (the nominal one and the jitter-robust one).
+    fn release_violation(&self, p: &Prediction) -> f64 {
+        self.config
+            .release
+            .violation(p.release.position, p.release.velocity)
+    }
+
     /// Scores candidate `x`: Eq. 10 with the corrected landing.
     fn score(
         &self,
@@ -574,11 +582,7 @@ impl Planner {
             Ok(p) => {
                 let landing = self.correct(&mut scratch.ws, &p)?;
                 let miss2 = distance2(landing, target);
-                let penalty = penalty
-                    + self
-                        .config
-                        .release
-                        .violation(p.release.position, p.release.velocity);
+                let penalty = penalty + self.release_violation(&p);
                 Ok(Score {
                     f: miss2 + penalty,
                     miss2,
@@ -658,6 +662,7 @@ impl Planner {
                     // E|g′·δ + ½g″·δ²|² for δ ~ N(0, σ²): σ²|g′|² + ¾σ⁴|g″|².
                     let spread2 = var * (d[0] * d[0] + d[1] * d[1])
                         + 0.75 * var * var * (c[0] * c[0] + c[1] * c[1]);
+                    let penalty = penalty + self.release_violation(&p);
                     Ok((spread2, distance2(landing, target), penalty))
                 }
                 Err(e) if e.is_failed_throw() => Ok((f64::INFINITY, f64::INFINITY, penalty)),
