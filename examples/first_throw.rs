@@ -5,8 +5,11 @@
 //! ```text
 //! cargo run --release --example first_throw -- --urdf FILE --base LINK --tip LINK
 //!     [--mount X,Y,Z,ROLL,PITCH,YAW] [--ball X,Y,Z] [--aperture X,Y,Z] [--bin-height H]
-//!     --out DIR [--json] [--seed N] [--velocity-scale S]
+//!     --out DIR [--json] [--seed N] [--velocity-scale S] [--max-evaluations N]
 //! ```
+//!
+//! With `--features rayon` the searches of the region's two sides, and each ray's nearest and
+//! farthest throw, run in parallel (same results).
 //!
 //! `--mount`: the base link's pose in the world (metres, URDF roll-pitch-yaw in radians), e.g.
 //! `0,0,0.8,0,0,0` for an arm on a 0.8 m table; the world's z is up and the bin's height is in
@@ -14,11 +17,14 @@
 //! `--aperture`: the direction the opening hand lets the ball go, in the tip link's frame
 //! (default +z, the ROS `tool0` approach axis). Without `--urdf`: the shipped robot.
 //!
-//! Writes `DIR/source.json` (a throw configuration, `docs/throw-configuration.md`) and
+//! Writes `DIR/source.json` (a throw configuration, `docs/throw-configuration.md`),
 //! `DIR/region.json` (`throw_planner::Region`: `{"version": 1, "polygon": [[x, y], …],
-//! "bin_height": h, "origin": [x, y]}`, counter-clockwise, world frame). With `--json` it prints
-//! `{"reachable": true, "best_distance": m, "landing": [x, y], "aiming_joint": name,
-//! "active_joints": [...], "region": {"polygon": [[x, y], …]}, "evaluations": n, "seconds": s}`.
+//! "bin_height": h, "origin": [x, y]}`, counter-clockwise, world frame) and
+//! `DIR/templates.json` (a template library: the source and each ray's nearest and farthest
+//! throw, so that `throw_at --templates` starts every plan from the one nearest its target).
+//! With `--json` it prints `{"reachable": true, "best_distance": m, "landing": [x, y],
+//! "aiming_joint": name, "active_joints": [...], "region": {"polygon": [[x, y], …]},
+//! "templates": n, "evaluations": n, "seconds": s}`.
 //! A robot that cannot throw exits with status 2 and says how far it gets (with `--json`:
 //! `{"reachable": false, "best_distance": m, "reason": "..."}`).
 
@@ -46,6 +52,7 @@ struct JsonOut<'a> {
     aiming_joint: Option<&'a str>,
     active_joints: Vec<&'a str>,
     region: JsonRegion<'a>,
+    templates: usize,
     evaluations: u64,
     seconds: f64,
 }
@@ -75,9 +82,13 @@ fn main() -> anyhow::Result<()> {
             "--velocity-scale" => {
                 config.velocity_scale = value()?.parse().context("--velocity-scale")?;
             }
+            "--max-evaluations" => {
+                config.max_evaluations = value()?.parse().context("--max-evaluations")?;
+            }
             "-h" | "--help" => {
                 println!(
-                    "usage: first_throw {} --out DIR [--json] [--seed N] [--velocity-scale S]",
+                    "usage: first_throw {} --out DIR [--json] [--seed N] [--velocity-scale S] \
+                     [--max-evaluations N]",
                     robot::USAGE
                 );
                 return Ok(());
@@ -115,6 +126,7 @@ fn main() -> anyhow::Result<()> {
     std::fs::write(&source_path, found.source.to_json()?)
         .with_context(|| format!("writing {}", source_path.display()))?;
     found.region.save(out.join("region.json"))?;
+    found.templates.save(out.join("templates.json"))?;
 
     let active: Vec<&str> = found
         .source
@@ -133,6 +145,7 @@ fn main() -> anyhow::Result<()> {
             region: JsonRegion {
                 polygon: &found.region.polygon,
             },
+            templates: found.templates.len(),
             evaluations: found.evaluations,
             seconds,
         };
@@ -181,14 +194,20 @@ fn main() -> anyhow::Result<()> {
         out.join("region.json").display()
     );
     println!(
+        "templates         {} throws -> {}",
+        found.templates.len(),
+        out.join("templates.json").display()
+    );
+    println!(
         "search            {} evaluations, {:.1} s",
         found.evaluations, seconds
     );
     println!(
         "next              cargo run --release --example throw_at -- <the same robot options> \
-         --source {} --region {} --x X --y Y",
+         --source {} --region {} --templates {} --x X --y Y",
         source_path.display(),
-        out.join("region.json").display()
+        out.join("region.json").display(),
+        out.join("templates.json").display()
     );
     Ok(())
 }

@@ -49,8 +49,9 @@ fn mounted(urdf: &str, base: &str, tip: &str) -> (Model, ForwardModelConfig) {
     (model, forward)
 }
 
-/// Plans a grid of targets across the region `first_throw` found: at least 20 targets, 95 % of
-/// them planned within 1 mm and feasible with the planner's defaults.
+/// Plans a grid of targets across the region `first_throw` found, from the nearest of the
+/// templates it found: at least 20 targets, 95 % of them planned within 1 mm and feasible with
+/// the planner's defaults.
 fn plans_across_the_region(urdf: &str, base: &str, tip: &str) {
     let (model, forward) = mounted(&std::fs::read_to_string(repo(urdf)).unwrap(), base, tip);
     let config = FirstThrowConfig {
@@ -78,7 +79,16 @@ fn plans_across_the_region(urdf: &str, base: &str, tip: &str) {
             ..PlannerConfig::default()
         },
     )
+    .unwrap()
+    .with_templates(found.templates.clone())
     .unwrap();
+    // The templates are the source and each ray's two throws, each landing where it says.
+    assert_eq!(found.templates.len(), 1 + 2 * found.reach.len());
+    assert_eq!(found.templates.templates()[0].configuration, found.source);
+    for t in found.templates.templates() {
+        let (p, _) = planner.predict(&t.configuration).unwrap();
+        assert!((p.landing[0] - t.landing[0]).hypot(p.landing[1] - t.landing[1]) < 1e-9);
+    }
     // The source itself is a feasible throw that lands where it says.
     let (p, _) = planner.predict(&found.source).unwrap();
     assert!((p.landing[0] - found.landing[0]).hypot(p.landing[1] - found.landing[1]) < 1e-9);

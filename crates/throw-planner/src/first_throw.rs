@@ -9,16 +9,25 @@
 //!    moving joint follows an S-shaped degree-5 curve from a start to an end position in its own
 //!    duration (`t₁…t₄ = 0.2…0.8`, `p₂ = start`, `p₃ = end`) — for the landing farthest along
 //!    +x of the world, within the velocity limits scaled by [`FirstThrowConfig::velocity_scale`],
-//!    with the release elevation within [`FirstThrowConfig::elevation`]. If the ball cannot be
-//!    carried [`FirstThrowConfig::min_carry`] beyond its release point, the robot cannot throw
+//!    with the release elevation within [`FirstThrowConfig::elevation`]. A run that gains less
+//!    than a millimetre over its history window restarts with a larger population rather than
+//!    creep along the penalty's edge. If the ball cannot be carried
+//!    [`FirstThrowConfig::min_carry`] beyond its release point, the robot cannot throw
 //!    ([`PlanError::CannotThrow`], with the best distance).
-//! 3. **Nearest throw** along the same ray, then the **source**: a throw planned by the
-//!    [`Planner`] to the point [`FirstThrowConfig::nominal`] of the way from the nearest to the
-//!    farthest landing. Joints that barely move are fixed.
+//! 3. **Nearest throw** along the same ray, then the **source**: a throw of the family searched
+//!    to land at the point [`FirstThrowConfig::nominal`] of the way from the nearest to the
+//!    farthest landing, then planned there exactly by the [`Planner`]. Joints that barely move
+//!    are fixed.
 //! 4. **Region.** The same two searches along [`FirstThrowConfig::rays`] directions within
-//!    ±[`FirstThrowConfig::max_azimuth`] of +x give each ray's nearest and farthest landing; the
+//!    ±[`FirstThrowConfig::max_azimuth`] of +x give each ray's nearest and farthest landing; each
+//!    ray starts from its neighbour's throws turned towards it and keeps them when it finds
+//!    nothing better (outwards from +x; the two sides in parallel with the `rayon` feature). The
 //!    region is the polygon through them, shrunk by [`FirstThrowConfig::margin`] of each ray's
 //!    span at both ends, so that plans inside it do not sit at a limit.
+//! 5. **Templates.** The source and every ray's two throws, in the source's joint roles, form a
+//!    [`TemplateLibrary`]: a planner given it ([`Planner::with_templates`]) starts each target
+//!    from the throw that lands nearest to it, which plans the region's far corners that a
+//!    single source cannot reach within the planner's budget.
 
 use ballistic_fwd::{
     ActiveCurve, Encoding, EncodingConfig, ForwardData, ForwardModel, ForwardModelConfig,
@@ -35,6 +44,7 @@ use crate::config::{PlannerConfig, ReleaseBounds, invalid};
 use crate::error::PlanError;
 use crate::planner::Planner;
 use crate::region::Region;
+use crate::templates::TemplateLibrary;
 
 /// A candidate whose throw cannot be followed to the bin's plane costs this much (plus its
 /// penalty, which leads back to valid throws).
@@ -52,6 +62,8 @@ const SLACK: f64 = 1e-3;
 const STILL: f64 = 0.02;
 /// The half-width searched for a joint without position limits \[rad or m\].
 const UNBOUNDED_HALF_RANGE: f64 = std::f64::consts::PI;
+/// A reach search that gains less than this over its history window restarts \[m\].
+const STALL: f64 = 1e-3;
 /// The reduced curves' inner control times.
 const INNER_TIMES: [f64; 4] = [0.2, 0.4, 0.6, 0.8];
 
@@ -83,7 +95,8 @@ pub struct FirstThrowConfig {
     /// Fraction of each ray's span the region keeps clear at both ends, in `[0, 0.4]`.
     /// Default: 0.1.
     pub margin: f64,
-    /// Evaluation budget of the search for the farthest throw; each ray gets a quarter of it.
+    /// Evaluation budget of the search for the farthest throw; the nearest along +x gets a
+    /// quarter of it, each search of a ray (its farthest, its nearest) a twentieth.
     /// Default: 40 000.
     pub max_evaluations: u64,
     /// Seed of every random choice.
@@ -192,6 +205,10 @@ pub struct FirstThrow {
     /// Each ray's reach, from −`max_azimuth` to +`max_azimuth` (rays that found no throw are
     /// left out).
     pub reach: Vec<Reach>,
+    /// The source and every ray's nearest and farthest throw (in the source's joint roles, with
+    /// their predicted landings): give them to the planner ([`Planner::with_templates`]) so that
+    /// a plan starts from the one that lands nearest its target.
+    pub templates: TemplateLibrary,
     /// The aiming joint, if the chain has one.
     pub aiming_joint: Option<String>,
     /// Forward-model evaluations spent.
@@ -243,6 +260,8 @@ struct Effort {
 enum Goal {
     Farthest,
     Nearest,
+    /// Land this far along the ray \[m\].
+    At(f64),
 }
 
 impl Family {
@@ -278,16 +297,17 @@ impl Family {
         let sideways = (-rel[0] * u[1] + rel[1] * u[0]).abs();
         // Every throw carries the ball forward; the nearest also lands that far ahead.
         let short = match goal {
-            Goal::Farthest => (self.min_carry - carry).max(0.0),
+            Goal::Farthest | Goal::At(_) => (self.min_carry - carry).max(0.0),
             Goal::Nearest => (self.min_carry - carry)
                 .max(self.min_carry - along)
                 .max(0.0),
         };
-        let sign = match goal {
-            Goal::Farthest => -1.0,
-            Goal::Nearest => 1.0,
+        let miss = match goal {
+            Goal::Farthest => -along,
+            Goal::Nearest => along,
+            Goal::At(d) => (along - d).abs(),
         };
-        let f = sign * along + WEIGHT * sideways + BOUND_WEIGHT * (penalty + off_elevation + short);
+        let f = miss + WEIGHT * sideways + BOUND_WEIGHT * (penalty + off_elevation + short);
         // An optimum of an exact penalty sits on the boundary, within rounding of it.
         let clean = penalty + off_elevation + short <= SLACK;
         let landing = Landing {
@@ -327,6 +347,9 @@ impl Family {
             bound_handling: BoundHandling::Transform,
             stop: StopConfig {
                 max_evaluations: Some(budget),
+                // No metre-scale progress in the history window: restart (IPOP) rather than
+                // creep along the penalty's edge until the budget is spent.
+                tol_hist_fun: Some(STALL),
                 ..StopConfig::default()
             },
             ..CmaesConfig::default()
@@ -345,8 +368,38 @@ impl Family {
             &mut rng,
             |z| self.score(&mut data, &mut x, z, u, goal).0,
         )?;
-        let (_, landing) = self.score(&mut data, &mut x, &report.best_x, u, goal);
-        Ok((report.best_x, landing, report.evaluations))
+        // CMA-ES returns the best point it sampled, which can be worse than where it started (a
+        // reach optimum sits on the penalty's edge, and a ray starts from its neighbour's): keep
+        // the start then, so that a ray never reaches less than its neighbour turned towards it.
+        let start = self.score(&mut data, &mut x, z0, u, goal);
+        let best = self.score(&mut data, &mut x, &report.best_x, u, goal);
+        let evaluations = report.evaluations + 1;
+        if start.0 < best.0 {
+            return Ok((z0.to_vec(), start.1, evaluations));
+        }
+        Ok((report.best_x, best.1, evaluations))
+    }
+
+    /// The throw configuration of `z` with the joint roles of `like` (a joint fixed there is
+    /// fixed here too, where `like` holds it).
+    fn configuration_like(
+        &self,
+        z: &[f64],
+        like: &ThrowConfiguration,
+    ) -> Result<ThrowConfiguration, PlanError> {
+        let mut x = vec![0.0; self.encoding.len()];
+        self.expand(z, &mut x);
+        let c = self.encoding.decode(&x)?;
+        let joints = c
+            .joints()
+            .iter()
+            .zip(like.joints())
+            .map(|(j, l)| match l.role {
+                JointRole::Fixed(_) => l.clone(),
+                _ => j.clone(),
+            })
+            .collect();
+        Ok(ThrowConfiguration::new(joints)?.with_release(*c.release()))
     }
 
     /// The throw configuration of `z`; joints that move less than [`STILL`] are fixed.
@@ -367,6 +420,22 @@ impl Family {
             .collect();
         Ok(ThrowConfiguration::new(joints)?.with_release(*c.release()))
     }
+}
+
+/// The throws a ray's searches start from: the farthest and the nearest of the ray at `azimuth`.
+#[derive(Clone, Debug)]
+struct Start {
+    azimuth: f64,
+    far: Vec<f64>,
+    near: Vec<f64>,
+}
+
+/// Runs `a` and `b`, in parallel with the `rayon` feature.
+fn both<A: Send, B: Send>(a: impl FnOnce() -> A + Send, b: impl FnOnce() -> B + Send) -> (A, B) {
+    #[cfg(feature = "rayon")]
+    return rayon::join(a, b);
+    #[cfg(not(feature = "rayon"))]
+    return (a(), b());
 }
 
 /// A throw's landing as the reach search sees it.
@@ -424,23 +493,27 @@ pub fn first_throw(
             });
         }
     }
-    let ray_budget = (budget / 4).max(1000);
-    let (near_z, near, e) = family.search(
-        &far_z,
-        (ahead, Goal::Nearest),
-        Effort {
-            sigma: 0.1,
-            budget: ray_budget,
+    // The other searches along +x start from the farthest throw, with a quarter of its budget.
+    let from_far = |goal, sigma, seed| {
+        let budget = (budget / 4).max(1000);
+        let effort = Effort {
+            sigma,
+            budget,
             restarts: 2,
-            seed: config.seed + 1,
-        },
-    )?;
+            seed,
+        };
+        family.search(&far_z, (ahead, goal), effort)
+    };
+    let (near_z, near, e) = from_far(Goal::Nearest, 0.1, config.seed + 1)?;
     evaluations += e;
     let nearest = near.filter(|l| l.clean).map_or(best_distance, |l| l.along);
 
-    // The source: planned to the nominal point, with the planner's own search.
-    let rough = family.configuration(&far_z)?;
+    // The source: a throw of the family that lands at the nominal point, then planned there
+    // exactly with the planner's own search.
     let d = nearest + config.nominal * (best_distance - nearest);
+    let (at_z, _, e) = from_far(Goal::At(d), 0.05, config.seed + 2)?;
+    evaluations += e;
+    let rough = family.configuration(&at_z)?;
     let target = [family.origin[0] + d, family.origin[1]];
     // Around the target, wherever the robot stands in the world (behind the origin too).
     let [tx, ty] = target;
@@ -477,7 +550,7 @@ pub fn first_throw(
         z
     };
     // Outwards from the ray nearest +x, each ray starting from its neighbour's throws (the
-    // reach changes smoothly with the direction).
+    // reach changes smoothly with the direction); the two sides in parallel with `rayon`.
     let azimuths: Vec<f64> = (0..config.rays)
         .map(|k| {
             -config.max_azimuth + 2.0 * config.max_azimuth * k as f64 / (config.rays - 1) as f64
@@ -486,45 +559,90 @@ pub fn first_throw(
     let centre = (0..config.rays)
         .min_by(|&a, &b| azimuths[a].abs().total_cmp(&azimuths[b].abs()))
         .unwrap_or(0);
-    let order = (centre..config.rays).chain((0..centre).rev());
-    let ray_effort = |seed| Effort {
-        sigma: 0.05,
-        budget: ray_budget,
-        restarts: 1,
-        seed,
-    };
-    let mut found: Vec<Option<Reach>> = vec![None; config.rays];
-    // The throws the next ray starts from (turned from their azimuth to the ray's).
-    let mut start = (0.0, far_z.clone(), near_z.clone());
-    let mut after_centre = start.clone();
-    for k in order {
-        if k + 1 == centre {
-            // The left side starts again from the centre ray.
-            start = after_centre.clone();
-        }
+    let ray_budget = (budget / 20).max(500);
+    let ray = |k: usize, start: &Start| -> Result<(Option<Reach>, Option<Start>, u64), PlanError> {
         let azimuth = azimuths[k];
         let u = [azimuth.cos(), azimuth.sin()];
         let seed = config.seed + 10 + 2 * k as u64;
-        let turn = azimuth - start.0;
-        let (z_far, z_near) = (turned(&start.1, turn), turned(&start.2, turn));
-        let (best_far, far, e1) = family.search(&z_far, (u, Goal::Farthest), ray_effort(seed))?;
-        let (best_near, near, e2) =
-            family.search(&z_near, (u, Goal::Nearest), ray_effort(seed + 1))?;
-        evaluations += e1 + e2;
+        let effort = |seed| Effort {
+            sigma: 0.05,
+            budget: ray_budget,
+            restarts: 1,
+            seed,
+        };
+        let turn = azimuth - start.azimuth;
+        let (z_far, z_near) = (turned(&start.far, turn), turned(&start.near, turn));
+        let (far, near) = both(
+            || family.search(&z_far, (u, Goal::Farthest), effort(seed)),
+            || family.search(&z_near, (u, Goal::Nearest), effort(seed + 1)),
+        );
+        let ((best_far, far, e1), (best_near, near, e2)) = (far?, near?);
         let on_ray = |l: Option<Landing>| l.filter(|l| l.clean && l.sideways < 0.01);
-        if let (Some(f), Some(n)) = (on_ray(far), on_ray(near))
-            && f.along > n.along
-        {
-            found[k] = Some(Reach {
-                azimuth,
-                nearest: n.along,
-                farthest: f.along,
-            });
-            start = (azimuth, best_far, best_near);
+        Ok(match (on_ray(far), on_ray(near)) {
+            (Some(f), Some(n)) if f.along > n.along => (
+                Some(Reach {
+                    azimuth,
+                    nearest: n.along,
+                    farthest: f.along,
+                }),
+                Some(Start {
+                    azimuth,
+                    far: best_far,
+                    near: best_near,
+                }),
+                e1 + e2,
+            ),
+            _ => (None, None, e1 + e2),
+        })
+    };
+    // One side of the fan, in order, each ray from the last one that found its reach.
+    type Side = (Vec<Option<Reach>>, Vec<Start>, u64);
+    let side = |rays: Vec<usize>, mut start: Start| -> Result<Side, PlanError> {
+        let (mut found, mut throws) = (Vec::with_capacity(rays.len()), Vec::new());
+        let mut evaluations = 0;
+        for k in rays {
+            let (reach, next, e) = ray(k, &start)?;
+            found.push(reach);
+            evaluations += e;
+            if let Some(next) = next {
+                throws.push(next.clone());
+                start = next;
+            }
         }
-        if k == centre {
-            after_centre = start.clone();
+        Ok((found, throws, evaluations))
+    };
+    let along_x = Start {
+        azimuth: 0.0,
+        far: far_z.clone(),
+        near: near_z,
+    };
+    let (mid, next, e) = ray(centre, &along_x)?;
+    evaluations += e;
+    let mut throws: Vec<Start> = next.iter().cloned().collect();
+    let start = next.unwrap_or(along_x);
+    let (right, left) = both(
+        || side((centre + 1..config.rays).collect(), start.clone()),
+        || side((0..centre).rev().collect(), start.clone()),
+    );
+    let ((right, right_throws, e_right), (left, left_throws, e_left)) = (right?, left?);
+    evaluations += e_right + e_left;
+    throws.extend(right_throws.into_iter().chain(left_throws));
+    let found = left.into_iter().rev().chain([mid]).chain(right);
+    // Every ray's nearest and farthest throw, in the source's family, as templates: a plan
+    // starts from the throw that lands nearest its target, not from the source across the region.
+    let mut templates = TemplateLibrary::new();
+    let mut candidates = vec![(plan.configuration.clone(), plan.predicted_landing)];
+    for z in throws.iter().flat_map(|t| [&t.far, &t.near]) {
+        let configuration = family.configuration_like(z, &plan.configuration)?;
+        if let Ok((p, _)) = planner.predict(&configuration) {
+            candidates.push((configuration, p.landing));
         }
+    }
+    for (configuration, landing) in candidates {
+        // A predicted landing is finite, which is all `add` checks.
+        templates
+            .add(configuration, landing)
+            .map_err(|e| invalid("templates", e.to_string()))?;
     }
     let reach: Vec<Reach> = found.into_iter().flatten().collect();
     let region = region_of(&reach, family.origin, config)?;
@@ -534,6 +652,7 @@ pub fn first_throw(
         best_distance,
         region,
         reach,
+        templates,
         aiming_joint: family
             .aim_joint
             .map(|i| model.joints()[i].name().to_string()),
