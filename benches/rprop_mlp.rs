@@ -47,7 +47,7 @@ fn bench_case<T: Float>(
     let mut net = Mlp::<T>::with_scalar(layers, OutputActivation::Tanh).expect("valid layers");
     net.init_uniform(0.1, &mut rand_chacha::ChaCha8Rng::seed_from_u64(1))
         .expect("a valid range");
-    let mut ws = net.make_workspace();
+    let mut ws = net.make_data();
     let irprop = Rprop::new(&RpropConfig::default(), &net).expect("valid config");
     // Every iteration trains the same network from the same state (the epoch's cost depends on
     // the weights: saturated units take libm's slow paths).

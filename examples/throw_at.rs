@@ -43,6 +43,7 @@ use ballistic_fwd::ThrowConfiguration;
 use serde::Serialize;
 use throw_planner::{
     Correction, LimitKind, Planner, PlannerConfig, Region, RobustConfig, Start, TemplateLibrary,
+    ThrowPlan,
 };
 
 #[path = "common/robot.rs"]
@@ -151,6 +152,46 @@ fn main() -> anyhow::Result<()> {
     let (Some(x), Some(y)) = (args.x, args.y) else {
         bail!("give the target with --x M --y M (e.g. --x 1.8 --y 0.4)");
     };
+    let planner = build_planner(&args, root)?;
+    let jitter = planner
+        .config()
+        .robust
+        .as_ref()
+        .map_or(PAPER_JITTER, |r| r.release_jitter);
+
+    let clock = Instant::now();
+    let plan = planner.plan([x, y])?;
+    let seconds = clock.elapsed().as_secs_f64();
+    if let Some(p) = &args.plan_out {
+        plan.save(p)?;
+    }
+    if let Some(p) = &args.ros2_out {
+        let file = std::fs::File::create(p).with_context(|| format!("creating {}", p.display()))?;
+        plan.write_ros2_goal_json(std::io::BufWriter::new(file))?;
+    }
+    if args.json {
+        print_json(&plan, seconds, jitter)?;
+        return Ok(());
+    }
+    print_report(&planner, &plan, seconds, jitter);
+    if let Some(dir) = args.out.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    plan.write_trajectory_csv(std::io::BufWriter::new(
+        std::fs::File::create(&args.out)
+            .with_context(|| format!("creating {}", args.out.display()))?,
+    ))?;
+    println!(
+        "trajectory        {} ticks at {} Hz -> {}",
+        plan.trajectory.len(),
+        plan.trajectory.rate_hz,
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// The planner the options describe: robot, source, settings, region, correction, templates.
+fn build_planner(args: &Args, root: &std::path::Path) -> anyhow::Result<Planner> {
     let (model, forward) = args.robot.build(root)?;
     let source = match (&args.source, args.robot.urdf.is_some()) {
         (Some(p), _) => ThrowConfiguration::from_file(p)?,
@@ -187,10 +228,6 @@ fn main() -> anyhow::Result<()> {
     if args.robust && config.robust.is_none() {
         config.robust = Some(RobustConfig::default());
     }
-    let jitter = config
-        .robust
-        .as_ref()
-        .map_or(PAPER_JITTER, |r| r.release_jitter);
     let mut planner = Planner::new(model, forward, source, config)?;
     if let Some(p) = &args.correction {
         planner.set_correction(Some(Correction::load(p)?));
@@ -198,40 +235,36 @@ fn main() -> anyhow::Result<()> {
     if let Some(p) = &args.templates {
         planner.set_templates(TemplateLibrary::load(p)?)?;
     }
+    Ok(planner)
+}
 
-    let clock = Instant::now();
-    let plan = planner.plan([x, y])?;
-    let seconds = clock.elapsed().as_secs_f64();
+/// The `--json` summary.
+fn print_json(plan: &ThrowPlan, seconds: f64, jitter: f64) -> anyhow::Result<()> {
     let r = &plan.prediction.release;
-    if let Some(p) = &args.plan_out {
-        plan.save(p)?;
-    }
-    if let Some(p) = &args.ros2_out {
-        let file = std::fs::File::create(p).with_context(|| format!("creating {}", p.display()))?;
-        plan.write_ros2_goal_json(std::io::BufWriter::new(file))?;
-    }
+    let out = JsonOut {
+        target: plan.target,
+        predicted_landing: plan.predicted_landing,
+        corrected_landing: plan.corrected_landing,
+        release: JsonRelease {
+            time: r.time,
+            position: r.position,
+            velocity: r.velocity,
+        },
+        evaluations: plan.evaluations,
+        plan_seconds: seconds,
+        min_limit_margin: plan.feasibility.min_relative_margin,
+        open_command_time: plan.open_command_time,
+        jitter_spread: plan.jitter_spread(jitter),
+        hit_probability: plan.hit_probability(HIT_RADIUS, jitter),
+    };
+    println!("{}", serde_json::to_string(&out)?);
+    Ok(())
+}
 
-    if args.json {
-        let out = JsonOut {
-            target: plan.target,
-            predicted_landing: plan.predicted_landing,
-            corrected_landing: plan.corrected_landing,
-            release: JsonRelease {
-                time: r.time,
-                position: r.position,
-                velocity: r.velocity,
-            },
-            evaluations: plan.evaluations,
-            plan_seconds: seconds,
-            min_limit_margin: plan.feasibility.min_relative_margin,
-            open_command_time: plan.open_command_time,
-            jitter_spread: plan.jitter_spread(jitter),
-            hit_probability: plan.hit_probability(HIT_RADIUS, jitter),
-        };
-        println!("{}", serde_json::to_string(&out)?);
-        return Ok(());
-    }
-
+/// The report for people: where it lands, the release, the jitter, the limit margins.
+fn print_report(planner: &Planner, plan: &ThrowPlan, seconds: f64, jitter: f64) {
+    let r = &plan.prediction.release;
+    let [x, y] = plan.target;
     println!("target            ({x:.3}, {y:.3}) m");
     println!(
         "start             {}",
@@ -321,18 +354,4 @@ fn main() -> anyhow::Result<()> {
         plan.restarts,
         seconds * 1e3
     );
-    if let Some(dir) = args.out.parent() {
-        std::fs::create_dir_all(dir)?;
-    }
-    plan.write_trajectory_csv(std::io::BufWriter::new(
-        std::fs::File::create(&args.out)
-            .with_context(|| format!("creating {}", args.out.display()))?,
-    ))?;
-    println!(
-        "trajectory        {} ticks at {} Hz -> {}",
-        plan.trajectory.len(),
-        plan.trajectory.rate_hz,
-        args.out.display()
-    );
-    Ok(())
 }

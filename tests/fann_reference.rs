@@ -57,7 +57,7 @@ fn replay_in<T: Float>(case: &Case) -> (Vec<f32>, Vec<T>) {
         ..FannRpropConfig::default()
     };
     let mut trainer = FannRprop::new(&config, &net).unwrap();
-    let mut ws = net.make_workspace();
+    let mut ws = net.make_data();
     let mse = (0..case.epochs)
         .map(|_| trainer.step(&mut net, &mut ws, &data).unwrap().fann_mse)
         .collect();

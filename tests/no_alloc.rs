@@ -212,7 +212,7 @@ fn the_planners_objective_does_not_allocate_after_the_first_call() {
     let mut far = x.clone();
     far[0] += 0.3; // another throw
     for p in [&plain, &corrected] {
-        let mut scratch = p.make_scratch();
+        let mut scratch = p.make_data();
         let first = p.objective(&mut scratch, [1.8, 0.4], &x).unwrap();
         assert!(first.f.is_finite() && first.penalty == 0.0);
         let n = allocations(|| {
@@ -262,7 +262,7 @@ fn rprop_epoch_does_not_allocate() {
     net.init_uniform(0.1, &mut rand_chacha::ChaCha8Rng::seed_from_u64(1))
         .unwrap();
     let mut trainer = rprop_mlp::Rprop::new(&rprop_mlp::RpropConfig::default(), &net).unwrap();
-    let mut ws = net.make_workspace();
+    let mut ws = net.make_data();
     let mut out = [0.0; 2];
     // Fewer than BATCH_MIN samples: the per-sample path, allocation-free from the first epoch.
     let small = data.filter(|i| i < rprop_mlp::BATCH_MIN - 1);
@@ -291,7 +291,7 @@ fn rprop_epoch_does_not_allocate() {
     net.init_uniform(0.3, &mut rand_chacha::ChaCha8Rng::seed_from_u64(2))
         .unwrap();
     let mut trainer = rprop_mlp::Rprop::new(&rprop_mlp::RpropConfig::default(), &net).unwrap();
-    let mut ws = net.make_workspace();
+    let mut ws = net.make_data();
     trainer.step(&mut net, &mut ws, &big).unwrap();
     let n = allocations(|| {
         for _ in 0..5 {

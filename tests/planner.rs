@@ -566,7 +566,7 @@ fn the_public_objective_is_the_one_the_plan_minimised() {
     let p = planner();
     let plan = p.plan([1.6, -0.4]).unwrap();
     let x = p.encoding().encode(&plan.configuration).unwrap();
-    let mut scratch = p.make_scratch();
+    let mut scratch = p.make_data();
     let s = p.objective(&mut scratch, [1.6, -0.4], &x).unwrap();
     assert_eq!(s.penalty, 0.0);
     assert!(distance(s.landing, plan.corrected_landing) < 1e-12);

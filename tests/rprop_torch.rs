@@ -60,7 +60,7 @@ fn irprop_minus_matches_pytorch_epoch_for_epoch() {
             weight_decay: 0.0,
         };
         let mut trainer = Rprop::new(&config, &net).unwrap();
-        let mut ws = net.make_workspace();
+        let mut ws = net.make_data();
         for (e, torch_mse) in case.mse.iter().enumerate().take(case.epochs) {
             let ours = trainer.step(&mut net, &mut ws, &data).unwrap().mse;
             // The gradients agree to rounding (another summation order); RPROP moves each

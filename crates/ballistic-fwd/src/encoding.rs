@@ -4,8 +4,8 @@
 use bezier_traj::JointMotion;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{ActiveCurve, JointConfig, JointRole, ReleaseRule, ThrowConfiguration};
 use crate::error::{Error, check_finite};
+use crate::throw::{ActiveCurve, JointConfig, JointRole, ReleaseRule, ThrowConfiguration};
 
 /// What a parameter of the flat vector is (selects its penalty weight).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -406,7 +406,7 @@ impl Encoding {
                 got: x.len(),
             });
         }
-        crate::config::check_order(
+        crate::throw::check_order(
             self.joint_names.iter().map(String::as_str),
             config.joints().iter().map(|j| j.name.as_str()),
         )?;

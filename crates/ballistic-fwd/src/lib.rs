@@ -76,21 +76,20 @@
 //!   76 (2008) 119-124 (drag and the Magnus force, lift linear in the spin parameter).
 
 mod camera;
-mod config;
 mod effects;
 mod encoding;
 mod error;
 mod flight;
 mod model;
+mod model_config;
+mod peak;
 mod prediction;
-mod search;
+mod root;
 mod sensitivity;
+mod throw;
 mod tracking;
 
 pub use camera::{Camera, Intrinsics};
-pub use config::{
-    ActiveCurve, JointConfig, JointRole, ReleaseRule, ReleaseVelocity, ThrowConfiguration,
-};
 pub use effects::{
     BallOffset, CameraBias, Drag, EFFECT_NAMES, Effect, EffectParameter, Effects, FingerSlip,
     JointOffset, ReleaseDelay, Servo, Stage, TrackingLag, VisionBias, parse_effects, read_effects,
@@ -101,11 +100,13 @@ pub use encoding::{
 };
 pub use error::Error;
 pub use flight::{Aerodynamics, drag_flight, vacuum_flight};
-pub use model::{
-    Differentiation, ForwardData, ForwardModel, ForwardModelConfig, PeakSearch, PreparedThrow,
-};
+pub use model::{ForwardData, ForwardModel, PreparedThrow};
+pub use model_config::{Differentiation, ForwardModelConfig, PeakSearch};
 pub use prediction::{FlightState, HandTrace, Prediction, ReleaseState};
 pub use sensitivity::Sensitivities;
+pub use throw::{
+    ActiveCurve, JointConfig, JointRole, ReleaseRule, ReleaseVelocity, ThrowConfiguration,
+};
 /// The crates whose types this one's API exposes (`bezier_traj::Error` in configurations,
 /// `kinematics::Model` in the forward model), re-exported so that users name them at matching
 /// versions: `ballistic_fwd::kinematics::Model`.

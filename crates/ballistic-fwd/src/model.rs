@@ -2,161 +2,18 @@
 //! kinematics → release → flight → measuring.
 
 use bezier_traj::JointMotion;
-use kinematics::nalgebra::{Matrix3, Point3, Vector3};
-use kinematics::{Model, forward, point_acceleration, point_velocity};
-use serde::{Deserialize, Serialize};
+use kinematics::nalgebra::{Point3, Vector3};
+use kinematics::{Model, point_velocity};
 
-use crate::config::{ReleaseRule, ReleaseVelocity, ThrowConfiguration, check_names};
-use crate::effects::{Effect, Effects, Resolved};
+use crate::effects::{Effects, Resolved};
 use crate::encoding::Encoding;
 use crate::error::{Error, check_finite};
 use crate::flight::{drag_flight, vacuum_flight};
+use crate::model_config::{ForwardModelConfig, PeakSearch};
+use crate::peak::{HandSample, tick_count};
 use crate::prediction::{HandTrace, Prediction, ReleaseState};
-use crate::search::brent_root;
+use crate::throw::{ReleaseRule, ReleaseVelocity, ThrowConfiguration, check_names};
 use crate::tracking::executed;
-
-/// How the hand's velocity is obtained along the sampled trajectory.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Differentiation {
-    /// `J(q) q'` with the analytic joint velocities of the Bézier curves. Default.
-    #[default]
-    Jacobian,
-    /// The paper's: central differences of the sampled hand positions (one-sided at the ends).
-    Differencing,
-}
-
-/// How the release instant (the peak of the speed along the aperture axis) is searched for.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case", deny_unknown_fields)]
-pub enum PeakSearch {
-    /// The default: the exact local maximum, so that `g` is smooth in `c`.
-    ///
-    /// The speed along the aperture axis `s(t) = v·a` and its analytic time derivative
-    /// `s' = a_p·a + v·(ω × a)` (point acceleration `a_p`, angular velocity `ω`) are evaluated
-    /// on an equally spaced grid over the throw, plus both sides of every active joint's end time
-    /// (where its acceleration, and so `s'`, jumps). Every grid interval where `s'`
-    /// changes sign from `+` to `−` brackets a local maximum; Brent's method finds the root of
-    /// `s'` in it to 1e-12 s, and the highest of these maxima is the release. Because the
-    /// brackets come from the sign of `s'` rather than from the best sample, a coarse grid finds
-    /// every maximum wider than its spacing.
-    Refined {
-        /// Grid intervals per duration of the shortest active joint motion (the grid's spacing
-        /// is that duration over `grid_points`). Default: 12.
-        grid_points: usize,
-    },
-    /// The paper's (§2-3): sample at `oversampling × control_rate_hz` and take the best sample.
-    Sampled {
-        /// The robot's control rate \[Hz\]. Default: 100.
-        control_rate_hz: f64,
-        /// Samples per control tick. Default: 4 (the paper's).
-        oversampling: u32,
-        /// How the hand velocity at the samples is obtained. Default: `Jacobian`.
-        velocity: Differentiation,
-    },
-}
-
-impl Default for PeakSearch {
-    fn default() -> Self {
-        PeakSearch::Refined { grid_points: 12 }
-    }
-}
-
-impl PeakSearch {
-    /// The paper's search: 4 × 100 Hz, best sample, with the velocity from `velocity`.
-    pub fn paper(velocity: Differentiation) -> PeakSearch {
-        PeakSearch::Sampled {
-            control_rate_hz: 100.0,
-            oversampling: 4,
-            velocity,
-        }
-    }
-}
-
-/// Settings of the forward model: the scene, the hand, the peak search and the effects added to
-/// the paper's model.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct ForwardModelConfig {
-    /// Gravitational acceleration `g` \[m/s²\], > 0. Default: 9.81.
-    pub gravity: f64,
-    /// Height `h` of the bin's opening above the floor \[m\] (Eq. 6). Default: 0.34 (the paper's
-    /// bin, §7.4).
-    pub bin_height: f64,
-    /// The hand's aperture axis in the tool frame (normalised when the model is built).
-    /// Default: `[1, 0, 0]`, the tool frame's x axis.
-    pub aperture_axis: [f64; 3],
-    /// How the release instant is found. Default: [`PeakSearch::Refined`] with 12 intervals.
-    pub search: PeakSearch,
-    /// Effects of a real throw that the paper's model leaves out ([`Effect`]), any number, at
-    /// most one of each. Default: none (the paper's model).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub effects: Vec<Effect>,
-}
-
-impl Default for ForwardModelConfig {
-    fn default() -> Self {
-        ForwardModelConfig {
-            gravity: 9.81,
-            bin_height: 0.34,
-            aperture_axis: [1.0, 0.0, 0.0],
-            search: PeakSearch::default(),
-            effects: Vec::new(),
-        }
-    }
-}
-
-impl ForwardModelConfig {
-    /// Checks every setting.
-    pub fn validate(&self) -> Result<(), Error> {
-        check_finite("gravity", self.gravity)?;
-        if self.gravity <= 0.0 {
-            return Err(Error::InvalidSetting {
-                what: "gravity",
-                value: self.gravity,
-                reason: "must be > 0 m/s²",
-            });
-        }
-        check_finite("bin height", self.bin_height)?;
-        for v in self.aperture_axis {
-            check_finite("aperture axis", v)?;
-        }
-        let norm = Vector3::from(self.aperture_axis).norm();
-        if norm < 1e-9 {
-            return Err(Error::InvalidSetting {
-                what: "aperture axis length",
-                value: norm,
-                reason: "must be a nonzero vector",
-            });
-        }
-        match self.search {
-            PeakSearch::Refined { grid_points } => {
-                if !(2..=100_000).contains(&grid_points) {
-                    return Err(Error::InvalidSetting {
-                        what: "grid points",
-                        value: grid_points as f64,
-                        reason: "must be in 2..=100000",
-                    });
-                }
-            }
-            PeakSearch::Sampled {
-                control_rate_hz,
-                oversampling,
-                ..
-            } => {
-                check_finite("control rate", control_rate_hz)?;
-                if control_rate_hz <= 0.0 || oversampling == 0 {
-                    return Err(Error::InvalidSetting {
-                        what: "control rate × oversampling",
-                        value: control_rate_hz * f64::from(oversampling),
-                        reason: "must be > 0 Hz",
-                    });
-                }
-            }
-        }
-        Ok(())
-    }
-}
 
 /// The forward model `g(c)`: predicts where a throw configuration lands (§3).
 ///
@@ -172,28 +29,28 @@ impl ForwardModelConfig {
 /// same and the prediction is the paper's.
 #[derive(Clone, Debug)]
 pub struct ForwardModel {
-    model: Model,
-    config: ForwardModelConfig,
+    pub(crate) model: Model,
+    pub(crate) config: ForwardModelConfig,
     /// Unit aperture axis in the tool frame.
-    axis: Vector3<f64>,
-    effects: Effects,
+    pub(crate) axis: Vector3<f64>,
+    pub(crate) effects: Effects,
 }
 
 /// Scratch space for one [`ForwardModel`]; one per thread.
 #[derive(Clone, Debug)]
 pub struct ForwardData {
-    kin: kinematics::Data,
-    motions: Vec<JointMotion>,
-    phases: Vec<(f64, f64)>,
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    qdd: Vec<f64>,
+    pub(crate) kin: kinematics::Data,
+    pub(crate) motions: Vec<JointMotion>,
+    pub(crate) phases: Vec<(f64, f64)>,
+    pub(crate) q: Vec<f64>,
+    pub(crate) qd: Vec<f64>,
+    pub(crate) qdd: Vec<f64>,
     /// Refined search: `(t, s, s')` on the grid.
-    grid: Vec<(f64, f64, f64)>,
+    pub(crate) grid: Vec<(f64, f64, f64)>,
     /// Refined search: the grid's times.
-    grid_times: Vec<f64>,
+    pub(crate) grid_times: Vec<f64>,
     /// Differencing search: positions and axes at the samples.
-    points: Vec<(Vector3<f64>, Vector3<f64>)>,
+    pub(crate) points: Vec<(Vector3<f64>, Vector3<f64>)>,
 }
 
 /// A throw's commanded motion and its planned release, computed once ([`ForwardModel::prepare`])
@@ -217,23 +74,6 @@ impl PreparedThrow {
     pub fn motions(&self) -> &[JointMotion] {
         &self.motions
     }
-}
-
-/// The hand at one instant.
-#[derive(Clone, Copy, Debug)]
-struct HandSample {
-    time: f64,
-    position: Vector3<f64>,
-    velocity: Vector3<f64>,
-    /// The tool's angular velocity.
-    angular: Vector3<f64>,
-    /// The tool's orientation.
-    rotation: Matrix3<f64>,
-    axis: Vector3<f64>,
-    /// Speed along the aperture axis.
-    speed: f64,
-    /// Its time derivative (NaN when not computed).
-    slope: f64,
 }
 
 fn arr(v: &Vector3<f64>) -> [f64; 3] {
@@ -625,17 +465,7 @@ impl ForwardModel {
                 (q[i], qd[i]) = (y + fx.offsets[i], yd);
             }
             let pv = point_velocity(&self.model, kin, q, qd, &Point3::from(fx.ball_offset))?;
-            let axis = pv.tool.rotation * self.axis;
-            HandSample {
-                time,
-                position: pv.position.coords,
-                velocity: pv.linear,
-                angular: pv.angular,
-                rotation: pv.tool.rotation,
-                axis,
-                speed: pv.linear.dot(&axis),
-                slope: f64::NAN,
-            }
+            HandSample::new(time, &pv, &self.axis, f64::NAN)
         } else {
             *peak
         };
@@ -693,220 +523,6 @@ impl ForwardModel {
             landing,
         })
     }
-
-    /// The commanded joint states at `time` into `data.q`, `qd`, `qdd` (the release is planned on
-    /// the command).
-    fn track(&self, data: &mut ForwardData, time: f64) {
-        for (i, m) in data.motions.iter().enumerate() {
-            let s = match m {
-                JointMotion::Curve(c) => {
-                    let (t_prev, u_prev) = data.phases[i];
-                    let (s, u) = c.state_after(time, t_prev, u_prev);
-                    data.phases[i] = (time, u);
-                    s
-                }
-                other => other.state_at(time),
-            };
-            (data.q[i], data.qd[i], data.qdd[i]) = (s.q, s.qd, s.qdd);
-        }
-    }
-
-    /// The commanded hand at `time`: joint states, then kinematics (with the acceleration when
-    /// `slope`).
-    fn hand_at(&self, data: &mut ForwardData, time: f64, slope: bool) -> Result<HandSample, Error> {
-        self.track(data, time);
-        let ForwardData {
-            kin, q, qd, qdd, ..
-        } = data;
-        let origin = Point3::origin();
-        let (pv, s_dot) = if slope {
-            let pa = point_acceleration(&self.model, kin, q, qd, qdd, &origin)?;
-            let axis = pa.velocity.tool.rotation * self.axis;
-            // s' = d/dt (v·a) = a_p·a + v·(ω × a).
-            let s_dot =
-                pa.linear.dot(&axis) + pa.velocity.linear.dot(&pa.velocity.angular.cross(&axis));
-            (pa.velocity, s_dot)
-        } else {
-            (point_velocity(&self.model, kin, q, qd, &origin)?, f64::NAN)
-        };
-        let axis = pv.tool.rotation * self.axis;
-        Ok(HandSample {
-            time,
-            position: pv.position.coords,
-            velocity: pv.linear,
-            angular: pv.angular,
-            rotation: pv.tool.rotation,
-            axis,
-            speed: pv.linear.dot(&axis),
-            slope: s_dot,
-        })
-    }
-
-    /// [`PeakSearch::Refined`].
-    fn refined_peak(
-        &self,
-        data: &mut ForwardData,
-        duration: f64,
-        per_motion: usize,
-    ) -> Result<HandSample, Error> {
-        // `per_motion` intervals over the shortest active motion, the same spacing throughout.
-        let shortest = data
-            .motions
-            .iter()
-            .filter_map(|m| match m {
-                JointMotion::Curve(c) => Some(c.end_time()),
-                JointMotion::Constant(_) => None,
-            })
-            .fold(duration, f64::min);
-        let n =
-            ((per_motion as f64 * duration / shortest).ceil() as usize).clamp(per_motion, 100_000);
-        // Grid times: the uniform grid, plus both sides of every active joint's end, where its
-        // acceleration (and so s') jumps: a kink inside an interval could hide a maximum next to
-        // a minimum from the sign test.
-        let times = &mut data.grid_times;
-        times.clear();
-        times.extend((0..=n).map(|j| duration * j as f64 / n as f64));
-        for m in &data.motions {
-            if let JointMotion::Curve(c) = m {
-                let e = c.end_time();
-                if e > 0.0 && e < duration * (1.0 - 1e-12) {
-                    times.extend([e, e + KINK_SIDE]);
-                }
-            }
-        }
-        times.sort_unstable_by(f64::total_cmp);
-        data.grid.clear();
-        let mut best: Option<HandSample> = None;
-        for k in 0..data.grid_times.len() {
-            let h = self.hand_at(data, data.grid_times[k], true)?;
-            data.grid.push((h.time, h.speed, h.slope));
-            if best.is_none_or(|b| h.speed > b.speed) {
-                best = Some(h);
-            }
-        }
-        let Some(mut best) = best else {
-            return Err(Error::NoRelease { peak_speed: 0.0 });
-        };
-        for j in 0..data.grid.len() - 1 {
-            let ((ta, sa, da), (tb, sb, db)) = (data.grid[j], data.grid[j + 1]);
-            if !(da > 0.0 && db <= 0.0) {
-                continue;
-            }
-            // First guess: the maximum of the cubic Hermite interpolant of s on the bracket.
-            let tg = ta + (tb - ta) * hermite_peak(sa, sb, da * (tb - ta), db * (tb - ta));
-            let g = self.hand_at(data, tg, true)?;
-            let (lo, hi) = if g.slope > 0.0 {
-                ((tg, g.slope), (tb, db))
-            } else {
-                ((ta, da), (tg, g.slope))
-            };
-            let mut last = g;
-            let mut failure = None;
-            let t = brent_root(
-                |t| match self.hand_at(data, t, true) {
-                    Ok(h) => {
-                        last = h;
-                        h.slope
-                    }
-                    Err(e) => {
-                        failure.get_or_insert(e);
-                        f64::NAN
-                    }
-                },
-                lo,
-                hi,
-                1e-12,
-            );
-            if let Some(e) = failure {
-                return Err(e);
-            }
-            let h = if last.time == t {
-                last
-            } else {
-                self.hand_at(data, t, false)?
-            };
-            if h.speed > best.speed {
-                best = h;
-            }
-        }
-        Ok(best)
-    }
-
-    /// [`PeakSearch::Sampled`] at `rate` \[Hz\].
-    fn sampled_peak(
-        &self,
-        data: &mut ForwardData,
-        duration: f64,
-        rate: f64,
-        velocity: Differentiation,
-    ) -> Result<HandSample, Error> {
-        let n = tick_count(duration, rate)?;
-        match velocity {
-            Differentiation::Jacobian => {
-                let mut best = self.hand_at(data, 0.0, false)?;
-                for k in 1..n {
-                    let h = self.hand_at(data, k as f64 / rate, false)?;
-                    if h.speed > best.speed {
-                        best = h;
-                    }
-                }
-                Ok(best)
-            }
-            Differentiation::Differencing => {
-                data.points.clear();
-                for k in 0..n {
-                    self.track(data, k as f64 / rate);
-                    let pose = forward(&self.model, &mut data.kin, &data.q)?;
-                    let sample = (pose.translation, pose.rotation * self.axis);
-                    data.points.push(sample);
-                }
-                let mut best: Option<HandSample> = None;
-                let p = &data.points;
-                for k in 0..n {
-                    let (lo, hi) = (k.saturating_sub(1), (k + 1).min(n - 1));
-                    if lo == hi {
-                        continue;
-                    }
-                    let v = (p[hi].0 - p[lo].0) * (rate / (hi - lo) as f64);
-                    let speed = v.dot(&p[k].1);
-                    if best.is_none_or(|b| speed > b.speed) {
-                        best = Some(HandSample {
-                            time: k as f64 / rate,
-                            position: p[k].0,
-                            velocity: v,
-                            angular: Vector3::zeros(),
-                            rotation: Matrix3::identity(),
-                            axis: p[k].1,
-                            speed,
-                            slope: f64::NAN,
-                        });
-                    }
-                }
-                let mut best = best.ok_or(Error::NoRelease { peak_speed: 0.0 })?;
-                // The paper differences positions only; the tool's orientation and angular
-                // velocity (for finger slip and spin) come from the model at that instant.
-                let exact = self.hand_at(data, best.time, false)?;
-                (best.angular, best.rotation) = (exact.angular, exact.rotation);
-                Ok(best)
-            }
-        }
-    }
-}
-
-/// Where the cubic Hermite interpolant on `[0, 1]` with values `s0`, `s1` and slopes
-/// `m0 > 0 ≥ m1` peaks: the root in `[0, 1]` of its derivative `Aτ² + Bτ + C`.
-fn hermite_peak(s0: f64, s1: f64, m0: f64, m1: f64) -> f64 {
-    let a = 6.0 * (s0 - s1) + 3.0 * (m0 + m1);
-    let b = 6.0 * (s1 - s0) - 4.0 * m0 - 2.0 * m1;
-    let c = m0;
-    let disc = (b * b - 4.0 * a * c).max(0.0);
-    // Stable roots q/a and c/q; p'(0) = m0 > 0 ≥ p'(1) = m1, so one lies in [0, 1].
-    let q = -0.5 * (b + disc.sqrt().copysign(b));
-    let tau = [q / a, c / q]
-        .into_iter()
-        .find(|r| (0.0..=1.0).contains(r))
-        .unwrap_or(0.5);
-    tau.clamp(1e-3, 1.0 - 1e-3)
 }
 
 /// Checks that every number of a release state is finite (an absurd configuration can carry the
@@ -922,22 +538,4 @@ fn check_state(what: &'static str, r: &ReleaseState) -> Result<(), Error> {
         check_finite(what, *v)?;
     }
     Ok(())
-}
-
-/// Offset of the grid node just after a joint's end time \[s\]: the right side of its kink.
-const KINK_SIDE: f64 = 1e-9;
-
-/// Samples `k / rate` for `k = 0 ..= ceil(T·rate)` (the last at or just past the end), at most
-/// [`bezier_traj::MAX_SAMPLES`].
-fn tick_count(duration: f64, rate: f64) -> Result<usize, Error> {
-    let n = (duration * rate * (1.0 - 1e-12)).ceil() + 1.0;
-    if n <= bezier_traj::MAX_SAMPLES as f64 {
-        Ok(n as usize)
-    } else {
-        Err(Error::InvalidSetting {
-            what: "samples (duration × rate)",
-            value: n,
-            reason: "at most bezier_traj::MAX_SAMPLES (10^8): lower the rate",
-        })
-    }
 }

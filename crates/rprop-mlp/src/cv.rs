@@ -11,7 +11,7 @@ pub fn rms_error(net: &Mlp, raw: &Dataset) -> Result<f64, Error> {
     if raw.is_empty() {
         return Err(Error::EmptyData);
     }
-    let mut ws = net.make_workspace();
+    let mut ws = net.make_data();
     let mut out = vec![0.0; net.n_outputs()];
     let mut sum = 0.0;
     for (x, t) in raw.inputs().zip(raw.targets()) {

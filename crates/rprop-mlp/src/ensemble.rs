@@ -49,7 +49,7 @@ impl Ensemble {
         spread.fill(0.0);
         let mut out = vec![0.0; no];
         for m in &self.members {
-            let mut ws = m.make_workspace();
+            let mut ws = m.make_data();
             m.predict(&mut ws, x, &mut out)?;
             for i in 0..no {
                 mean[i] += out[i];

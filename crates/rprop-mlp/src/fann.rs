@@ -31,7 +31,7 @@ use serde::{Deserialize, Serialize};
 use crate::data::Dataset;
 use crate::error::Error;
 use crate::float::Float;
-use crate::mlp::{Mlp, OutputActivation, Workspace};
+use crate::mlp::{Mlp, MlpData, OutputActivation};
 
 /// FANN's training error function (`fann_set_train_error_function`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -122,7 +122,7 @@ impl<T: Float> FannRprop<T> {
     pub fn step(
         &mut self,
         net: &mut Mlp<T>,
-        ws: &mut Workspace<T>,
+        ws: &mut MlpData<T>,
         data: &Dataset<T>,
     ) -> Result<FannEpoch, Error> {
         net.check_data(data)?;
@@ -280,7 +280,7 @@ fn derived<T: Float>(s: T, v: T) -> T {
 }
 
 /// `fann_run`: FANN's summation order, steepness, clipping and activation formula.
-pub(crate) fn fann_forward<T: Float>(net: &Mlp<T>, ws: &mut Workspace<T>, x: &[T]) {
+pub(crate) fn fann_forward<T: Float>(net: &Mlp<T>, ws: &mut MlpData<T>, x: &[T]) {
     let layers = net.layers();
     let w = net.weights();
     let n0 = layers[0];

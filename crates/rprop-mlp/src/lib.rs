@@ -4,7 +4,7 @@
 //! An [`Mlp`] stores its layer sizes, its weights in FANN's order (so a FANN network's weights can
 //! be loaded), its steepness `s` and the input/output [`Normalisation`]s it was trained with.
 //! [`Mlp::mse_and_gradient`] computes the batch MSE and its back-propagated gradient into a
-//! reusable [`Workspace`] without allocating; [`Rprop`] applies one full-batch epoch of Rprop+,
+//! reusable [`MlpData`] without allocating; [`Rprop`] applies one full-batch epoch of Rprop+,
 //! Rprop−, iRprop+ or iRprop− \[Igel2000\] per [`Rprop::step`], and [`train`] loops with an
 //! observer.
 //!
@@ -64,7 +64,9 @@ pub use ensemble::Ensemble;
 pub use error::Error;
 pub use fann::{FannEpoch, FannErrorFunction, FannRprop, FannRpropConfig};
 pub use float::Float;
-pub use mlp::{BATCH_MIN, MAX_WEIGHTS, Mlp, Normalisation, OutputActivation, Workspace};
+#[allow(deprecated)]
+pub use mlp::Workspace;
+pub use mlp::{BATCH_MIN, MAX_WEIGHTS, Mlp, MlpData, Normalisation, OutputActivation};
 pub use rprop::{
     EarlyStopReport, EpochReport, Rprop, RpropConfig, TrainConfig, Variant, train,
     train_early_stopping,

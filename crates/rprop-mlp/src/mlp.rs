@@ -93,7 +93,7 @@ pub enum OutputActivation {
 /// pass through the stored [`Normalisation`]s in [`Mlp::predict`]; the training functions work in
 /// normalised units (the [`Dataset`] is normalised once by [`Mlp::normalise`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(bound = "", try_from = "MlpData<T>")]
+#[serde(bound = "", try_from = "StoredMlp<T>")]
 pub struct Mlp<T: Float = f64> {
     layers: Vec<usize>,
     weights: Vec<T>,
@@ -111,7 +111,7 @@ pub const MAX_WEIGHTS: usize = 1 << 24;
 /// An [`Mlp`] as stored, before its checks.
 #[derive(Deserialize)]
 #[serde(bound = "", deny_unknown_fields)]
-struct MlpData<T: Float> {
+struct StoredMlp<T: Float> {
     layers: Vec<usize>,
     weights: Vec<T>,
     steepness: T,
@@ -120,13 +120,13 @@ struct MlpData<T: Float> {
     output_norm: Normalisation<T>,
 }
 
-impl<T: Float> TryFrom<MlpData<T>> for Mlp<T> {
+impl<T: Float> TryFrom<StoredMlp<T>> for Mlp<T> {
     type Error = Error;
 
     /// A stored network is checked as a built one: its layers, the number of its weights, every
     /// value finite, the steepness positive, the normalisations of the right sizes with finite
     /// scales whose reciprocals are finite too.
-    fn try_from(d: MlpData<T>) -> Result<Mlp<T>, Error> {
+    fn try_from(d: StoredMlp<T>) -> Result<Mlp<T>, Error> {
         let expected = weight_count(&d.layers)?;
         if d.weights.len() != expected {
             return Err(Error::DimensionMismatch {
@@ -199,9 +199,17 @@ fn check_normalisation<T: Float>(
     Ok(())
 }
 
-/// Scratch for forward and backward passes; make one with [`Mlp::make_workspace`].
+/// Old name of [`MlpData`].
+#[deprecated(
+    since = "0.1.0",
+    note = "renamed to `MlpData` (one name for every Data)"
+)]
+pub type Workspace<T = f64> = MlpData<T>;
+
+/// Scratch for forward and backward passes (the network's `Data` in the Model/Data split);
+/// make one with [`Mlp::make_data`].
 #[derive(Clone, Debug)]
-pub struct Workspace<T: Float = f64> {
+pub struct MlpData<T: Float = f64> {
     /// Activations of every layer, concatenated.
     pub(crate) act: Vec<T>,
     /// Back-propagated error signals of every non-input layer, concatenated.
@@ -371,10 +379,19 @@ impl<T: Float> Mlp<T> {
         (&self.input_norm, &self.output_norm)
     }
 
-    /// A workspace sized for this network.
-    pub fn make_workspace(&self) -> Workspace<T> {
+    /// Old name of [`Self::make_data`].
+    #[deprecated(
+        since = "0.1.0",
+        note = "renamed to `make_data` (one name for every Data)"
+    )]
+    pub fn make_workspace(&self) -> MlpData<T> {
+        self.make_data()
+    }
+
+    /// Scratch sized for this network (allocates; reuse it).
+    pub fn make_data(&self) -> MlpData<T> {
         let total: usize = self.layers.iter().sum();
-        Workspace {
+        MlpData {
             act: vec![T::ZERO; total],
             delta: vec![T::ZERO; total],
             input: vec![T::ZERO; self.n_inputs()],
@@ -408,7 +425,7 @@ impl<T: Float> Mlp<T> {
     }
 
     /// Forward pass on a normalised input; returns the normalised output (a borrow of `ws`).
-    pub fn forward<'w>(&self, ws: &'w mut Workspace<T>, x: &[T]) -> &'w [T] {
+    pub fn forward<'w>(&self, ws: &'w mut MlpData<T>, x: &[T]) -> &'w [T] {
         let n0 = self.layers[0];
         ws.act[..n0].copy_from_slice(&x[..n0]);
         let (mut a_off, mut w_off) = (0, 0);
@@ -434,7 +451,7 @@ impl<T: Float> Mlp<T> {
     }
 
     /// Prediction in raw units: normalise `x`, forward, de-normalise into `out`.
-    pub fn predict(&self, ws: &mut Workspace<T>, x: &[T], out: &mut [T]) -> Result<(), Error> {
+    pub fn predict(&self, ws: &mut MlpData<T>, x: &[T], out: &mut [T]) -> Result<(), Error> {
         if x.len() != self.n_inputs() || out.len() != self.n_outputs() {
             return Err(Error::DimensionMismatch {
                 what: "predict input/output",
@@ -455,7 +472,7 @@ impl<T: Float> Mlp<T> {
 
     /// Plain mean squared error over all samples and outputs (normalised units), forward passes
     /// only.
-    pub fn mse(&self, ws: &mut Workspace<T>, data: &Dataset<T>) -> Result<T, Error> {
+    pub fn mse(&self, ws: &mut MlpData<T>, data: &Dataset<T>) -> Result<T, Error> {
         self.check_data(data)?;
         if data.is_empty() {
             return Err(Error::EmptyData);
@@ -474,7 +491,7 @@ impl<T: Float> Mlp<T> {
     /// Allocation-free.
     pub fn mse_and_gradient(
         &self,
-        ws: &mut Workspace<T>,
+        ws: &mut MlpData<T>,
         data: &Dataset<T>,
         grad: &mut [T],
     ) -> Result<T, Error> {
@@ -556,7 +573,7 @@ impl<T: Float> Mlp<T> {
     /// call for a data set of a new size. `grad` is zeroed by the caller.
     fn mse_and_gradient_batched(
         &self,
-        ws: &mut Workspace<T>,
+        ws: &mut MlpData<T>,
         data: &Dataset<T>,
         grad: &mut [T],
     ) -> T {

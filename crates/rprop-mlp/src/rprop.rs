@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use crate::data::Dataset;
 use crate::error::Error;
 use crate::float::Float;
-use crate::mlp::{Mlp, Workspace};
+use crate::mlp::{Mlp, MlpData};
 
 /// Which RPROP.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -132,7 +132,7 @@ impl<T: Float> Rprop<T> {
     pub fn step(
         &mut self,
         net: &mut Mlp<T>,
-        ws: &mut Workspace<T>,
+        ws: &mut MlpData<T>,
         data: &Dataset<T>,
     ) -> Result<EpochReport, Error> {
         let n = net.weights().len();
@@ -260,7 +260,7 @@ pub fn train<T: Float>(
     if data.is_empty() {
         return Err(Error::EmptyData);
     }
-    let mut ws = net.make_workspace();
+    let mut ws = net.make_data();
     let mut last = EpochReport {
         epoch: 0,
         mse: f64::INFINITY,
@@ -301,7 +301,7 @@ pub fn train_early_stopping<T: Float>(
     if data.is_empty() || validation.is_empty() {
         return Err(Error::EmptyData);
     }
-    let mut ws = net.make_workspace();
+    let mut ws = net.make_data();
     let mut best_w = net.weights().to_vec();
     let mut best = EarlyStopReport {
         best_epoch: 0,

@@ -28,7 +28,7 @@ fn a_stored_network_reads_back_unchanged() {
     let net: Mlp = serde_json::from_value(v.clone()).unwrap();
     assert_eq!(serde_json::to_value(&net).unwrap(), v);
     let mut out = [0.0; 2];
-    net.predict(&mut net.make_workspace(), &[0.3, -0.2], &mut out)
+    net.predict(&mut net.make_data(), &[0.3, -0.2], &mut out)
         .unwrap();
     assert!(out.iter().all(|x| x.is_finite()));
 }
@@ -142,7 +142,7 @@ fn a_scale_whose_reciprocal_overflows_is_refused_and_overflowing_outputs_are_err
     let net: Mlp = serde_json::from_value(v).unwrap();
     let mut out = [0.0; 2];
     let e = net
-        .predict(&mut net.make_workspace(), &[0.3, -0.2], &mut out)
+        .predict(&mut net.make_data(), &[0.3, -0.2], &mut out)
         .unwrap_err();
     assert!(matches!(e, Error::NonFinite { what: "output", .. }), "{e}");
 }

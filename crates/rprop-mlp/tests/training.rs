@@ -21,7 +21,7 @@ fn data_2x2(k: usize, seed: u64) -> Dataset {
 }
 
 fn fd_gradient(net: &Mlp, data: &Dataset) -> Vec<f64> {
-    let mut ws = net.make_workspace();
+    let mut ws = net.make_data();
     let mut scratch = vec![0.0; net.weights().len()];
     let h = 1e-6;
     (0..net.weights().len())
@@ -47,7 +47,7 @@ proptest! {
             let mut net = Mlp::new(layers, out).unwrap().with_steepness(s).unwrap();
             net.init_uniform(0.8, &mut ChaCha8Rng::seed_from_u64(seed)).unwrap();
             let data = data_2x2(9, seed + 1);
-            let mut ws = net.make_workspace();
+            let mut ws = net.make_data();
             let mut g = vec![0.0; net.weights().len()];
             net.mse_and_gradient(&mut ws, &data, &mut g).unwrap();
             let fd = fd_gradient(&net, &data);
@@ -72,7 +72,7 @@ proptest! {
             let mut net = Mlp::new(layers, out).unwrap().with_steepness(s).unwrap();
             net.init_uniform(0.8, &mut ChaCha8Rng::seed_from_u64(seed)).unwrap();
             let data = data_2x2(k, seed + 1);
-            let mut ws = net.make_workspace();
+            let mut ws = net.make_data();
             let mut g = vec![0.0; net.weights().len()];
             let e = net.mse_and_gradient(&mut ws, &data, &mut g).unwrap();
             let (mut e_sum, mut g_sum) = (0.0, vec![0.0; g.len()]);
@@ -105,7 +105,7 @@ proptest! {
         net.init_uniform(0.1, &mut ChaCha8Rng::seed_from_u64(seed)).unwrap();
         let data = data_2x2(17, seed);
         let mut t = Rprop::new(&config, &net).unwrap();
-        let mut ws = net.make_workspace();
+        let mut ws = net.make_data();
         for _ in 0..60 {
             t.step(&mut net, &mut ws, &data).unwrap();
             prop_assert!(t.steps().iter().all(|&d| (1e-4..=2.0).contains(&d)));
@@ -163,7 +163,7 @@ fn variants_follow_their_update_rules_on_one_weight() {
             ..Default::default()
         };
         let mut t = Rprop::new(&cfg, &net).unwrap();
-        let mut ws = net.make_workspace();
+        let mut ws = net.make_data();
         let mut trace = Vec::new();
         for _ in 0..epochs {
             t.step(&mut net, &mut ws, &data).unwrap();
@@ -213,7 +213,7 @@ fn normalisation_is_stored_and_predict_returns_raw_units() {
         |_| {},
     )
     .unwrap();
-    let mut ws = net.make_workspace();
+    let mut ws = net.make_data();
     let mut y = [0.0];
     net.predict(&mut ws, &[210.0], &mut y).unwrap();
     assert!((y[0] - 320.0).abs() < 0.5, "{}", y[0]);
@@ -280,7 +280,7 @@ fn bad_inputs_are_typed_errors() {
         Err(Error::EmptyData)
     ));
     let wrong = Dataset::new(3, 1, vec![0.0; 3], vec![0.0]).unwrap();
-    let mut ws = n.make_workspace();
+    let mut ws = n.make_data();
     assert!(matches!(
         t.step(&mut n, &mut ws, &wrong),
         Err(Error::DimensionMismatch { .. })
@@ -439,7 +439,7 @@ fn early_stopping_keeps_the_best_validation_weights() {
     assert_eq!(report.epochs - report.best_epoch, 50);
     let best = trace.iter().copied().fold(f64::INFINITY, f64::min);
     assert_eq!(report.best_validation_mse, best);
-    let mut ws = net.make_workspace();
+    let mut ws = net.make_data();
     assert_eq!(
         net.mse(&mut ws, &validation).unwrap(),
         best,
@@ -501,10 +501,10 @@ fn single_precision_networks_train_and_agree_with_double_precision() {
         net.set_weights(&held).unwrap();
         let (mut g64, mut g32) = (vec![0.0; held.len()], vec![0.0f32; held.len()]);
         let e64 = net
-            .mse_and_gradient(&mut net.make_workspace(), &d64, &mut g64)
+            .mse_and_gradient(&mut net.make_data(), &d64, &mut g64)
             .unwrap();
         let e32 = net32
-            .mse_and_gradient(&mut net32.make_workspace(), &d32, &mut g32)
+            .mse_and_gradient(&mut net32.make_data(), &d32, &mut g32)
             .unwrap();
         assert!(
             (f64::from(e32) - e64).abs() < 1e-6 * e64,

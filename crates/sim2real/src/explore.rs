@@ -29,7 +29,7 @@ pub fn explore<R: Rng + ?Sized>(
     let source = enc.encode(planner.source())?;
     let params = enc.parameters();
     let range = planner.config().range;
-    let mut scratch = planner.make_scratch();
+    let mut scratch = planner.make_data();
     let mut out = Vec::with_capacity(n);
     let mut x = source.clone();
     for _ in 0..1000 * n.max(1) {

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use rand::Rng;
 use rprop_mlp::{
-    Dataset, Mlp, OutputActivation, Rprop, RpropConfig, TrainConfig, Workspace, cross_validate,
+    Dataset, Mlp, MlpData, OutputActivation, Rprop, RpropConfig, TrainConfig, cross_validate,
     rms_error, train, train_early_stopping,
 };
 use serde::{Deserialize, Serialize};
@@ -272,17 +272,22 @@ impl Correction {
         self.report.as_ref()
     }
 
-    /// Scratch space for [`Self::apply_with`].
-    pub fn make_workspace(&self) -> Workspace {
-        self.network.make_workspace()
+    /// Old name of [`Self::make_data`].
+    #[deprecated(
+        since = "0.1.0",
+        note = "renamed to `make_data` (one name for every Data)"
+    )]
+    pub fn make_workspace(&self) -> MlpData {
+        self.make_data()
     }
 
-    /// `n(g)`, allocation-free with a workspace from [`Self::make_workspace`].
-    pub fn apply_with(
-        &self,
-        ws: &mut Workspace,
-        g: [f64; 2],
-    ) -> Result<[f64; 2], rprop_mlp::Error> {
+    /// Scratch space for [`Self::apply_with`].
+    pub fn make_data(&self) -> MlpData {
+        self.network.make_data()
+    }
+
+    /// `n(g)`, allocation-free with a workspace from [`Self::make_data`].
+    pub fn apply_with(&self, ws: &mut MlpData, g: [f64; 2]) -> Result<[f64; 2], rprop_mlp::Error> {
         let mut out = [0.0; 2];
         self.network.predict(ws, &g, &mut out)?;
         if self.residual {
@@ -300,7 +305,7 @@ impl Correction {
 
     /// `n(g)` (allocates a workspace; see [`Self::apply_with`]).
     pub fn apply(&self, g: [f64; 2]) -> Result<[f64; 2], rprop_mlp::Error> {
-        self.apply_with(&mut self.make_workspace(), g)
+        self.apply_with(&mut self.make_data(), g)
     }
 
     /// The correction as JSON.

@@ -380,6 +380,13 @@ impl Family {
         Ok((report.best_x, best.1, evaluations))
     }
 
+    /// The family's throw `z` as the encoding decodes it (every moving joint active).
+    fn decoded(&self, z: &[f64]) -> Result<ThrowConfiguration, PlanError> {
+        let mut x = vec![0.0; self.encoding.len()];
+        self.expand(z, &mut x);
+        Ok(self.encoding.decode(&x)?)
+    }
+
     /// The throw configuration of `z` with the joint roles of `like` (a joint fixed there is
     /// fixed here too, where `like` holds it).
     fn configuration_like(
@@ -387,9 +394,7 @@ impl Family {
         z: &[f64],
         like: &ThrowConfiguration,
     ) -> Result<ThrowConfiguration, PlanError> {
-        let mut x = vec![0.0; self.encoding.len()];
-        self.expand(z, &mut x);
-        let c = self.encoding.decode(&x)?;
+        let c = self.decoded(z)?;
         let joints = c
             .joints()
             .iter()
@@ -404,9 +409,7 @@ impl Family {
 
     /// The throw configuration of `z`; joints that move less than [`STILL`] are fixed.
     fn configuration(&self, z: &[f64]) -> Result<ThrowConfiguration, PlanError> {
-        let mut x = vec![0.0; self.encoding.len()];
-        self.expand(z, &mut x);
-        let c = self.encoding.decode(&x)?;
+        let c = self.decoded(z)?;
         let joints = c
             .joints()
             .iter()

@@ -64,7 +64,9 @@ pub use error::{DataError, PlanError};
 pub use first_throw::{FirstThrow, FirstThrowConfig, Reach, first_throw};
 pub use log::{EncoderTrace, LOG_VERSION, LogEntry, ReleaseObservation, ThrowLog};
 pub use plan::{Feasibility, JointMargins, LimitKind, OPEN_HAND, Start, ThrowPlan};
-pub use planner::{Planner, Score, Scratch};
+#[allow(deprecated)]
+pub use planner::Scratch;
+pub use planner::{Planner, PlannerData, Score};
 pub use region::{MAX_REGION_EXTENT, REGION_VERSION, Region};
 pub use residual::{
     FEATURE_NAMES, FEATURES, RESIDUAL_VERSION, ResidualCandidate, ResidualConfig,

@@ -9,7 +9,7 @@ use cmaes::{BoundHandling, Bounds, Cmaes, CmaesConfig, StopConfig};
 use kinematics::Model;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rprop_mlp::Workspace;
+use rprop_mlp::MlpData;
 
 use crate::config::{PlannerConfig, RobustConfig, SearchConfig, matches};
 use crate::correction::{Correction, distance2};
@@ -55,11 +55,18 @@ pub struct Planner {
     template_free: Vec<bool>,
 }
 
-/// Scratch space for [`Planner::objective`]: one per thread ([`Planner::make_scratch`]).
+/// Old name of [`PlannerData`].
+#[deprecated(
+    since = "0.1.0",
+    note = "renamed to `PlannerData` (one name for every Data)"
+)]
+pub type Scratch = PlannerData;
+
+/// Scratch space for [`Planner::objective`]: one per thread ([`Planner::make_data`]).
 #[derive(Clone, Debug)]
-pub struct Scratch {
+pub struct PlannerData {
     data: ForwardData,
-    ws: Option<Workspace>,
+    ws: Option<MlpData>,
 }
 
 /// What the Eq. 10 objective found for one parameter vector.
@@ -340,7 +347,7 @@ impl Planner {
         let mut closest: Option<([f64; 2], f64)> = None;
         let mut closest_x: Vec<f64> = Vec::new();
         let mut closest_restart = 0;
-        let mut scratch = vec![self.make_scratch()];
+        let mut scratch = vec![self.make_data()];
         let mut scores = Vec::new();
         for restart in 0..=s.restarts {
             let budget = s.max_evaluations.saturating_sub(evaluations);
@@ -356,7 +363,7 @@ impl Planner {
             let mut es = Cmaes::new(&self.cmaes_config(budget, &x0, mask), &x0, sigma)?;
             let lambda = es.population_size();
             if s.parallel {
-                scratch.resize_with(lambda, || self.make_scratch());
+                scratch.resize_with(lambda, || self.make_data());
             }
             scores.resize(
                 lambda,
@@ -492,11 +499,20 @@ impl Planner {
         })
     }
 
+    /// Old name of [`Self::make_data`].
+    #[deprecated(
+        since = "0.1.0",
+        note = "renamed to `make_data` (one name for every Data)"
+    )]
+    pub fn make_scratch(&self) -> PlannerData {
+        self.make_data()
+    }
+
     /// Scratch space for [`Self::objective`] (allocates; reuse it).
-    pub fn make_scratch(&self) -> Scratch {
-        Scratch {
+    pub fn make_data(&self) -> PlannerData {
+        PlannerData {
             data: self.forward.make_data(),
-            ws: self.correction.as_ref().map(Correction::make_workspace),
+            ws: self.correction.as_ref().map(Correction::make_data),
         }
     }
 
@@ -535,24 +551,24 @@ impl Planner {
     }
 
     /// `n(g)`, `g + r(c)`, or `g` without a correction.
-    fn correct(&self, ws: &mut Option<Workspace>, p: &Prediction) -> Result<[f64; 2], PlanError> {
+    fn correct(&self, ws: &mut Option<MlpData>, p: &Prediction) -> Result<[f64; 2], PlanError> {
         if let Some(r) = &self.residual {
             return Ok(r.apply(p));
         }
         let Some(c) = &self.correction else {
             return Ok(p.landing);
         };
-        let ws = ws.get_or_insert_with(|| c.make_workspace());
+        let ws = ws.get_or_insert_with(|| c.make_data());
         Ok(c.apply_with(ws, p.landing)?)
     }
 
     /// The objective the planner minimises (Eq. 10 with the correction, Eq. 12) at the flat
     /// parameter vector `x` of [`Self::encoding`], for `target`: for running another optimiser,
     /// or to inspect the landscape. No allocation (with `scratch` from this planner's
-    /// [`Self::make_scratch`], after its first use).
+    /// [`Self::make_data`], after its first use).
     pub fn objective(
         &self,
-        scratch: &mut Scratch,
+        scratch: &mut PlannerData,
         target: [f64; 2],
         x: &[f64],
     ) -> Result<Score, PlanError> {
@@ -570,7 +586,7 @@ impl Planner {
     /// Scores candidate `x`: Eq. 10 with the corrected landing.
     fn score(
         &self,
-        scratch: &mut Scratch,
+        scratch: &mut PlannerData,
         target: [f64; 2],
         x: &[f64],
     ) -> Result<Score, PlanError> {
@@ -608,7 +624,7 @@ impl Planner {
         &self,
         es: &Cmaes,
         target: [f64; 2],
-        scratch: &mut [Scratch],
+        scratch: &mut [PlannerData],
         scores: &mut [Score],
     ) -> Result<(), PlanError> {
         #[cfg(feature = "rayon")]
@@ -649,7 +665,7 @@ impl Planner {
     ) -> Result<Vec<f64>, PlanError> {
         let tol2 = self.config.tolerance * self.config.tolerance;
         let var = robust.release_jitter * robust.release_jitter;
-        let mut scratch = self.make_scratch();
+        let mut scratch = self.make_data();
         let mut spread2 = |x: &[f64]| -> Result<(f64, f64, f64), PlanError> {
             let penalty = self.encoding.penalty(x, &self.config.penalty)?;
             match self.forward.predict_encoded_with_release_sensitivity(
