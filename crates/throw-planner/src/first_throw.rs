@@ -908,3 +908,94 @@ fn cannot_throw_hint(model: &Model, config: &FirstThrowConfig) -> String {
         config.velocity_scale
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use kinematics::Urdf;
+
+    use super::*;
+
+    /// A yaw joint and two pitch joints on a 0.8 m post, 0.4 m links, the ball at the tip.
+    const ARM: &str = r#"<robot name="arm">
+      <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/>
+      <joint name="yaw" type="revolute"><parent link="base"/><child link="l1"/>
+        <origin xyz="0 0 0.8"/><axis xyz="0 0 1"/>
+        <limit lower="-2.5" upper="2.5" velocity="3" effort="1"/></joint>
+      <joint name="shoulder" type="revolute"><parent link="l1"/><child link="l2"/>
+        <axis xyz="0 1 0"/><limit lower="-2" upper="2" velocity="4" effort="1"/></joint>
+      <joint name="elbow" type="revolute"><parent link="l2"/><child link="l3"/>
+        <origin xyz="0 0 0.4"/><axis xyz="0 1 0"/>
+        <limit lower="-2" upper="2" velocity="5" effort="1"/></joint>
+    </robot>"#;
+
+    fn arm_family() -> Family {
+        let model = Urdf::from_text(ARM)
+            .unwrap()
+            .chain("base", "l3")
+            .unwrap()
+            .with_tool(Pose::from_xyz_rpy([0.0, 0.0, 0.4], [0.0; 3]))
+            .unwrap();
+        let forward = ForwardModelConfig {
+            aperture_axis: [1.0, 0.0, 0.0],
+            ..ForwardModelConfig::default()
+        };
+        family(&model, &forward, &FirstThrowConfig::default()).unwrap()
+    }
+
+    /// A search never returns a throw worse than the one it started from, however small its
+    /// budget: CMA-ES reports the best point it sampled, which near a reach optimum (on the
+    /// penalty's edge) is usually worse than the start.
+    #[test]
+    fn a_reach_search_keeps_its_start_when_it_finds_nothing_better() {
+        let family = arm_family();
+        assert_eq!(family.aim_joint, Some(0));
+        let effort = |budget, seed| Effort {
+            sigma: 0.2,
+            budget,
+            restarts: 2,
+            seed,
+        };
+        let ahead = ([1.0, 0.0], Goal::Farthest);
+        let z0 = vec![0.0, -1.0, 1.0, 0.5, -1.0, 1.0, 0.5];
+        let (far_z, far, _) = family.search(&z0, ahead, effort(4000, 1)).unwrap();
+        let far = far.unwrap();
+        assert!(far.clean && far.along > 1.0, "{far:?}");
+        for seed in 0..5 {
+            let (_, again, _) = family.search(&far_z, ahead, effort(60, seed)).unwrap();
+            let again = again.unwrap();
+            assert!(again.along >= far.along - 1e-12, "{again:?} < {far:?}");
+        }
+        // Aiming along another direction from the turned throw reaches as far (the aiming axis
+        // is vertical through the origin).
+        let (i, sign) = family.aim.unwrap();
+        let mut turned = far_z.clone();
+        turned[i] += sign * 0.4;
+        let u = [0.4f64.cos(), 0.4f64.sin()];
+        let (_, side, _) = family
+            .search(&turned, (u, Goal::Farthest), effort(60, 7))
+            .unwrap();
+        let side = side.unwrap();
+        assert!(side.along >= far.along - 1e-9, "{side:?} < {far:?}");
+    }
+
+    /// The search for a landing distance lands there.
+    #[test]
+    fn a_search_for_a_distance_lands_at_it() {
+        let family = arm_family();
+        let z0 = vec![0.0, -1.0, 1.0, 0.5, -1.0, 1.0, 0.5];
+        let effort = Effort {
+            sigma: 0.1,
+            budget: 4000,
+            restarts: 2,
+            seed: 3,
+        };
+        let (_, l, _) = family
+            .search(&z0, ([1.0, 0.0], Goal::At(1.2)), effort)
+            .unwrap();
+        let l = l.unwrap();
+        assert!(
+            l.clean && (l.along - 1.2).abs() < 1e-3 && l.sideways < 1e-3,
+            "{l:?}"
+        );
+    }
+}
