@@ -3,17 +3,20 @@
 //!
 //! ```text
 //! cargo run --release --example diagnose -- TRAIN.jsonl [--test TEST.jsonl]
-//!     [--urdf FILE --base LINK --tip LINK --tool X,Y,Z [--tool-rpy R,P,Y]] [--model MODEL.json]
+//!     [--urdf FILE --base LINK --tip LINK] [--mount X,Y,Z,R,P,Y] [--tool X,Y,Z] [--aperture X,Y,Z]
+//!     [--bin-height H] [--model MODEL.json]
 //!     [--source CONFIG.json] [--config DIAGNOSIS.json] [--json] [--plots DIR]
 //! cargo run --release --example diagnose -- --virtual PRESET [--throws N] [--test-throws N]
 //!     [--observe] [--seed N] [--save-logs DIR] [--json] [--plots DIR]
 //! ```
 //!
 //! Reads a throw log (`docs/throw-log.md`) of the robot — by default the shipped one
-//! (`robots/throwbot.urdf`, chain `base_link` → `ball`, the ball's link in the hand) — re-predicts
-//! every throw with the paper's model — or with `--model`, a `ballistic_fwd::ForwardModelConfig`
-//! (JSON: `gravity`, `bin_height`, `aperture_axis`, `search`, and `effects` you already model,
-//! which are then not tried again) — and fits every effect of the catalogue to it
+//! (`robots/throwbot.urdf`, chain `base_link` → `ball`, the ball's link in the hand); the robot
+//! options are those of `first_throw` and `throw_at` (`--tool` is `--ball`: the ball's centre in
+//! the tip link's frame) — re-predicts every throw with the paper's model — or with `--model`, a
+//! `ballistic_fwd::ForwardModelConfig` (JSON: `gravity`, `bin_height`, `aperture_axis`, `search`,
+//! and `effects` you already model, which are then not tried again; not with `--aperture` or
+//! `--bin-height`) — and fits every effect of the catalogue to it
 //! (`docs/effects.md`); prints the report (`docs/diagnosis.md`). With `--virtual PRESET` it first
 //! throws `--throws` (default 40) exploration throws with a virtual robot whose truth is the
 //! preset (`sim2real::PRESET_NAMES`), and `--test-throws` (default 0) more for a test log, and
@@ -29,12 +32,14 @@
 //! `baseline_held_out_rms`, `with_effect_held_out_rms`, `with_correction_held_out_rms`
 //! (SI units; `docs/diagnosis.md`). `--plots DIR` writes `residual_map.svg`, `candidates.svg` and `landings.svg`.
 
+#[path = "common/robot.rs"]
+mod robot;
+
 use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
 use ballistic_fwd::{ForwardModel, ForwardModelConfig, ThrowConfiguration};
-use kinematics::{Pose, Urdf};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sim2real::{
@@ -46,11 +51,7 @@ use throw_planner::{Planner, PlannerConfig, ThrowLog};
 struct Args {
     train: Option<PathBuf>,
     test: Option<PathBuf>,
-    urdf: PathBuf,
-    base: String,
-    tip: String,
-    tool: [f64; 3],
-    tool_rpy: [f64; 3],
+    robot: robot::RobotArgs,
     model: Option<PathBuf>,
     source: PathBuf,
     config: Option<PathBuf>,
@@ -68,11 +69,7 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
     let mut a = Args {
         train: None,
         test: None,
-        urdf: root.join("robots/throwbot.urdf"),
-        base: "base_link".into(),
-        tip: "ball".into(),
-        tool: [0.0; 3],
-        tool_rpy: [0.0; 3],
+        robot: robot::RobotArgs::default(),
         model: None,
         source: root.join("robots/throwbot_source.json"),
         config: None,
@@ -88,13 +85,11 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
         let mut value = || it.next().with_context(|| format!("{flag} needs a value"));
+        if a.robot.take(&flag, &mut value)? {
+            continue;
+        }
         match flag.as_str() {
             "--test" => a.test = Some(value()?.into()),
-            "--urdf" => a.urdf = value()?.into(),
-            "--base" => a.base = value()?,
-            "--tip" => a.tip = value()?,
-            "--tool" => a.tool = triple(&value()?, "--tool takes X,Y,Z in m")?,
-            "--tool-rpy" => a.tool_rpy = triple(&value()?, "--tool-rpy takes R,P,Y in rad")?,
             "--model" => a.model = Some(value()?.into()),
             "--source" => a.source = value()?.into(),
             "--config" => a.config = Some(value()?.into()),
@@ -108,10 +103,10 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
             "--save-logs" => a.save_logs = Some(value()?.into()),
             "-h" | "--help" => {
                 println!(
-                    "usage: diagnose TRAIN.jsonl [--test TEST.jsonl] [--urdf FILE --base LINK \
-                     --tip LINK --tool X,Y,Z [--tool-rpy R,P,Y]] [--model MODEL.json] \
+                    "usage: diagnose TRAIN.jsonl [--test TEST.jsonl] {} [--model MODEL.json] \
                      [--source CONFIG.json] [--config DIAGNOSIS.json] [--json] [--plots DIR]\n       diagnose --virtual PRESET [--throws N] \
-                     [--test-throws N] [--observe] [--seed N] [--save-logs DIR] [--json] [--plots DIR]"
+                     [--test-throws N] [--observe] [--seed N] [--save-logs DIR] [--json] [--plots DIR]",
+                    robot::USAGE
                 );
                 std::process::exit(0);
             }
@@ -122,25 +117,10 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
     Ok(a)
 }
 
-/// Three comma-separated numbers.
-fn triple(text: &str, what: &'static str) -> anyhow::Result<[f64; 3]> {
-    let v: Vec<f64> = text
-        .split(',')
-        .map(|x| x.trim().parse())
-        .collect::<Result<_, _>>()
-        .context(what)?;
-    match v[..] {
-        [x, y, z] if v.iter().all(|x| x.is_finite()) => Ok([x, y, z]),
-        _ => bail!(what),
-    }
-}
-
 fn main() -> anyhow::Result<()> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let args = parse_args(root)?;
-    let model = Urdf::from_file(&args.urdf)?
-        .chain(&args.base, &args.tip)?
-        .with_tool(Pose::from_xyz_rpy(args.tool, args.tool_rpy))?;
+    let (model, robot_forward) = args.robot.build(root)?;
     let config = match &args.config {
         Some(p) => serde_json::from_str::<DiagnosisConfig>(
             &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
@@ -149,11 +129,20 @@ fn main() -> anyhow::Result<()> {
         None => DiagnosisConfig::default(),
     };
     let model_config: ForwardModelConfig = match &args.model {
-        Some(p) => serde_json::from_str(
-            &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
-        )
-        .with_context(|| format!("{}: not a forward model configuration", p.display()))?,
-        None => ForwardModelConfig::default(),
+        Some(p) => {
+            if args.robot.aperture.is_some() || args.robot.bin_height.is_some() {
+                bail!(
+                    "--model {} sets the aperture axis and the bin height: not with --aperture \
+                     or --bin-height",
+                    p.display()
+                );
+            }
+            serde_json::from_str(
+                &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
+            )
+            .with_context(|| format!("{}: not a forward model configuration", p.display()))?
+        }
+        None => robot_forward,
     };
     // The scene without the effects: what a virtual robot and its planner throw in.
     let scene = ForwardModelConfig {

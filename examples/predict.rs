@@ -2,13 +2,14 @@
 //!
 //! ```text
 //! cargo run --release --example predict -- [CONFIG.json] [--json] [--out DIR]
-//!     [--urdf FILE --base LINK --tip LINK --tool X,Y,Z[,ROLL,PITCH,YAW]]
-//!     [--bin-height M] [--rate HZ] [--effects EFFECTS.json]
+//!     [--urdf FILE --base LINK --tip LINK] [--mount X,Y,Z,R,P,Y] [--ball X,Y,Z]
+//!     [--aperture X,Y,Z] [--bin-height M] [--rate HZ] [--effects EFFECTS.json]
 //! ```
 //!
 //! Loads the robot (default: the shipped `robots/throwbot.urdf`, chain `base_link` → `ball`, the
 //! ball's link at `(0.045, 0, −0.07)` of `r_hand` with its axes, whose x axis is the aperture
-//! axis) and a throw configuration (default: `robots/throwbot_source.json`), prints the release
+//! axis; the robot options are those of `first_throw` and `throw_at`, `--tool` another name of
+//! `--ball`) and a throw configuration (default: `robots/throwbot_source.json`), prints the release
 //! state and the landing point at the bin height (default 0.34 m), and writes the hand trajectory
 //! (`predict_hand.csv`: `time,x,y,z,vx,vy,vz,ax,ay,az,speed_along_axis`) and the joint trajectory
 //! at the control rate (`predict_joints.csv`: `time,<joint>.q,<joint>.qd,<joint>.qdd`, default
@@ -27,11 +28,13 @@
 //! `release.time` is when the ball leaves, `planned_time` the planned release instant). This
 //! interface is stable: scripts rely on it, and fields are only ever added at the end.
 
+#[path = "common/robot.rs"]
+mod robot;
+
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use ballistic_fwd::{ForwardModel, ForwardModelConfig, ThrowConfiguration, read_effects};
-use kinematics::{Pose, Urdf};
 use serde::Serialize;
 
 /// The `--json` output, fields in the documented order.
@@ -58,11 +61,7 @@ struct Args {
     config: PathBuf,
     json: bool,
     out: PathBuf,
-    urdf: PathBuf,
-    base: String,
-    tip: String,
-    tool: Pose,
-    bin_height: f64,
+    robot: robot::RobotArgs,
     rate: f64,
     effects: Option<PathBuf>,
 }
@@ -73,11 +72,7 @@ fn parse_args() -> anyhow::Result<Args> {
         config: root.join("robots/throwbot_source.json"),
         json: false,
         out: root.join("target"),
-        urdf: root.join("robots/throwbot.urdf"),
-        base: "base_link".into(),
-        tip: "ball".into(),
-        tool: Pose::IDENTITY,
-        bin_height: ForwardModelConfig::default().bin_height,
+        robot: robot::RobotArgs::default(),
         rate: 100.0,
         effects: None,
     };
@@ -86,31 +81,22 @@ fn parse_args() -> anyhow::Result<Args> {
         it.next().with_context(|| format!("{name} needs a value"))
     };
     while let Some(arg) = it.next() {
+        let taken = {
+            let mut next = || value(&arg, &mut it);
+            a.robot.take(&arg, &mut next)?
+        };
+        if taken {
+            continue;
+        }
         match arg.as_str() {
             "--json" => a.json = true,
             "--out" => a.out = value("--out", &mut it)?.into(),
-            "--urdf" => a.urdf = value("--urdf", &mut it)?.into(),
-            "--base" => a.base = value("--base", &mut it)?,
-            "--tip" => a.tip = value("--tip", &mut it)?,
-            "--tool" => {
-                let v: Vec<f64> = value("--tool", &mut it)?
-                    .split(',')
-                    .map(str::parse)
-                    .collect::<Result<_, _>>()
-                    .context("--tool takes X,Y,Z[,ROLL,PITCH,YAW] in m and rad")?;
-                let rpy = match v.len() {
-                    3 => [0.0; 3],
-                    6 => [v[3], v[4], v[5]],
-                    n => bail!("--tool takes 3 or 6 numbers, got {n}"),
-                };
-                a.tool = Pose::from_xyz_rpy([v[0], v[1], v[2]], rpy);
-            }
-            "--bin-height" => a.bin_height = value("--bin-height", &mut it)?.parse()?,
             "--rate" => a.rate = value("--rate", &mut it)?.parse()?,
             "--effects" => a.effects = Some(value("--effects", &mut it)?.into()),
             "-h" | "--help" => {
                 println!(
-                    "usage: predict [CONFIG.json] [--json] [--out DIR] [--urdf FILE --base LINK --tip LINK --tool X,Y,Z[,R,P,Y]] [--bin-height M] [--rate HZ] [--effects EFFECTS.json]"
+                    "usage: predict [CONFIG.json] [--json] [--out DIR] {} [--rate HZ] [--effects EFFECTS.json]",
+                    robot::USAGE
                 );
                 std::process::exit(0);
             }
@@ -123,16 +109,11 @@ fn parse_args() -> anyhow::Result<Args> {
 
 fn main() -> anyhow::Result<()> {
     let a = parse_args()?;
-    let model = Urdf::from_file(&a.urdf)?
-        .chain(&a.base, &a.tip)?
-        .with_tool(a.tool)?;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (model, paper) = a.robot.build(root)?;
     let effects = match &a.effects {
         Some(path) => read_effects(path)?,
         None => Vec::new(),
-    };
-    let paper = ForwardModelConfig {
-        bin_height: a.bin_height,
-        ..Default::default()
     };
     let config = ForwardModelConfig {
         effects,
@@ -166,8 +147,8 @@ fn main() -> anyhow::Result<()> {
         "{}: {} joints ({} → {}), throw of {:.3} s",
         a.config.display(),
         g.model().dof(),
-        a.base,
-        a.tip,
+        g.model().base(),
+        g.model().tip(),
         cfg.duration()
     );
     if !names.is_empty() {

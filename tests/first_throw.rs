@@ -91,6 +91,9 @@ fn plans_across_the_region(urdf: &str, base: &str, tip: &str) {
     }
     // The source itself is a feasible throw that lands where it says.
     let (p, _) = planner.predict(&found.source).unwrap();
+    let v = p.release.velocity;
+    let elevation = v[2].atan2(v[0].hypot(v[1]));
+    assert!((0.0..=1.2 + 1e-6).contains(&elevation), "{elevation}");
     assert!((p.landing[0] - found.landing[0]).hypot(p.landing[1] - found.landing[1]) < 1e-9);
     assert_eq!(planner.feasibility(&found.source).unwrap().penalty, 0.0);
 

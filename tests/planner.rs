@@ -2,7 +2,7 @@
 //! range, the learned correction against a known analytic map, the template library, and every
 //! `PlanError`.
 
-use ballistic_fwd::{ForwardModel, ForwardModelConfig, ThrowConfiguration};
+use ballistic_fwd::{ForwardModel, ForwardModelConfig, JointRole, ThrowConfiguration};
 use bezier_traj::JointMotion;
 use proptest::prelude::*;
 use rand::SeedableRng;
@@ -643,6 +643,41 @@ fn default_plans_keep_a_five_percent_velocity_margin() {
             );
         }
     }
+}
+
+/// The moving joints' smallest distance to a position limit, as a fraction of the range.
+fn position_share(plan: &ThrowPlan) -> f64 {
+    plan.feasibility
+        .joints
+        .iter()
+        .zip(plan.configuration.joints())
+        .filter(|(_, c)| !matches!(c.role, JointRole::Fixed(_)))
+        .map(|(j, _)| j.position_margin / (j.position_limits[1] - j.position_limits[0]))
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn plans_keep_the_position_margin() {
+    assert_eq!(PlannerConfig::default().encoding.position_margin, 0.01);
+    let target = [1.8, 0.4];
+    let at_limits = |margin| {
+        let mut config = PlannerConfig::default();
+        config.encoding.position_margin = margin;
+        Planner::new(throwbot(), ForwardModelConfig::default(), source(), config).unwrap()
+    };
+    let free = position_share(&at_limits(0.0).plan(target).unwrap());
+    // A margin the unconstrained plan breaks: the plan moves inside it.
+    let margin = (1.5 * free).min(0.25);
+    assert!(margin > free, "{free}");
+    let p = at_limits(margin);
+    let plan = p.plan(target).unwrap();
+    assert!(plan.landing_error() <= 1e-3 && plan.feasibility.penalty == 0.0);
+    let kept = position_share(&plan);
+    assert!(kept >= margin - 1e-9, "{kept} < {margin} (free: {free})");
+    // Out of range: a typed error.
+    let mut config = PlannerConfig::default();
+    config.encoding.position_margin = 0.3;
+    assert!(Planner::new(throwbot(), ForwardModelConfig::default(), source(), config).is_err());
 }
 
 #[test]

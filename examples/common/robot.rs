@@ -1,5 +1,6 @@
-//! The robot options shared by `first_throw` and `throw_at`: which URDF chain throws, where it
-//! is mounted, where the ball sits in the hand and which way the hand opens.
+//! The robot options every example that takes a robot shares (`first_throw`, `throw_at`,
+//! `diagnose`, `predict`): which URDF chain throws, where it is mounted, where the ball sits in
+//! the hand and which way the hand opens.
 
 use std::path::{Path, PathBuf};
 
@@ -8,7 +9,8 @@ use ballistic_fwd::ForwardModelConfig;
 use kinematics::{Model, Pose, Urdf};
 
 /// `--urdf FILE --base LINK --tip LINK [--mount X,Y,Z,ROLL,PITCH,YAW] [--ball X,Y,Z]
-/// [--aperture X,Y,Z] [--bin-height H]`; without `--urdf`, the shipped robot.
+/// [--aperture X,Y,Z] [--bin-height H]`; without `--urdf`, the shipped robot. `--tool X,Y,Z` is
+/// another name of `--ball` (the ball's centre is the chain's tool frame).
 #[derive(Debug, Default)]
 pub(crate) struct RobotArgs {
     pub(crate) urdf: Option<PathBuf>,
@@ -47,7 +49,11 @@ impl RobotArgs {
             "--base" => self.base = Some(value()?),
             "--tip" => self.tip = Some(value()?),
             "--mount" => self.mount = Some(numbers::<6>(flag, &value()?)?),
-            "--ball" => self.ball = Some(numbers::<3>(flag, &value()?)?),
+            "--ball" | "--tool" => self.ball = Some(numbers::<3>(flag, &value()?)?),
+            "--tool-rpy" => bail!(
+                "--tool-rpy is gone: the ball's frame is parallel to the tip link's; give the \
+                 hand's opening direction in the tip link's frame with --aperture X,Y,Z"
+            ),
             "--aperture" => self.aperture = Some(numbers::<3>(flag, &value()?)?),
             "--bin-height" => {
                 let v = value()?;

@@ -86,6 +86,10 @@ pub struct EncodingConfig {
     pub min_time_gap: f64,
     /// Fraction of each joint's URDF velocity limit that a throw may use. Default: 1.
     pub velocity_scale: f64,
+    /// Fraction of each bounded joint's position range kept clear at both ends, in `[0, 0.25]`:
+    /// the valid range of its positions (and of an aiming angle) is
+    /// `[lower + m·(upper − lower), upper − m·(upper − lower)]`. Default: 0 (the URDF limits).
+    pub position_margin: f64,
     /// Add the shape constraints ([`ConstraintKind::Shape`]) for every active joint whose start
     /// and end differ in the template. Default: true.
     pub shape: bool,
@@ -97,6 +101,7 @@ impl Default for EncodingConfig {
             duration: [0.3, 2.5],
             min_time_gap: 0.02,
             velocity_scale: 1.0,
+            position_margin: 0.0,
             shape: true,
         }
     }
@@ -131,7 +136,26 @@ impl EncodingConfig {
                 reason: "must be > 0",
             });
         }
+        check_finite("position margin", self.position_margin)?;
+        if !(0.0..=0.25).contains(&self.position_margin) {
+            return Err(Error::InvalidSetting {
+                what: "position margin",
+                value: self.position_margin,
+                reason: "must be in [0, 0.25] (a fraction of each joint's range)",
+            });
+        }
         Ok(())
+    }
+
+    /// The valid positions of a joint with `limits`: its range less the margin at both ends (an
+    /// unbounded range as it is).
+    fn position_range(&self, lower: f64, upper: f64) -> (f64, f64) {
+        let inset = self.position_margin * (upper - lower);
+        if inset.is_finite() && inset > 0.0 {
+            (lower + inset, upper - inset)
+        } else {
+            (lower, upper)
+        }
     }
 }
 
@@ -278,7 +302,7 @@ impl Encoding {
                     let offset = e.parameters.len();
                     for (field, kind) in ACTIVE_FIELDS {
                         let (lo, hi) = match kind {
-                            ParameterKind::Position => (lim.lower, lim.upper),
+                            ParameterKind::Position => config.position_range(lim.lower, lim.upper),
                             ParameterKind::InnerTime => (gap, 1.0 - gap),
                             _ => (config.duration[0], config.duration[1]),
                         };
@@ -320,12 +344,9 @@ impl Encoding {
                 }
                 JointRole::Aiming(_) => {
                     let offset = e.parameters.len();
-                    e.parameters.push(param(
-                        "angle",
-                        ParameterKind::AimAngle,
-                        lim.lower,
-                        lim.upper,
-                    ));
+                    let (lo, hi) = config.position_range(lim.lower, lim.upper);
+                    e.parameters
+                        .push(param("angle", ParameterKind::AimAngle, lo, hi));
                     Slot::Aiming { offset }
                 }
                 JointRole::Fixed(angle) => Slot::Fixed { angle },

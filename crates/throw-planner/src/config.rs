@@ -190,6 +190,10 @@ impl ReleaseBounds {
 /// trajectory controller accepts (a plan right at a limit is refused by most drivers).
 pub const DEFAULT_VELOCITY_SCALE: f64 = 0.95;
 
+/// The planner's default position margin: 1 % of each joint's range kept clear at both ends, so
+/// that no plan touches a position limit (a controller's soft limits sit inside the URDF's).
+pub const DEFAULT_POSITION_MARGIN: f64 = 0.01;
+
 /// Everything the planner needs besides the robot and the forward model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -209,7 +213,8 @@ pub struct PlannerConfig {
     pub penalty: PenaltyWeights,
     /// Valid ranges of the throw parameters. Default: `EncodingConfig`'s, with
     /// `velocity_scale` [`DEFAULT_VELOCITY_SCALE`] (0.95): every plan keeps 5 % below each
-    /// joint's velocity limit; 1 lets plans run up to the limits.
+    /// joint's velocity limit, and `position_margin` [`DEFAULT_POSITION_MARGIN`] (0.01): 1 % of
+    /// each joint's range from its position limits; 1 and 0 let plans run up to the limits.
     pub encoding: EncodingConfig,
     /// Bounds on the release speed, elevation and height. Default: none.
     pub release: ReleaseBounds,
@@ -241,6 +246,7 @@ impl Default for PlannerConfig {
             penalty: PenaltyWeights::default(),
             encoding: EncodingConfig {
                 velocity_scale: DEFAULT_VELOCITY_SCALE,
+                position_margin: DEFAULT_POSITION_MARGIN,
                 ..EncodingConfig::default()
             },
             release: ReleaseBounds::default(),

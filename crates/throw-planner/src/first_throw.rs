@@ -40,7 +40,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{PlannerConfig, ReleaseBounds, invalid};
+use crate::config::{DEFAULT_POSITION_MARGIN, PlannerConfig, ReleaseBounds, invalid};
 use crate::error::PlanError;
 use crate::planner::Planner;
 use crate::region::Region;
@@ -76,6 +76,9 @@ pub struct FirstThrowConfig {
     /// Fraction of each joint's velocity limit the searched throws may use, in `(0, 1]`: the
     /// margin a real controller needs. Default: 0.9.
     pub velocity_scale: f64,
+    /// Fraction of each bounded joint's range the searched throws keep clear of its position
+    /// limits, in `[0, 0.25]`. Default: [`DEFAULT_POSITION_MARGIN`] (the planner's).
+    pub position_margin: f64,
     /// Bounds on the release velocity's elevation above the horizontal \[rad\]. Default:
     /// `[0, 1.2]` (0° to 69°: no throw downwards).
     pub elevation: [f64; 2],
@@ -108,6 +111,7 @@ impl Default for FirstThrowConfig {
         FirstThrowConfig {
             bin_height: 0.34,
             velocity_scale: 0.9,
+            position_margin: DEFAULT_POSITION_MARGIN,
             elevation: [0.0, 1.2],
             min_carry: 0.3,
             max_azimuth: 1.2,
@@ -133,6 +137,12 @@ impl FirstThrowConfig {
             return Err(invalid(
                 "velocity_scale",
                 format!("{} must be in (0, 1]", self.velocity_scale),
+            ));
+        }
+        if !(0.0..=0.25).contains(&self.position_margin) {
+            return Err(invalid(
+                "position_margin",
+                format!("{} must be in [0, 0.25]", self.position_margin),
             ));
         }
         let [lo, hi] = self.elevation;
@@ -535,8 +545,11 @@ pub fn first_throw(
         region: Some(around),
         encoding: EncodingConfig {
             velocity_scale: config.velocity_scale,
+            position_margin: config.position_margin,
             ..EncodingConfig::default()
         },
+        // The source rises as the searched throws do.
+        release: family.release,
         seed: config.seed,
         ..PlannerConfig::default()
     };
@@ -722,10 +735,12 @@ fn rest_posture(model: &Model) -> Vec<f64> {
         .collect()
 }
 
-/// The joint's search range: its limits, or ±π about the rest posture without them.
-fn joint_range(lower: f64, upper: f64, rest: f64) -> [f64; 2] {
+/// The joint's search range: its limits less `margin` of the range at both ends, or ±π about the
+/// rest posture without them.
+fn joint_range(lower: f64, upper: f64, rest: f64, margin: f64) -> [f64; 2] {
     if lower.is_finite() && upper.is_finite() {
-        [lower, upper]
+        let inset = margin * (upper - lower);
+        [lower + inset, upper - inset]
     } else {
         [rest - UNBOUNDED_HALF_RANGE, rest + UNBOUNDED_HALF_RANGE]
     }
@@ -753,6 +768,7 @@ fn family(
     }
     let encoding_config = EncodingConfig {
         velocity_scale: config.velocity_scale,
+        position_margin: config.position_margin,
         shape: false,
         ..EncodingConfig::default()
     };
@@ -782,7 +798,7 @@ fn family(
     };
     for (i, j) in model.joints().iter().enumerate() {
         let l = j.limits();
-        let [lo, hi] = joint_range(l.lower, l.upper, q[i]);
+        let [lo, hi] = joint_range(l.lower, l.upper, q[i], config.position_margin);
         if Some(i) == aim {
             let k = push(lo, hi);
             map.push(Source::Reduced(k));

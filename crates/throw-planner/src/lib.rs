@@ -54,8 +54,8 @@ mod residual;
 mod templates;
 
 pub use config::{
-    DEFAULT_VELOCITY_SCALE, MAX_CONTROL_RATE_HZ, MAX_POPULATION, OperatingRange, PlannerConfig,
-    ReleaseBounds, RobustConfig, SearchConfig,
+    DEFAULT_POSITION_MARGIN, DEFAULT_VELOCITY_SCALE, MAX_CONTROL_RATE_HZ, MAX_POPULATION,
+    OperatingRange, PlannerConfig, ReleaseBounds, RobustConfig, SearchConfig,
 };
 pub use correction::{
     CORRECTION_VERSION, Correction, CorrectionConfig, CorrectionReport, EarlyStopping,

@@ -2,7 +2,8 @@
 //! through the learned correction when there is one (Eq. 12), from the nearest template (§6).
 
 use ballistic_fwd::{
-    Encoding, ForwardData, ForwardModel, ForwardModelConfig, Prediction, ThrowConfiguration,
+    Encoding, EncodingConfig, ForwardData, ForwardModel, ForwardModelConfig, Prediction,
+    ThrowConfiguration,
 };
 use bezier_traj::{JointMotion, Samples};
 use cmaes::{BoundHandling, Bounds, Cmaes, CmaesConfig, StopConfig};
@@ -129,8 +130,20 @@ impl Planner {
             },
         )?;
         let encoding = Encoding::new(forward.model(), &source, &config.encoding)?;
-        let source_x = encoding.encode(&source)?;
+        let mut source_x = encoding.encode(&source)?;
         let (lower, upper) = (encoding.lower_bounds(), encoding.upper_bounds());
+        // The source must lie within the joint and timing limits; within the position margin of
+        // a limit it is moved inside the margin (the margin is the planner's choice, not the
+        // source's fault).
+        let strict = Encoding::new(
+            forward.model(),
+            &source,
+            &EncodingConfig {
+                position_margin: 0.0,
+                ..config.encoding.clone()
+            },
+        )?;
+        let (strict_lower, strict_upper) = (strict.lower_bounds(), strict.upper_bounds());
         let scale = lower
             .iter()
             .zip(&upper)
@@ -149,7 +162,12 @@ impl Planner {
             .map(|p| p.name.as_str())
             .collect();
         // The search starts at the source: it must lie in the box the search keeps to.
-        for (((name, &v), &lo), &hi) in names.iter().zip(&source_x).zip(&lower).zip(&upper) {
+        for (((name, &v), &lo), &hi) in names
+            .iter()
+            .zip(&source_x)
+            .zip(&strict_lower)
+            .zip(&strict_upper)
+        {
             if !(lo..=hi).contains(&v) {
                 return Err(PlanError::InvalidConfig {
                     what: "source",
@@ -158,6 +176,9 @@ impl Planner {
                     ),
                 });
             }
+        }
+        for ((v, &lo), &hi) in source_x.iter_mut().zip(&lower).zip(&upper) {
+            *v = v.clamp(lo, hi);
         }
         let defaults = SearchConfig::default();
         let free = free_mask("search.free", &config.search.free, &defaults.free, &names)?;
