@@ -224,6 +224,55 @@ fn first_throw_settings_are_checked() {
     }
 }
 
+/// Chains `first_throw` cannot work with say why: a swinging joint without a velocity limit
+/// (the farthest throw would be unbounded), an arm that throws along one direction only (no
+/// joint turns it about the vertical), a chain with no joint to swing.
+#[test]
+fn chains_without_what_a_first_throw_needs_are_refused_with_the_reason() {
+    let corpus = |file: &str, base: &str, tip: &str| {
+        let text = std::fs::read_to_string(repo(&format!("testdata/urdf/{file}"))).unwrap();
+        let model = Urdf::from_text(&text).unwrap().chain(base, tip).unwrap();
+        let config = FirstThrowConfig {
+            max_evaluations: 4000,
+            ..FirstThrowConfig::default()
+        };
+        first_throw(&model, &ForwardModelConfig::default(), &config)
+    };
+    // The turntable's base joint has no velocity limit but only aims; its wrist spins the
+    // flange about the tool's own axis, which throws nothing.
+    match corpus("continuous.urdf", "base_link", "flange") {
+        Err(e @ PlanError::CannotThrow { .. }) => {
+            assert!(e.to_string().contains("6.50 rad/s"), "{e}");
+        }
+        other => panic!("continuous.urdf: {other:?}"),
+    }
+    for (file, base, tip, what, says) in [
+        ("urdf_1_2.urdf", "base", "tip", "chain", "no velocity limit"),
+        (
+            "bom_crlf.urdf",
+            "base",
+            "hand",
+            "chain",
+            "no joint that can swing",
+        ),
+        (
+            "xacro_banner.urdf",
+            "base_link",
+            "tool0",
+            "rays",
+            "no region to plan in",
+        ),
+    ] {
+        match corpus(file, base, tip) {
+            Err(PlanError::InvalidConfig { what: w, reason }) => {
+                assert_eq!(w, what, "{file}: {reason}");
+                assert!(reason.contains(says), "{file}: {reason}");
+            }
+            other => panic!("{file}: {other:?}"),
+        }
+    }
+}
+
 #[test]
 fn a_robot_standing_behind_the_world_origin_finds_its_region_around_itself() {
     // The Panda 2.5 m behind and 1 m left of the world's origin, turned 0.5 rad: its throws

@@ -502,7 +502,7 @@ pub fn first_throw(
                 carry: far.map_or(0.0, |l| l.carry),
                 min_carry: config.min_carry,
                 origin: family.origin,
-                hint: cannot_throw_hint(model, config),
+                hint: cannot_throw_hint(model, family.aim_joint, config),
             });
         }
     }
@@ -661,6 +661,23 @@ pub fn first_throw(
             .map_err(|e| invalid("templates", e.to_string()))?;
     }
     let reach: Vec<Reach> = found.into_iter().flatten().collect();
+    if reach.len() < 2 {
+        return Err(invalid(
+            "rays",
+            format!(
+                "the robot throws along +x, but only {} of the {} directions within ±{:.0}° have \
+                 a throw that lands on them ({}), so there is no region to plan in: plan along \
+                 +x with an operating range instead",
+                reach.len(),
+                config.rays,
+                config.max_azimuth.to_degrees(),
+                match &family.aim_joint {
+                    Some(i) => format!("aiming joint {}", model.joints()[*i].name()),
+                    None => "no joint turns the throw about the vertical".to_string(),
+                }
+            ),
+        ));
+    }
     let region = region_of(&reach, family.origin, config)?;
     Ok(FirstThrow {
         source: plan.configuration,
@@ -763,6 +780,21 @@ fn family(
                 "{} → {} has no joint that can swing the ball",
                 model.base(),
                 model.tip()
+            ),
+        ));
+    }
+    // The velocity limits bound how hard the family throws: a swinging joint without one would
+    // make the farthest throw unbounded (the aiming joint holds still).
+    if let Some((_, j)) = model.joints().iter().enumerate().find(|&(i, j)| {
+        let v = j.limits().velocity;
+        Some(i) != aim && !(v.is_finite() && v > 0.0)
+    }) {
+        return Err(invalid(
+            "chain",
+            format!(
+                "joint {:?} has no velocity limit: the farthest throw is bounded by the joints' \
+                 velocity limits; give it one in the URDF (<limit velocity=\"...\"/>)",
+                j.name()
             ),
         ));
     }
@@ -912,15 +944,17 @@ fn initial_throw(model: &Model, family: &Family) -> Vec<f64> {
 }
 
 /// What limits a robot that cannot throw, in a sentence.
-fn cannot_throw_hint(model: &Model, config: &FirstThrowConfig) -> String {
+fn cannot_throw_hint(model: &Model, aim: Option<usize>, config: &FirstThrowConfig) -> String {
     let fastest = model
         .joints()
         .iter()
-        .map(|j| j.limits().velocity)
+        .enumerate()
+        .filter(|&(i, _)| Some(i) != aim)
+        .map(|(_, j)| j.limits().velocity)
         .fold(0.0, f64::max);
     format!(
-        " — its fastest joint moves at {fastest:.2} rad/s (velocity scale {}); a throw needs \
-         a hand speed of a few m/s",
+        " — its fastest swinging joint moves at {fastest:.2} rad/s (velocity scale {}); a throw \
+         needs a hand speed of a few m/s",
         config.velocity_scale
     )
 }
