@@ -147,9 +147,9 @@ impl EncodingConfig {
         Ok(())
     }
 
-    /// The valid positions of a joint with `limits`: its range less the margin at both ends (an
-    /// unbounded range as it is).
-    fn position_range(&self, lower: f64, upper: f64) -> (f64, f64) {
+    /// The valid positions of a joint with limits `[lower, upper]`: its range less the position
+    /// margin at both ends (an unbounded range as it is).
+    pub fn position_range(&self, lower: f64, upper: f64) -> (f64, f64) {
         let inset = self.position_margin * (upper - lower);
         if inset.is_finite() && inset > 0.0 {
             (lower + inset, upper - inset)

@@ -576,7 +576,8 @@ pub fn first_throw(
         .min_by(|&a, &b| azimuths[a].abs().total_cmp(&azimuths[b].abs()))
         .unwrap_or(0);
     let ray_budget = (budget / 20).max(500);
-    let ray = |k: usize, start: &Start| -> Result<(Option<Reach>, Option<Start>, u64), PlanError> {
+    // A ray's reach and the throws that reach it, if its searches found both ends on it.
+    let ray = |k: usize, start: &Start| -> Result<(Option<(Reach, Start)>, u64), PlanError> {
         let azimuth = azimuths[k];
         let u = [azimuth.cos(), azimuth.sin()];
         let seed = config.seed + 10 + 2 * k as u64;
@@ -594,73 +595,60 @@ pub fn first_throw(
         );
         let ((best_far, far, e1), (best_near, near, e2)) = (far?, near?);
         let on_ray = |l: Option<Landing>| l.filter(|l| l.clean && l.sideways < 0.01);
-        Ok(match (on_ray(far), on_ray(near)) {
-            (Some(f), Some(n)) if f.along > n.along => (
-                Some(Reach {
+        let found = match (on_ray(far), on_ray(near)) {
+            (Some(f), Some(n)) if f.along > n.along => Some((
+                Reach {
                     azimuth,
                     nearest: n.along,
                     farthest: f.along,
-                }),
-                Some(Start {
+                },
+                Start {
                     azimuth,
                     far: best_far,
                     near: best_near,
-                }),
-                e1 + e2,
-            ),
-            _ => (None, None, e1 + e2),
-        })
+                },
+            )),
+            _ => None,
+        };
+        Ok((found, e1 + e2))
     };
     // One side of the fan, in order, each ray from the last one that found its reach.
-    type Side = (Vec<Option<Reach>>, Vec<Start>, u64);
+    type Side = (Vec<Option<(Reach, Start)>>, u64);
     let side = |rays: Vec<usize>, mut start: Start| -> Result<Side, PlanError> {
-        let (mut found, mut throws) = (Vec::with_capacity(rays.len()), Vec::new());
+        let mut found = Vec::with_capacity(rays.len());
         let mut evaluations = 0;
         for k in rays {
-            let (reach, next, e) = ray(k, &start)?;
-            found.push(reach);
+            let (reached, e) = ray(k, &start)?;
             evaluations += e;
-            if let Some(next) = next {
-                throws.push(next.clone());
-                start = next;
+            if let Some((_, next)) = &reached {
+                start = next.clone();
             }
+            found.push(reached);
         }
-        Ok((found, throws, evaluations))
+        Ok((found, evaluations))
     };
     let along_x = Start {
         azimuth: 0.0,
         far: far_z.clone(),
         near: near_z,
     };
-    let (mid, next, e) = ray(centre, &along_x)?;
+    let (mid, e) = ray(centre, &along_x)?;
     evaluations += e;
-    let mut throws: Vec<Start> = next.iter().cloned().collect();
-    let start = next.unwrap_or(along_x);
+    let start = mid.as_ref().map_or(along_x, |(_, s)| s.clone());
     let (right, left) = both(
         || side((centre + 1..config.rays).collect(), start.clone()),
         || side((0..centre).rev().collect(), start.clone()),
     );
-    let ((right, right_throws, e_right), (left, left_throws, e_left)) = (right?, left?);
+    let ((right, e_right), (left, e_left)) = (right?, left?);
     evaluations += e_right + e_left;
-    throws.extend(right_throws.into_iter().chain(left_throws));
-    let found = left.into_iter().rev().chain([mid]).chain(right);
-    // Every ray's nearest and farthest throw, in the source's family, as templates: a plan
-    // starts from the throw that lands nearest its target, not from the source across the region.
-    let mut templates = TemplateLibrary::new();
-    let mut candidates = vec![(plan.configuration.clone(), plan.predicted_landing)];
-    for z in throws.iter().flat_map(|t| [&t.far, &t.near]) {
-        let configuration = family.configuration_like(z, &plan.configuration)?;
-        if let Ok((p, _)) = planner.predict(&configuration) {
-            candidates.push((configuration, p.landing));
-        }
-    }
-    for (configuration, landing) in candidates {
-        // A predicted landing is finite, which is all `add` checks.
-        templates
-            .add(configuration, landing)
-            .map_err(|e| invalid("templates", e.to_string()))?;
-    }
-    let reach: Vec<Reach> = found.into_iter().flatten().collect();
+    // From −max_azimuth to +max_azimuth.
+    let (reach, throws): (Vec<Reach>, Vec<Start>) = left
+        .into_iter()
+        .rev()
+        .chain([mid])
+        .chain(right)
+        .flatten()
+        .unzip();
     if reach.len() < 2 {
         return Err(invalid(
             "rays",
@@ -679,6 +667,22 @@ pub fn first_throw(
         ));
     }
     let region = region_of(&reach, family.origin, config)?;
+    // Every ray's nearest and farthest throw, in the source's family, as templates: a plan
+    // starts from the throw that lands nearest its target, not from the source across the region.
+    let mut templates = TemplateLibrary::new();
+    let mut add = |configuration, landing| {
+        // A predicted landing is finite, which is all `add` checks.
+        templates
+            .add(configuration, landing)
+            .map_err(|e| invalid("templates", e.to_string()))
+    };
+    add(plan.configuration.clone(), plan.predicted_landing)?;
+    for z in throws.iter().flat_map(|t| [&t.far, &t.near]) {
+        let configuration = family.configuration_like(z, &plan.configuration)?;
+        if let Ok((p, _)) = planner.predict(&configuration) {
+            add(configuration, p.landing)?;
+        }
+    }
     Ok(FirstThrow {
         source: plan.configuration,
         landing: plan.predicted_landing,
@@ -752,12 +756,12 @@ fn rest_posture(model: &Model) -> Vec<f64> {
         .collect()
 }
 
-/// The joint's search range: its limits less `margin` of the range at both ends, or ±π about the
+/// The joint's search range: its limits less the encoding's position margin, or ±π about the
 /// rest posture without them.
-fn joint_range(lower: f64, upper: f64, rest: f64, margin: f64) -> [f64; 2] {
+fn joint_range(encoding: &EncodingConfig, lower: f64, upper: f64, rest: f64) -> [f64; 2] {
     if lower.is_finite() && upper.is_finite() {
-        let inset = margin * (upper - lower);
-        [lower + inset, upper - inset]
+        let (lo, hi) = encoding.position_range(lower, upper);
+        [lo, hi]
     } else {
         [rest - UNBOUNDED_HALF_RANGE, rest + UNBOUNDED_HALF_RANGE]
     }
@@ -830,7 +834,7 @@ fn family(
     };
     for (i, j) in model.joints().iter().enumerate() {
         let l = j.limits();
-        let [lo, hi] = joint_range(l.lower, l.upper, q[i], config.position_margin);
+        let [lo, hi] = joint_range(&encoding_config, l.lower, l.upper, q[i]);
         if Some(i) == aim {
             let k = push(lo, hi);
             map.push(Source::Reduced(k));

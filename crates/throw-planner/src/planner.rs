@@ -111,6 +111,13 @@ fn free_mask(
         .collect())
 }
 
+/// Clamps every entry of `x` into `[lower, upper]`.
+fn clamp_into(x: &mut [f64], lower: &[f64], upper: &[f64]) {
+    for ((v, &lo), &hi) in x.iter_mut().zip(lower).zip(upper) {
+        *v = v.clamp(lo, hi);
+    }
+}
+
 impl Planner {
     /// A planner for the chain `model` (tool frame at the ball's centre), with the forward model
     /// settings `forward` (its bin height is replaced by `config.bin_height`), the source
@@ -177,9 +184,7 @@ impl Planner {
                 });
             }
         }
-        for ((v, &lo), &hi) in source_x.iter_mut().zip(&lower).zip(&upper) {
-            *v = v.clamp(lo, hi);
-        }
+        clamp_into(&mut source_x, &lower, &upper);
         let defaults = SearchConfig::default();
         let free = free_mask("search.free", &config.search.free, &defaults.free, &names)?;
         let template_free = free_mask(
@@ -537,16 +542,14 @@ impl Planner {
         }
     }
 
-    /// CMA-ES settings for a run with `budget` evaluations from `x0`, varying the coordinates of
-    /// `free` (`None`: all).
     /// `x` with every parameter clamped into the search box.
     fn clamped(&self, mut x: Vec<f64>) -> Vec<f64> {
-        for ((v, &lo), &hi) in x.iter_mut().zip(&self.lower).zip(&self.upper) {
-            *v = v.clamp(lo, hi);
-        }
+        clamp_into(&mut x, &self.lower, &self.upper);
         x
     }
 
+    /// CMA-ES settings for a run with `budget` evaluations from `x0`, varying the coordinates of
+    /// `free` (`None`: all).
     fn cmaes_config(&self, budget: u64, x0: &[f64], free: Option<&Vec<bool>>) -> CmaesConfig {
         let s = &self.config.search;
         let fixed = (0..x0.len())
