@@ -3,7 +3,10 @@
 //! - one throw of the virtual robot (`paper_like`: every catalogue effect and the paper's noise);
 //! - one diagnosis of a 40-throw log over the whole catalogue (every single effect, pairs of
 //!   the best four), for a log with an effect (`release_delay`) and one without
-//!   (`paper_noise`), leave-one-out validation; the issue asks for ≤ 2 s.
+//!   (`paper_noise`), leave-one-out validation; the issue asks for ≤ 2 s;
+//! - learning from one throw (`OnlineLearner`) after 39 of `paper_like`: the update (the chosen
+//!   effects refitted, the residual refitted, the templates, the planner rebuilt; the issue asks
+//!   for ≤ 50 ms) and the diagnosis that re-chooses the effects when one is due.
 //!
 //! ```text
 //! cargo bench --bench sim2real
@@ -13,12 +16,16 @@
 
 use std::hint::black_box;
 
-use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
+use ballistic_fwd::{Effect, ForwardModelConfig, Servo, ThrowConfiguration};
+use criterion::BatchSize;
 use criterion::Criterion;
 use kinematics::{Model, Urdf};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use sim2real::{CampaignConfig, DiagnosisConfig, Preset, VirtualRobot, diagnose, exploration_logs};
+use sim2real::{
+    CampaignConfig, DiagnosisConfig, OnlineConfig, OnlineLearner, Preset, VirtualRobot, diagnose,
+    exploration_logs, refit_effects,
+};
 use throw_planner::{Planner, PlannerConfig};
 
 fn root(path: &str) -> std::path::PathBuf {
@@ -77,6 +84,82 @@ fn main() {
                     .expect("diagnosis")
             })
         });
+        group.finish();
+    }
+    for preset in ["paper_like", "release_delay", "servo"] {
+        let r = robot(&model, &source, preset);
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let log = exploration_logs(&planner, &r, (40, 0), &CampaignConfig::default(), &mut rng)
+            .expect("exploration throws")
+            .train;
+        let mut learner =
+            OnlineLearner::new(planner.clone(), OnlineConfig::default()).expect("learner");
+        let (first, last) = log.entries().split_at(39);
+        for e in first {
+            learner.learn(e.clone()).expect("learning");
+        }
+        println!(
+            "{preset}: online learner after 39 throws: effects {:?}, residual {:?}",
+            learner
+                .effects()
+                .iter()
+                .map(|e| e.name())
+                .collect::<Vec<_>>(),
+            learner.planner().residual().map(|r| r.form())
+        );
+        let mut group = c.benchmark_group("online");
+        group.sample_size(20);
+        group.bench_function(format!("update after 39 throws, {preset}"), |b| {
+            b.iter_batched(
+                || learner.clone(),
+                |mut l| l.update(black_box(last[0].clone())).expect("update"),
+                BatchSize::LargeInput,
+            )
+        });
+        if preset == "servo" {
+            // The costliest refit: a servo (its response is a convolution), fitted to 38
+            // throws (refitted until it settles) and set by hand, then updated with the 39th,
+            // so that the update measured is a steady one: one more throw moves the optimum a
+            // little, and the throws' opening errors start from the last update's.
+            let mut l =
+                OnlineLearner::new(planner.clone(), OnlineConfig::default()).expect("learner");
+            for e in &first[..38] {
+                l.learn(e.clone()).expect("learning");
+            }
+            // The noise the last diagnosis fitted under (what adopting it would have set).
+            let noise = l
+                .diagnosis()
+                .expect("a diagnosis at 35 throws")
+                .fitted_noise();
+            println!("noise: {noise:?}");
+            let mut servo = vec![Effect::Servo(Servo {
+                omega_n: 30.0,
+                zeta: 0.6,
+                feed_forward: 0.7,
+            })];
+            for _ in 0..6 {
+                servo = refit_effects(l.log(), planner.forward_model(), &servo, &noise, &config)
+                    .expect("servo fit");
+            }
+            println!("servo fitted to 38 throws: {servo:?}");
+            l.set_effects(servo, noise).expect("servo");
+            l.update(first[38].clone()).expect("update");
+            group.bench_function("update after 39 throws, servo, refitting a servo", |b| {
+                b.iter_batched(
+                    || l.clone(),
+                    |mut l| l.update(black_box(last[0].clone())).expect("update"),
+                    BatchSize::LargeInput,
+                )
+            });
+        }
+        if preset == "paper_like" {
+            group.sample_size(10);
+            group.bench_function(format!("diagnosis when due, 40 throws, {preset}"), |b| {
+                let mut l = learner.clone();
+                l.update(last[0].clone()).expect("update");
+                b.iter(|| l.diagnose().expect("diagnosis"))
+            });
+        }
         group.finish();
     }
     c.final_summary();

@@ -4,8 +4,10 @@
 //! cargo run --release --example fuzz -- --target T [--iterations N] [--seed S] [--failures DIR]
 //! ```
 //!
-//! `T` is one of `urdf`, `config` (throw configuration JSON), `log` (throw log lines), `correction`,
-//! `templates` (template library JSON) or `planner` (planner configuration JSON). Each input is a
+//! `T` is one of `urdf`, `config` (throw configuration JSON), `log` (throw log lines), `correction`
+//! (the paper's network), `residual` (the residual correction), `templates` (template library
+//! JSON), `planner` (planner configuration JSON), `plan` (a saved plan) or `region` (a reachable
+//! region). Each input is a
 //! seed-corpus file (`testdata/urdf/`, `testdata/fuzz/`, the shipped robots and configurations)
 //! changed by one to eight random mutations: bit flips, byte changes, deletions, duplications,
 //! splices with another corpus file, truncations, and tokens or numbers chosen to break readers
@@ -27,16 +29,19 @@ use ballistic_fwd::{ForwardModel, ForwardModelConfig, ThrowConfiguration};
 use kinematics::{Model, Urdf};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use throw_planner::{Correction, PlannerConfig, Region, TemplateLibrary, ThrowLog, ThrowPlan};
+use throw_planner::{
+    Correction, PlannerConfig, Region, ResidualCorrection, TemplateLibrary, ThrowLog, ThrowPlan,
+};
 
 /// Longest time one input may take.
 const HANG: Duration = Duration::from_secs(1);
 
-const TARGETS: [&str; 8] = [
+const TARGETS: [&str; 9] = [
     "urdf",
     "config",
     "log",
     "correction",
+    "residual",
     "templates",
     "planner",
     "plan",
@@ -143,6 +148,8 @@ fn parse_args() -> anyhow::Result<Args> {
 /// What the shipped robot's readers are checked against.
 struct Fixture {
     forward: ForwardModel,
+    /// The shipped source throw and the fuzz log's, to apply corrections to.
+    throws: Vec<ThrowConfiguration>,
 }
 
 impl Fixture {
@@ -150,7 +157,12 @@ impl Fixture {
         let model =
             Urdf::from_file(root.join("robots/throwbot.urdf"))?.chain("base_link", "ball")?;
         let forward = ForwardModel::new(model, ForwardModelConfig::default())?;
-        Ok(Fixture { forward })
+        let mut throws = vec![ThrowConfiguration::from_file(
+            root.join("robots/throwbot_source.json"),
+        )?];
+        let log = ThrowLog::read(root.join("testdata/fuzz/log.jsonl"))?;
+        throws.extend(log.entries().iter().map(|e| e.configuration.clone()));
+        Ok(Fixture { forward, throws })
     }
 }
 
@@ -172,6 +184,7 @@ fn corpus(root: &Path, target: &str) -> anyhow::Result<Vec<Vec<u8>>> {
         ],
         "log" => vec![root.join("testdata/fuzz/log.jsonl")],
         "correction" => vec![root.join("testdata/fuzz/correction.json")],
+        "residual" => vec![root.join("testdata/fuzz/residual.json")],
         "templates" => vec![root.join("testdata/fuzz/templates.json")],
         "planner" => vec![root.join("testdata/fuzz/planner.json")],
         "plan" => vec![root.join("testdata/fuzz/plan.json")],
@@ -356,6 +369,26 @@ fn check(target: &str, input: &[u8], fx: &Fixture) -> Result<bool, String> {
                 let out = c.apply(g).ok();
                 ensure(out.is_none_or(|o| finite(&o)), "apply: non-finite")?;
                 ensure(c2.apply(g).ok() == out, "re-read applies differently")?;
+            }
+            Ok(true)
+        }
+        "residual" => {
+            let Ok(r) = ResidualCorrection::from_json(&text) else {
+                return Ok(false);
+            };
+            let again = r.to_json().map_err(|e| format!("to_json: {e}"))?;
+            let r2 = ResidualCorrection::from_json(&again).map_err(|e| format!("re-read: {e}"))?;
+            ensure(r2 == r, "re-read differs")?;
+            // Applied to real throws and to one far outside any range, it is finite.
+            for c in &fx.throws {
+                let mut p = fx.forward.predict(c).map_err(|e| format!("predict: {e}"))?;
+                for _ in 0..2 {
+                    let out = r.apply(&p);
+                    ensure(finite(&out), "apply: non-finite")?;
+                    ensure(r2.apply(&p) == out, "re-read applies differently")?;
+                    p.landing = [1e4, -1e4];
+                    p.release.velocity = [1e3, -1e3, 1e3];
+                }
             }
             Ok(true)
         }

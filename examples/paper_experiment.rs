@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! cargo run --release --example paper_experiment -- [--preset NAME] [--seed N] [--json]
-//!     [--out DIR] [--training-throws N] [--targets N] [--throws N] [--method paper|residual|effects|robust]
+//!     [--out DIR] [--training-throws N] [--targets N] [--throws N] [--method paper|residual|effects|robust|online]
 //! ```
 //!
 //! The shipped robot (`robots/throwbot.urdf`, its source throw `robots/throwbot_source.json`)
@@ -18,6 +18,8 @@
 //!    (`throw_planner::ResidualCorrection`: no correction, an offset or a ridge fit), and with
 //!    `--method effects` first adds the effect the diagnosis identifies to its forward model;
 //!    `--method robust` also plans throws that forgive the hand's 14 ms opening-time jitter;
+//!    `--method online` also learns from every training throw as it is thrown (each is planned
+//!    with what the ones before it taught: `sim2real::OnlineLearner`);
 //! 2. 5 bins (`--targets`) at random places are located by the robot's vision system; each gets
 //!    a plan from the corrected planner and one from the uncorrected planner, each thrown 10
 //!    times (`--throws`);
@@ -43,16 +45,17 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
-use kinematics::Urdf;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use sim2real::{
-    CorrectionMethod, ExperimentConfig, ExperimentReport, PRESET_NAMES, Preset, TargetResult,
-    VirtualRobot, run_paper_experiment,
+    CorrectionMethod, ExperimentConfig, ExperimentReport, PRESET_NAMES, TargetResult,
+    run_paper_experiment,
 };
-use throw_planner::{Planner, PlannerConfig};
+
+#[path = "common/virtual_robot.rs"]
+mod virtual_robot;
+use virtual_robot::{Shipped, shipped};
 
 struct Args {
     preset: String,
@@ -89,8 +92,11 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
                     "residual" => CorrectionMethod::Residual,
                     "effects" => CorrectionMethod::Effects,
                     "robust" => CorrectionMethod::Robust,
+                    "online" => CorrectionMethod::Online,
                     other => {
-                        bail!("--method: {other:?} is not one of paper, residual, effects, robust")
+                        bail!(
+                            "--method: {other:?} is not one of paper, residual, effects, robust, online"
+                        )
                     }
                 }
             }
@@ -98,7 +104,7 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
                 println!(
                     "usage: paper_experiment [--preset NAME] [--seed N] [--json] [--out DIR] \
                      [--training-throws N] [--targets N] [--throws N] \
-                     [--method paper|residual|effects|robust]\npresets: {}",
+                     [--method paper|residual|effects|robust|online]\npresets: {}",
                     PRESET_NAMES.join(", ")
                 );
                 std::process::exit(0);
@@ -222,16 +228,11 @@ fn print_report(r: &ExperimentReport, description: &str, config: &ExperimentConf
 fn main() -> anyhow::Result<()> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let args = parse_args(root)?;
-    let model = Urdf::from_file(root.join("robots/throwbot.urdf"))?.chain("base_link", "ball")?;
-    let source = ThrowConfiguration::from_file(root.join("robots/throwbot_source.json"))?;
-    let preset = Preset::named(&args.preset, &source)?;
-    let robot = VirtualRobot::new(model.clone(), ForwardModelConfig::default(), preset.truth)?;
-    let planner = Planner::new(
-        model,
-        ForwardModelConfig::default(),
-        source,
-        PlannerConfig::default(),
-    )?;
+    let Shipped {
+        preset,
+        robot,
+        planner,
+    } = shipped(root, &args.preset)?;
     let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
     let clock = Instant::now();
     let report = run_paper_experiment(preset.name, &planner, &robot, &args.config, &mut rng)?;

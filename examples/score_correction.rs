@@ -36,7 +36,7 @@ struct JsonOut {
 
 enum Which {
     Network(Correction),
-    Residual(ResidualCorrection, Box<ForwardModel>),
+    Residual(Box<ResidualCorrection>, Box<ForwardModel>),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -88,7 +88,7 @@ fn main() -> anyhow::Result<()> {
                     ..ForwardModelConfig::default()
                 },
             )?;
-            Which::Residual(ResidualCorrection::load(r)?, Box::new(forward))
+            Which::Residual(Box::new(ResidualCorrection::load(r)?), Box::new(forward))
         }
         _ => bail!("give exactly one of --correction FILE.json and --residual FILE.json"),
     };

@@ -9,6 +9,7 @@ mod fann_reference;
 mod first_throw;
 mod fk_reference;
 mod kinematics_props;
+mod online;
 mod planner;
 mod residual;
 mod robots;

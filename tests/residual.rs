@@ -117,6 +117,77 @@ fn a_gap_with_structure_is_corrected_and_planned_through() {
 }
 
 #[test]
+fn the_correction_is_held_constant_beyond_its_data() {
+    let plain = planner();
+    let plans = plans(&plain);
+    let log = log_of(&plans, &mut truth);
+    let r = fit(&log, &plain);
+    assert!(matches!(r.form(), ResidualForm::Linear { .. }));
+    // The range is the fitted throws' widened by a quarter of it on each side.
+    let range = *r.feature_range().unwrap();
+    let heights: Vec<f64> = plans.iter().map(|(_, p)| features(p)[7]).collect();
+    let lo = heights.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let reach = ResidualConfig::default().extrapolation * (hi - lo);
+    assert!(
+        (range[7][0] - (lo - reach)).abs() < 1e-12 && (range[7][1] - (hi + reach)).abs() < 1e-12
+    );
+    // Moving the release up: the correction follows its slope up to the range's edge, then
+    // stays as it is there.
+    let p = &plans[0].1;
+    let correction = |z: f64| {
+        let mut q = *p;
+        q.release.position[2] = z;
+        let c = r.apply(&q);
+        [c[0] - q.landing[0], c[1] - q.landing[1]]
+    };
+    let edge = correction(range[7][1]);
+    assert_eq!(correction(range[7][1] + 0.5), edge);
+    assert_eq!(correction(range[7][1] + 50.0), edge);
+    let inside = correction(range[7][1] - 0.1);
+    // The truth's slope in the height is 0.25 m/m; the ridge fit shares it with the features
+    // that vary with the height (and shrinks it), but follows it.
+    let slope = (edge[0] - inside[0]) / 0.1;
+    assert!(slope > 0.1 && slope < 0.35, "slope {slope}");
+    // The correction never leaves the range of the residuals it was fitted on, widened alike.
+    let [cx, cy] = *r.correction_range().unwrap();
+    let ys: Vec<[f64; 2]> = plans
+        .iter()
+        .map(|(_, p)| {
+            let t = truth(p);
+            [t[0] - p.landing[0], t[1] - p.landing[1]]
+        })
+        .collect();
+    for (k, c) in [cx, cy].iter().enumerate() {
+        let lo = ys.iter().map(|y| y[k]).fold(f64::INFINITY, f64::min);
+        let hi = ys.iter().map(|y| y[k]).fold(f64::NEG_INFINITY, f64::max);
+        let reach = 0.25 * (hi - lo);
+        assert!((c[0] - (lo - reach)).abs() < 1e-12 && (c[1] - (hi + reach)).abs() < 1e-12);
+    }
+    // Far from every throw fitted on, in a direction the features' box allows (every feature at
+    // an edge of its range at once), the correction stays in that range.
+    let mut far = *p;
+    far.landing = [range[0][1], range[1][0]];
+    far.release.position = [range[5][0], range[6][1], range[7][1]];
+    let c = r.apply(&far);
+    let d = [c[0] - far.landing[0], c[1] - far.landing[1]];
+    assert!(
+        cx[0] <= d[0] && d[0] <= cx[1] && cy[0] <= d[1] && d[1] <= cy[1],
+        "{d:?}"
+    );
+    // A file without ranges (written before they were kept) is read and not clamped.
+    let mut json: serde_json::Value = serde_json::from_str(&r.to_json().unwrap()).unwrap();
+    let fields = json.as_object_mut().unwrap();
+    assert!(fields.remove("range").is_some() && fields.remove("correction_range").is_some());
+    let stripped = json.to_string();
+    let old = ResidualCorrection::from_json(&stripped).unwrap();
+    assert!(old.feature_range().is_none() && old.correction_range().is_none());
+    let mut q = *p;
+    q.release.position[2] = range[7][1] + 0.5;
+    assert!(old.apply(&q)[0] - q.landing[0] > edge[0] + 0.04);
+}
+
+#[test]
 fn a_gap_of_noise_alone_is_left_alone() {
     let plain = planner();
     let plans = plans(&plain);
@@ -159,6 +230,14 @@ fn bad_settings_and_too_few_throws_are_typed_errors() {
         },
         ResidualConfig {
             penalties: vec![f64::NAN],
+            ..ResidualConfig::default()
+        },
+        ResidualConfig {
+            extrapolation: f64::INFINITY,
+            ..ResidualConfig::default()
+        },
+        ResidualConfig {
+            extrapolation: -0.1,
             ..ResidualConfig::default()
         },
     ] {

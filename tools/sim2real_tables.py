@@ -2,7 +2,7 @@
 """Re-measures the sim2real README's three paper-experiment tables.
 
 Runs `paper_experiment --json` for every preset, seeds 1-5 and the methods paper, residual,
-effects and robust (260 runs, two at a time by default), and prints the tables as the README has
+effects, robust and online (325 runs, two at a time by default; ~17 min on 2 cores), and prints the tables as the README has
 them (means over the seeds). Build first: `cargo build --release --example paper_experiment`.
 
     python3 tools/sim2real_tables.py [--jobs 2] [--seeds 5] [--cache FILE]
@@ -22,7 +22,7 @@ PRESETS = [
     "ideal", "paper_noise", "tracking_lag", "servo", "joint_offset", "release_delay",
     "ball_offset", "finger_slip", "drag", "vision_bias", "paper_like", "wind", "base_sway",
 ]
-METHODS = ["paper", "residual", "effects", "robust"]
+METHODS = ["paper", "residual", "effects", "robust", "online"]
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BINARY = os.path.join(ROOT, "target", "release", "examples", "paper_experiment")
 
@@ -100,15 +100,18 @@ def main():
     print()
 
     print("| preset | paper | residual | effects + residual | robust (effects + residual + "
-          "jitter-robust) | noise ceiling: effects / robust plans |")
-    print("|---|---|---|---|---|---|")
+          "jitter-robust) | online (robust, learning from every throw) | noise ceiling: effects / "
+          "robust / online plans |")
+    print("|---|---|---|---|---|---|---|")
     for p in PRESETS:
-        pa, re, ef, ro = (by[(p, m)] for m in METHODS)
-        print(f"| `{p}` | {sm(pa)} | {sm(re)} | {sm(ef)} | {sm(ro)} | "
-              f"{mean(ef, 'noise_ceiling'):.2f} / {mean(ro, 'noise_ceiling'):.2f} |")
+        pa, re, ef, ro, on = (by[(p, m)] for m in METHODS)
+        print(f"| `{p}` | {sm(pa)} | {sm(re)} | {sm(ef)} | {sm(ro)} | {sm(on)} | "
+              f"{mean(ef, 'noise_ceiling'):.2f} / {mean(ro, 'noise_ceiling'):.2f} / "
+              f"{mean(on, 'noise_ceiling'):.2f} |")
     print()
-    ro = sorted(by[("paper_like", "robust")], key=lambda r: r["seed"])
-    print("paper_like robust per seed:", ", ".join(f"{r['success_rate']:.2f}" for r in ro))
+    for m in ["robust", "online"]:
+        rs = sorted(by[("paper_like", m)], key=lambda r: r["seed"])
+        print(f"paper_like {m} per seed:", ", ".join(f"{r['success_rate']:.2f}" for r in rs))
 
 
 if __name__ == "__main__":

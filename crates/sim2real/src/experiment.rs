@@ -15,6 +15,7 @@ use crate::diagnosis::{DiagnosisConfig, diagnose};
 use crate::campaign::{CampaignConfig, CampaignTarget, run_campaign};
 use crate::error::{Error, check_range};
 use crate::noise::NoiseModel;
+use crate::online::{OnlineConfig, OnlineLearner};
 use crate::robot::VirtualRobot;
 
 /// How the experiment corrects the forward model after the training throws.
@@ -33,6 +34,13 @@ pub enum CorrectionMethod {
     /// [`Self::Effects`], planning throws that forgive the hand's opening-time jitter
     /// ([`throw_planner::RobustConfig`] with the paper's 14 ms).
     Robust,
+    /// [`Self::Robust`], learning from every training throw as it is thrown
+    /// ([`OnlineLearner`]): each is planned with what the throws before it taught (the effects
+    /// diagnosed and refitted, the residual, the templates), so the training throws land nearer
+    /// their targets and teach the correction where it is used. The evaluation throws are
+    /// planned with what the training throws taught and do not teach it (the other methods'
+    /// protocol; [`crate::learning_curve`] follows it throw by throw).
+    Online,
 }
 
 impl CorrectionMethod {
@@ -43,6 +51,7 @@ impl CorrectionMethod {
             CorrectionMethod::Residual => "residual",
             CorrectionMethod::Effects => "effects",
             CorrectionMethod::Robust => "robust",
+            CorrectionMethod::Online => "online",
         }
     }
 }
@@ -113,18 +122,7 @@ impl ExperimentConfig {
                 what: "experiment evaluation",
             });
         }
-        check_range(
-            "bin_radius",
-            self.bin_radius,
-            (1e-3, 10.0),
-            "must be in [0.001, 10] m",
-        )?;
-        check_range(
-            "ball_radius",
-            self.ball_radius,
-            (0.0, self.bin_radius * (1.0 - 1e-9)),
-            "must be ≥ 0 and smaller than the bin's radius",
-        )?;
+        check_bin(self.bin_radius, self.ball_radius)?;
         if self.ceiling_samples == 0 {
             return Err(Error::InvalidSetting {
                 what: "ceiling_samples",
@@ -139,6 +137,22 @@ impl ExperimentConfig {
     pub fn hit_radius(&self) -> f64 {
         self.bin_radius - self.ball_radius
     }
+}
+
+/// Checks a bin's and a ball's radius \[m\].
+pub(crate) fn check_bin(bin_radius: f64, ball_radius: f64) -> Result<(), Error> {
+    check_range(
+        "bin_radius",
+        bin_radius,
+        (1e-3, 10.0),
+        "must be in [0.001, 10] m",
+    )?;
+    check_range(
+        "ball_radius",
+        ball_radius,
+        (0.0, bin_radius * (1.0 - 1e-9)),
+        "must be ≥ 0 and smaller than the bin's radius",
+    )
 }
 
 /// One evaluation bin: Table 1's columns.
@@ -210,7 +224,7 @@ pub struct ExperimentReport {
 }
 
 /// A point uniformly inside the planner's operating range.
-fn random_target<R: Rng + ?Sized>(planner: &Planner, rng: &mut R) -> [f64; 2] {
+pub(crate) fn random_target<R: Rng + ?Sized>(planner: &Planner, rng: &mut R) -> [f64; 2] {
     let r = planner.config().range;
     [
         r.x[0] + (r.x[1] - r.x[0]) * rng.random::<f64>(),
@@ -252,7 +266,7 @@ pub fn noise_ceiling<R: Rng + ?Sized>(
     Ok(hit_fraction(&deviations, radius))
 }
 
-fn score(
+pub(crate) fn score(
     campaign: &[CampaignTarget],
     bins: &[[f64; 2]],
     measured: &[[f64; 2]],
@@ -293,7 +307,7 @@ fn score(
 }
 
 /// RMS distance of every throw's true landing from its bin's centre.
-fn miss_rms(results: &[TargetResult]) -> f64 {
+pub(crate) fn miss_rms(results: &[TargetResult]) -> f64 {
     let (mut sum, mut n) = (0.0, 0usize);
     for r in results {
         for l in &r.landings {
@@ -304,10 +318,62 @@ fn miss_rms(results: &[TargetResult]) -> f64 {
     (sum / n.max(1) as f64).sqrt()
 }
 
-fn rate(results: &[TargetResult]) -> f64 {
+pub(crate) fn rate(results: &[TargetResult]) -> f64 {
     let hits: usize = results.iter().map(|r| r.hits).sum();
     let throws: usize = results.iter().map(|r| r.throws).sum();
     hits as f64 / throws as f64
+}
+
+/// Evaluation bins: their true centres and where the vision system located them.
+pub(crate) struct Bins {
+    pub(crate) centres: Vec<[f64; 2]>,
+    pub(crate) located: Vec<[f64; 2]>,
+}
+
+/// `count` bins at random places over the operating range and where the robot's vision system
+/// locates each (its bias and its landing noise); a bin located outside the range is drawn
+/// again, as an experimenter would move a bin the planner refuses.
+pub(crate) fn draw_bins<R: Rng + ?Sized>(
+    planner: &Planner,
+    robot: &VirtualRobot,
+    count: usize,
+    rng: &mut R,
+) -> Result<Bins, Error> {
+    let h = planner.config().bin_height;
+    let noise: &NoiseModel = &robot.truth().noise;
+    let fx = robot.forward_model().effects();
+    let range = planner.config().range;
+    let (mut bins, mut measured) = (Vec::new(), Vec::new());
+    for _ in 0..1000 * count {
+        if bins.len() == count {
+            break;
+        }
+        let b = random_target(planner, rng);
+        let seen = fx.measure([b[0], b[1], h], h)?;
+        let z: [f64; 2] = [
+            rng.sample(rand_distr::StandardNormal),
+            rng.sample(rand_distr::StandardNormal),
+        ];
+        let m = [
+            seen[0] + noise.landing_noise * z[0],
+            seen[1] + noise.landing_noise * z[1],
+        ];
+        if range.contains(m[0], m[1]) {
+            bins.push(b);
+            measured.push(m);
+        }
+    }
+    if bins.len() < count {
+        return Err(Error::InvalidSetting {
+            what: "operating range",
+            value: bins.len() as f64,
+            reason: "the vision system locates almost no bin of the range inside it",
+        });
+    }
+    Ok(Bins {
+        centres: bins,
+        located: measured,
+    })
 }
 
 /// Runs the paper's experiment with `planner` (the user's forward model, uncorrected, no
@@ -343,9 +409,13 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
         ..once
     };
     let mut log = ThrowLog::new();
-    // The robust method throws its training throws as it will throw the bins, so that the
+    // The robust methods throw their training throws as they will throw the bins, so that the
     // residual is learnt where it is used (robust throws release differently).
-    let robust = (config.method == CorrectionMethod::Robust).then(RobustConfig::default);
+    let robust = matches!(
+        config.method,
+        CorrectionMethod::Robust | CorrectionMethod::Online
+    )
+    .then(RobustConfig::default);
     let trainer = match &robust {
         Some(r) => rebuilt(
             planner,
@@ -354,7 +424,25 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
         )?,
         None => planner.clone(),
     };
-    run_campaign(&trainer, robot, &training, &once, &mut log, rng)?;
+    let mut learner = None;
+    if config.method == CorrectionMethod::Online {
+        let online = OnlineConfig {
+            templates: config.templates,
+            ..OnlineConfig::default()
+        };
+        let mut l = OnlineLearner::new(trainer, online)?;
+        for target in &training {
+            let mut one = ThrowLog::new();
+            run_campaign(l.planner(), robot, &[*target], &once, &mut one, rng)?;
+            for e in one.entries() {
+                log.push(e.clone())?;
+                l.learn(e.clone())?;
+            }
+        }
+        learner = Some(l);
+    } else {
+        run_campaign(&trainer, robot, &training, &once, &mut log, rng)?;
+    }
     // The paper's network is trained for every method (the report's training figures); the
     // other methods plan through their own correction.
     let correction = Correction::train(log.entries(), &config.correction, rng)?;
@@ -363,15 +451,23 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
         value: f64::NAN,
         reason: "a freshly trained correction has one",
     })?;
-    let (mut corrected, effects_added, form, train_rms, loo_rms) = match config.method {
-        CorrectionMethod::Paper => (
+    let (mut corrected, effects_added, form, train_rms, loo_rms) = match (config.method, learner) {
+        (_, Some(l)) => {
+            let (form, train_rms, loo) = match l.planner().residual() {
+                Some(r) => residual_summary(Some(r))?,
+                None => ("none".to_string(), report.uncorrected_rms, None),
+            };
+            let added = l.effects().iter().map(|e| e.name().to_string()).collect();
+            (l.planner().clone(), added, form, train_rms, loo)
+        }
+        (CorrectionMethod::Paper, None) => (
             planner.clone().with_correction(correction.clone()),
             Vec::new(),
             "network".to_string(),
             report.train_rms,
             report.leave_one_out_rms,
         ),
-        CorrectionMethod::Residual | CorrectionMethod::Effects | CorrectionMethod::Robust => {
+        (_, None) => {
             let (base, added) = if config.method == CorrectionMethod::Residual {
                 (planner.clone(), Vec::new())
             } else {
@@ -382,64 +478,17 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
                 base.forward_model(),
                 &ResidualConfig::default(),
             )?;
-            let chosen = *r
-                .report()
-                .ok_or(Error::InvalidSetting {
-                    what: "residual report",
-                    value: f64::NAN,
-                    reason: "a fitted residual has one",
-                })?
-                .chosen();
-            let form = match chosen.form {
-                ResidualForm::None => "none",
-                ResidualForm::Offset => "offset",
-                ResidualForm::Linear { .. } => "linear",
-            };
-            (
-                base.with_residual(r),
-                added,
-                form.to_string(),
-                chosen.train_rms,
-                Some(chosen.leave_one_out_rms),
-            )
+            let (form, train_rms, loo) = residual_summary(Some(&r))?;
+            (base.with_residual(r), added, form, train_rms, loo)
         }
     };
-    if config.templates {
+    if config.templates && config.method != CorrectionMethod::Online {
         corrected = corrected.with_templates(TemplateLibrary::from_log(&log))?;
     }
-    let h = planner.config().bin_height;
-    let noise: &NoiseModel = &robot.truth().noise;
-    let fx = robot.forward_model().effects();
-    let range = planner.config().range;
-    let (mut bins, mut measured) = (Vec::new(), Vec::new());
-    // A bin the vision system locates outside the operating range is moved (drawn again), as
-    // an experimenter would when the planner refuses it.
-    for _ in 0..1000 * config.targets {
-        if bins.len() == config.targets {
-            break;
-        }
-        let b = random_target(planner, rng);
-        let seen = fx.measure([b[0], b[1], h], h)?;
-        let z: [f64; 2] = [
-            rng.sample(rand_distr::StandardNormal),
-            rng.sample(rand_distr::StandardNormal),
-        ];
-        let m = [
-            seen[0] + noise.landing_noise * z[0],
-            seen[1] + noise.landing_noise * z[1],
-        ];
-        if range.contains(m[0], m[1]) {
-            bins.push(b);
-            measured.push(m);
-        }
-    }
-    if bins.len() < config.targets {
-        return Err(Error::InvalidSetting {
-            what: "operating range",
-            value: bins.len() as f64,
-            reason: "the vision system locates almost no bin of the range inside it",
-        });
-    }
+    let Bins {
+        centres: bins,
+        located: measured,
+    } = draw_bins(planner, robot, config.targets, rng)?;
     let radius = config.hit_radius();
     let mut scratch = ThrowLog::new();
     let with = run_campaign(&corrected, robot, &measured, &repeated, &mut scratch, rng)?;
@@ -478,6 +527,30 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
     })
 }
 
+/// A fitted residual's form (`none`, `offset`, `linear`), training and leave-one-out RMS.
+fn residual_summary(
+    residual: Option<&ResidualCorrection>,
+) -> Result<(String, f64, Option<f64>), Error> {
+    let chosen = *residual
+        .and_then(ResidualCorrection::report)
+        .ok_or(Error::InvalidSetting {
+            what: "residual report",
+            value: f64::NAN,
+            reason: "a fitted residual has one",
+        })?
+        .chosen();
+    let form = match chosen.form {
+        ResidualForm::None => "none",
+        ResidualForm::Offset => "offset",
+        ResidualForm::Linear { .. } => "linear",
+    };
+    Ok((
+        form.to_string(),
+        chosen.train_rms,
+        Some(chosen.leave_one_out_rms),
+    ))
+}
+
 /// `planner` with the effects the diagnosis of `log` finds added to its forward model (none when
 /// its verdict is `none` or `unexplained`), and their names; planning robustly with `robust`.
 fn with_diagnosed_effects(
@@ -499,7 +572,7 @@ fn with_diagnosed_effects(
 }
 
 /// `planner` with other forward-model settings and robust-planning settings (its templates kept).
-fn rebuilt(
+pub(crate) fn rebuilt(
     planner: &Planner,
     forward: ForwardModelConfig,
     robust: Option<RobustConfig>,

@@ -50,12 +50,14 @@
 //!   14 ms jitter, the 0.08 m repeatability, Table 1).
 
 mod campaign;
+mod curve;
 mod diagnosis;
 mod error;
 mod experiment;
 mod explore;
 mod hidden;
 mod noise;
+mod online;
 #[cfg(feature = "plots")]
 pub mod plots;
 mod preset;
@@ -63,10 +65,11 @@ mod robot;
 mod study;
 
 pub use campaign::{CampaignConfig, CampaignTarget, run_campaign, throw_configurations};
+pub use curve::{CurveConfig, CurvePoint, LearningCurve, learning_curve};
 pub use diagnosis::{
     BallConfig, CandidateResult, ChainGap, Diagnosis, DiagnosisConfig, FeatureDependence, Gap,
     MIN_THROWS, NoiseFloor, NoiseParameters, NoisePrior, NoiseSource, ReleaseGap, ResidualPoint,
-    Structure, TrackingGap, Verdict, diagnose, report_text,
+    Structure, TrackingGap, Verdict, diagnose, refit_effects, report_text,
 };
 pub use error::Error;
 pub use experiment::{
@@ -76,6 +79,7 @@ pub use experiment::{
 pub use explore::{ExplorationLogs, exploration_logs, explore};
 pub use hidden::{BaseSway, HIDDEN_NAMES, HiddenEffect, Wind};
 pub use noise::NoiseModel;
+pub use online::{OnlineConfig, OnlineLearner, OnlineUpdate};
 pub use preset::{PRESET_NAMES, Preset};
 pub use robot::{Truth, VirtualRobot, VirtualThrow};
 pub use study::{StudyCase, StudySetup, study_case};

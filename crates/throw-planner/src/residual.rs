@@ -35,6 +35,10 @@ pub const FEATURE_NAMES: [&str; FEATURES] = [
     "release_z",
 ];
 
+/// The largest magnitude a stored mean, weight or range may have (and the square root of the
+/// widest scale).
+const LIMIT: f64 = 1e6;
+
 /// Version of the residual correction's JSON format.
 pub const RESIDUAL_VERSION: u32 = 1;
 
@@ -65,6 +69,14 @@ pub struct ResidualConfig {
     /// Ridge penalties tried, per throw (the penalty is `λ·n` on standardised features).
     /// Default: 0.03, 0.1, 0.3, 1, 3, 10.
     pub penalties: Vec<f64>,
+    /// How far beyond the fitted throws' range of each feature the correction's slopes still
+    /// apply, as a fraction of that range (beyond, the correction is held constant:
+    /// [`ResidualCorrection::feature_range`]), and how far beyond the range of their residuals
+    /// the correction may go ([`ResidualCorrection::correction_range`]); `f64::INFINITY` is not
+    /// allowed, a large value extrapolates freely. Default: 0.25 (on the virtual robot's `paper_like`, seeds 1-10,
+    /// 0.1-0.25 did best; without a limit the planner found throws where the slopes cancelled
+    /// a miss they did not predict, 1 m off in one run).
+    pub extrapolation: f64,
 }
 
 impl Default for ResidualConfig {
@@ -72,6 +84,7 @@ impl Default for ResidualConfig {
         ResidualConfig {
             margin: 0.05,
             penalties: vec![0.03, 0.1, 0.3, 1.0, 3.0, 10.0],
+            extrapolation: 0.25,
         }
     }
 }
@@ -138,6 +151,20 @@ pub struct ResidualCorrection {
     scale: [f64; FEATURES],
     /// Per landing coordinate: intercept, then one weight per standardised feature.
     weights: [[f64; FEATURES + 1]; 2],
+    /// Where the correction's slopes apply, per feature `[lowest, highest]`: the range of the
+    /// throws fitted on, widened by [`ResidualConfig::extrapolation`]. A throw's features are
+    /// clamped into it, so that the correction does not extrapolate its slopes far beyond the
+    /// data (a planner would otherwise find throws where a linear correction cancels any miss).
+    /// Absent in files written before it was added: no clamping.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    range: Option<[[f64; 2]; FEATURES]>,
+    /// The range of the correction itself, per landing coordinate `[lowest, highest]`: the
+    /// fitted throws' residuals `m − g`, widened by [`ResidualConfig::extrapolation`]. Inside
+    /// the features' box a combination of features never seen together can still drive a linear
+    /// fit far; the correction is clamped into what the data showed. Absent in files written
+    /// before it was added: no clamping.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    correction_range: Option<[[f64; 2]; 2]>,
     report: Option<ResidualReport>,
 }
 
@@ -150,6 +177,8 @@ impl ResidualCorrection {
             mean: [0.0; FEATURES],
             scale: [1.0; FEATURES],
             weights: [[0.0; FEATURES + 1]; 2],
+            range: None,
+            correction_range: None,
             report: None,
         }
     }
@@ -165,6 +194,12 @@ impl ResidualCorrection {
             return Err(DataError::InvalidConfig {
                 what: "margin",
                 reason: "must be in [0, 1)",
+            });
+        }
+        if !(config.extrapolation.is_finite() && config.extrapolation >= 0.0) {
+            return Err(DataError::InvalidConfig {
+                what: "extrapolation",
+                reason: "must be finite and ≥ 0",
             });
         }
         if config
@@ -191,6 +226,13 @@ impl ResidualCorrection {
             y.push([m[0] - p.landing[0], m[1] - p.landing[1]]);
         }
         let (mean, scale) = standardisation(&phi);
+        let range = std::array::from_fn(|k| {
+            let [lo, hi] = phi.iter().fold([f64::INFINITY, f64::NEG_INFINITY], |r, f| {
+                [r[0].min(f[k]), r[1].max(f[k])]
+            });
+            let reach = config.extrapolation * (hi - lo);
+            [lo - reach, hi + reach]
+        });
         let z: Vec<[f64; FEATURES]> = phi
             .iter()
             .map(|f| std::array::from_fn(|k| (f[k] - mean[k]) / scale[k]))
@@ -250,6 +292,14 @@ impl ResidualCorrection {
             mean,
             scale,
             weights: fits[chosen],
+            range: Some(range),
+            correction_range: Some(std::array::from_fn(|k| {
+                let [lo, hi] = y.iter().fold([f64::INFINITY, f64::NEG_INFINITY], |r, v| {
+                    [r[0].min(v[k]), r[1].max(v[k])]
+                });
+                let reach = config.extrapolation * (hi - lo);
+                [lo - reach, hi + reach]
+            })),
             report: Some(ResidualReport {
                 samples: n,
                 candidates,
@@ -265,20 +315,48 @@ impl ResidualCorrection {
         self.form
     }
 
+    /// Where the correction's slopes apply, per feature `[lowest, highest]` in the order of
+    /// [`FEATURE_NAMES`]: the range of the throws fitted on, widened by
+    /// [`ResidualConfig::extrapolation`]; [`Self::apply`] holds the correction constant beyond
+    /// it. `None` for
+    /// [`Self::none`] and for files written before ranges were kept.
+    pub fn feature_range(&self) -> Option<&[[f64; 2]; FEATURES]> {
+        self.range.as_ref()
+    }
+
+    /// The range the correction itself is clamped into, per landing coordinate
+    /// `[lowest, highest]` \[m\]: the fitted throws' residuals widened by
+    /// [`ResidualConfig::extrapolation`]. `None` for [`Self::none`] and for files written before
+    /// it was kept.
+    pub fn correction_range(&self) -> Option<&[[f64; 2]; 2]> {
+        self.correction_range.as_ref()
+    }
+
     /// What fitting measured (`None` for [`Self::none`]).
     pub fn report(&self) -> Option<&ResidualReport> {
         self.report.as_ref()
     }
 
-    /// The correction of a predicted throw: its corrected landing \[m\].
+    /// The correction of a predicted throw: its corrected landing \[m\]. The throw's features
+    /// are first clamped into the range of the throws fitted on ([`Self::feature_range`]), and
+    /// the correction into the range of their residuals ([`Self::correction_range`]).
     pub fn apply(&self, p: &Prediction) -> [f64; 2] {
-        let f = features(p);
+        let mut f = features(p);
+        if let Some(range) = &self.range {
+            for (v, r) in f.iter_mut().zip(range) {
+                *v = v.clamp(r[0], r[1]);
+            }
+        }
         let mut out = p.landing;
-        for (o, w) in out.iter_mut().zip(&self.weights) {
-            *o += w[0]
+        for (k, (o, w)) in out.iter_mut().zip(&self.weights).enumerate() {
+            let mut c = w[0]
                 + (0..FEATURES)
-                    .map(|k| w[k + 1] * (f[k] - self.mean[k]) / self.scale[k])
+                    .map(|j| w[j + 1] * (f[j] - self.mean[j]) / self.scale[j])
                     .sum::<f64>();
+            if let Some(r) = &self.correction_range {
+                c = c.clamp(r[k][0], r[k][1]);
+            }
+            *o += c;
         }
         out
     }
@@ -288,8 +366,8 @@ impl ResidualCorrection {
         Ok(serde_json::to_string_pretty(self)?)
     }
 
-    /// Reads a correction written by [`Self::to_json`] (checked: version, finite numbers,
-    /// positive scales).
+    /// Reads a correction written by [`Self::to_json`] (checked: version, finite numbers within
+    /// ±1e6, scales within [1e-12, 1e12], ordered ranges: `apply` is then finite for any throw).
     pub fn from_json(text: &str) -> Result<ResidualCorrection, DataError> {
         let c: ResidualCorrection = serde_json::from_str(text)?;
         c.check()?;
@@ -315,20 +393,49 @@ impl ResidualCorrection {
             });
         }
         let finite = self.mean.iter().chain(self.weights.iter().flatten());
-        if !finite.into_iter().all(|v| v.is_finite()) {
+        let ranged = self.range.iter().flatten().flatten();
+        let corrections = self.correction_range.iter().flatten().flatten();
+        if !finite
+            .chain(ranged)
+            .chain(corrections)
+            .all(|v| v.is_finite())
+        {
             return Err(DataError::NonFinite {
                 what: "residual correction".into(),
             });
         }
-        // A scale whose reciprocal overflows would make `apply` infinite.
+        // Bounds far beyond any throw's (metres, radians, metres per second) that keep `apply`
+        // finite whatever a file says.
+        let within = |v: &f64| v.abs() <= LIMIT;
+        let ranged = self.range.iter().flatten().flatten();
+        let corrections = self.correction_range.iter().flatten().flatten();
+        if !(self.mean.iter().all(within)
+            && self.weights.iter().flatten().all(within)
+            && ranged.chain(corrections).all(within))
+        {
+            return Err(DataError::InvalidConfig {
+                what: "residual correction",
+                reason: "means, weights and ranges must be within ±1e6",
+            });
+        }
+        let ranges = self.range.iter().flatten();
+        if ranges
+            .chain(self.correction_range.iter().flatten())
+            .any(|r| r[0] > r[1])
+        {
+            return Err(DataError::InvalidConfig {
+                what: "residual correction range",
+                reason: "each feature's lowest value must not exceed its highest",
+            });
+        }
         if !self
             .scale
             .iter()
-            .all(|s| s.is_finite() && *s > 0.0 && (1.0 / s).is_finite())
+            .all(|s| (1.0 / LIMIT.powi(2)..=LIMIT.powi(2)).contains(s))
         {
             return Err(DataError::InvalidConfig {
                 what: "residual correction scale",
-                reason: "must be finite and > 0 with a finite reciprocal",
+                reason: "must be within [1e-12, 1e12]",
             });
         }
         Ok(())

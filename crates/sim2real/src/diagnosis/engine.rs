@@ -23,16 +23,20 @@ use crate::error::Error;
 const DEFAULT_JITTER: f64 = 0.014;
 
 /// The throws of a log, prepared.
-struct Throws {
-    prepared: Vec<PreparedThrow>,
-    measured: Vec<[f64; 2]>,
+pub(super) struct Throws {
+    pub(super) prepared: Vec<PreparedThrow>,
+    pub(super) measured: Vec<[f64; 2]>,
     targets: Vec<[f64; 2]>,
     /// The user's model's plain predictions (no jitter).
     predicted: Vec<[f64; 2]>,
     features: Vec<Features>,
 }
 
-fn prepare(model: &ForwardModel, log: &ThrowLog, which: &'static str) -> Result<Throws, Error> {
+pub(super) fn prepare(
+    model: &ForwardModel,
+    log: &ThrowLog,
+    which: &'static str,
+) -> Result<Throws, Error> {
     let mut data = model.make_data();
     let n = log.len();
     let mut t = Throws {
@@ -93,7 +97,7 @@ fn jitter_moments(
 }
 
 /// The joints that move or aim in any logged configuration, in chain order.
-fn moving_joints(model: &ForwardModel, log: &ThrowLog) -> Vec<String> {
+pub(super) fn moving_joints(model: &ForwardModel, log: &ThrowLog) -> Vec<String> {
     model
         .model()
         .joints()
@@ -110,16 +114,16 @@ fn moving_joints(model: &ForwardModel, log: &ThrowLog) -> Vec<String> {
 
 /// A candidate model ready to fit: the effect set (the user's effects plus the candidates') and
 /// the free parameters' indices in it, with their bounds and starting points.
-struct Model {
+pub(super) struct Model {
     parts: Vec<Candidate>,
-    effects: Effects,
-    free: Vec<usize>,
-    bounds: Vec<(f64, f64)>,
-    starts: Vec<Vec<f64>>,
+    pub(super) effects: Effects,
+    pub(super) free: Vec<usize>,
+    pub(super) bounds: Vec<(f64, f64)>,
+    pub(super) starts: Vec<Vec<f64>>,
 }
 
 impl Model {
-    fn new(base: &ForwardModel, parts: Vec<Candidate>) -> Result<Model, Error> {
+    pub(super) fn new(base: &ForwardModel, parts: Vec<Candidate>) -> Result<Model, Error> {
         let mut list = base.effects().effects().to_vec();
         list.extend(parts.iter().map(|c| c.effect.clone()));
         let effects = Effects::new(base.model(), list)?;

@@ -379,6 +379,7 @@ pub(crate) fn fit(
             bounds,
             &mut values,
             &mut delta,
+            FIT_ITERATIONS,
         );
         if best.as_ref().is_none_or(|(b, _, _)| v < *b) {
             best = Some((v, values, delta));
@@ -448,8 +449,48 @@ pub(crate) fn fit(
     }
 }
 
-/// Levenberg-Marquardt from `values` (in range); returns the final `Σ|r|²` and leaves the
+/// Refits the `free` parameters of `effects` within `bounds` from `start`, the opening errors
+/// warm-started from `delta` (resized to the throws, new ones at 0) and left where the fit ends:
+/// Levenberg-Marquardt alone, at most `iterations` steps, without the statistics of [`fit`]
+/// (what learning from every throw needs, fast). Returns `Σ|r|²` with `effects` set to where it
+/// ends.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn refit(
+    problem: &Problem<'_>,
+    effects: &mut Effects,
+    free: &[usize],
+    bounds: &[(f64, f64)],
+    start: &[f64],
+    delta: &mut Vec<f64>,
+    iterations: usize,
+) -> f64 {
+    let mut data = problem.model.make_data();
+    delta.resize(problem.throws.len(), 0.0);
+    let mut values = effects.values().to_vec();
+    for (k, &i) in free.iter().enumerate() {
+        values[i] = start[k].clamp(bounds[k].0, bounds[k].1);
+    }
+    if effects.set_values(&values).is_err() {
+        return f64::INFINITY;
+    }
+    levenberg_marquardt(
+        problem,
+        &mut data,
+        effects,
+        free,
+        bounds,
+        &mut values,
+        delta,
+        iterations,
+    )
+}
+
+/// Levenberg-Marquardt steps a fit may take.
+pub(crate) const FIT_ITERATIONS: usize = 25;
+
+/// Levenberg-Marquardt from `values` (in range), at most `iterations` steps; returns the final `Σ|r|²` and leaves the
 /// optimum in `values`, `effects` and `delta`.
+#[allow(clippy::too_many_arguments)]
 fn levenberg_marquardt(
     problem: &Problem<'_>,
     data: &mut ForwardData,
@@ -458,6 +499,7 @@ fn levenberg_marquardt(
     bounds: &[(f64, f64)],
     values: &mut [f64],
     delta: &mut [f64],
+    iterations: usize,
 ) -> f64 {
     let n = problem.throws.len();
     let (mut r, mut speed) = (vec![[0.0; R]; n], vec![[0.0; 3]; n]);
@@ -469,7 +511,7 @@ fn levenberg_marquardt(
     let mut mu = 1e-3;
     let (mut trial_r, mut trial_speed) = (vec![[0.0; R]; n], vec![[0.0; 3]; n]);
     let mut trial_delta = delta.to_vec();
-    for _ in 0..25 {
+    for _ in 0..iterations {
         let jac = problem.jacobian(data, effects, free, bounds, delta, &speed, &r);
         let rv = DVector::from_iterator(R * n, r.iter().flat_map(|x| *x));
         let a = jac.transpose() * &jac;

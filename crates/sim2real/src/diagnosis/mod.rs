@@ -21,6 +21,7 @@ mod engine;
 mod fit;
 mod noise;
 mod observations;
+mod refit;
 mod report;
 mod workspace;
 
@@ -34,6 +35,8 @@ use crate::error::Error;
 pub use engine::diagnose;
 pub use noise::NoiseParameters;
 pub use observations::{ChainGap, ReleaseGap, TrackingGap};
+pub use refit::refit_effects;
+pub(crate) use refit::{check_noise, refit_warm};
 pub use report::text as report_text;
 pub use workspace::{FeatureDependence, ResidualPoint};
 
@@ -354,6 +357,17 @@ impl Diagnosis {
         match (self.verdict, self.effects.first()) {
             (Verdict::Identified | Verdict::Confounded, Some(best)) => &best.fitted,
             _ => &[],
+        }
+    }
+
+    /// The noise the candidates were fitted under (the floor's jitter, the isotropic noise the
+    /// best model leaves): what [`refit_effects`] takes to refit the recommended effects as this
+    /// diagnosis fitted them.
+    pub fn fitted_noise(&self) -> NoiseParameters {
+        let floor = &self.gap.noise_floor;
+        NoiseParameters {
+            release_jitter: floor.parameters.release_jitter,
+            isotropic: floor.best_model_isotropic,
         }
     }
 }

@@ -1,0 +1,294 @@
+//! Learning from every throw: the online learner's updates against a full retrain, its schedule
+//! of diagnoses, its errors, and the learning curve.
+
+use ballistic_fwd::{Effect, ForwardModelConfig, ReleaseDelay};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use sim2real::{
+    CampaignConfig, CurveConfig, DiagnosisConfig, Error, NoiseParameters, OnlineConfig,
+    OnlineLearner, Preset, VirtualRobot, diagnose, exploration_logs, learning_curve, refit_effects,
+};
+use throw_planner::{LogEntry, ResidualConfig, ResidualCorrection, TemplateLibrary, ThrowLog};
+
+use crate::ballistic::{source, throwbot};
+use crate::planner::planner;
+
+fn robot(preset: &str) -> VirtualRobot {
+    let truth = Preset::named(preset, &source()).unwrap().truth;
+    VirtualRobot::new(throwbot(), ForwardModelConfig::default(), truth).unwrap()
+}
+
+/// `n` exploration throws of the virtual robot `preset`.
+fn log(preset: &str, n: usize, seed: u64) -> ThrowLog {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    exploration_logs(
+        &planner(),
+        &robot(preset),
+        (n, 0),
+        &CampaignConfig::default(),
+        &mut rng,
+    )
+    .unwrap()
+    .train
+}
+
+fn prefix(log: &ThrowLog, n: usize) -> ThrowLog {
+    let mut out = ThrowLog::new();
+    for e in &log.entries()[..n] {
+        out.push(e.clone()).unwrap();
+    }
+    out
+}
+
+fn delay(effects: &[Effect]) -> f64 {
+    match effects {
+        [Effect::ReleaseDelay(d)] => d.delay,
+        other => panic!("expected one release delay, got {other:?}"),
+    }
+}
+
+#[test]
+fn incremental_updates_equal_a_full_retrain_where_they_should() {
+    let full = log("release_delay", 24, 2);
+    let mut learner = OnlineLearner::new(planner(), OnlineConfig::default()).unwrap();
+    let mut diagnosed = Vec::new();
+    for (i, e) in full.entries().iter().enumerate() {
+        let u = learner.learn(e.clone()).unwrap();
+        assert_eq!(u.throws, i + 1);
+        if u.diagnosed {
+            diagnosed.push(u.throws);
+        }
+        // At every step: the log, the templates and the residual are what a full retrain on
+        // the log so far gives, exactly.
+        let so_far = prefix(&full, i + 1);
+        assert_eq!(learner.log(), &so_far);
+        assert_eq!(
+            learner.planner().templates(),
+            &TemplateLibrary::from_log(&so_far)
+        );
+        if i + 1 >= 3 {
+            let r = ResidualCorrection::fit(
+                so_far.entries(),
+                learner.planner().forward_model(),
+                &ResidualConfig::default(),
+            )
+            .unwrap();
+            assert_eq!(learner.planner().residual(), Some(&r));
+        } else {
+            assert!(learner.planner().residual().is_none());
+        }
+    }
+    // The schedule: 8 throws, then each time the log has grown by a quarter.
+    assert_eq!(diagnosed, [8, 10, 13, 17, 22]);
+    // After a diagnosis the effects are the diagnosis's, exactly.
+    let at22 = prefix(&full, 22);
+    let fm = planner().forward_model().clone();
+    let d22 = diagnose(&at22, None, &fm, &DiagnosisConfig::default()).unwrap();
+    let mut replay = OnlineLearner::new(planner(), OnlineConfig::default()).unwrap();
+    for e in at22.entries() {
+        replay.learn(e.clone()).unwrap();
+    }
+    assert_eq!(replay.effects(), d22.recommended_effects());
+    assert_eq!(replay.diagnosis(), Some(&d22));
+    // The truth is 25 ms late.
+    let d = delay(replay.effects());
+    assert!((d - 0.025).abs() < 0.006, "{d}");
+    // Refitting on the log it was chosen on, under its noise, changes nothing beyond the fit's
+    // tolerance.
+    let same = refit_effects(
+        &at22,
+        &fm,
+        d22.recommended_effects(),
+        &d22.fitted_noise(),
+        &DiagnosisConfig::default(),
+    )
+    .unwrap();
+    assert!((delay(&same) - d).abs() < 2e-4, "{} vs {d}", delay(&same));
+    // Two updates later the warm refit is the optimum a cold fit from no delay finds under
+    // the same noise.
+    let warm = delay(learner.effects());
+    let cold = refit_effects(
+        &full,
+        &fm,
+        &[Effect::ReleaseDelay(ReleaseDelay { delay: 0.0 })],
+        &d22.fitted_noise(),
+        &DiagnosisConfig::default(),
+    )
+    .unwrap();
+    assert!(
+        (delay(&cold) - warm).abs() < 2e-4,
+        "{} vs {warm}",
+        delay(&cold)
+    );
+    // And it lies within the interval a full diagnosis of the 24 throws gives.
+    let d24 = diagnose(&full, None, &fm, &DiagnosisConfig::default()).unwrap();
+    let [lo, hi] = d24.effects[0].interval["release_delay.delay"];
+    assert!(lo <= warm && warm <= hi, "{warm} outside [{lo}, {hi}]");
+}
+
+#[test]
+fn learning_from_every_throw_brings_the_planner_to_its_targets() {
+    let robot = robot("release_delay");
+    let plain = planner();
+    let mut learner = OnlineLearner::new(plain.clone(), OnlineConfig::default()).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let targets = [
+        [1.4, 0.3],
+        [2.0, -0.4],
+        [1.7, 0.6],
+        [1.2, -0.6],
+        [2.3, 0.2],
+        [1.6, -0.1],
+        [1.9, 0.5],
+        [1.3, 0.0],
+        [2.1, -0.7],
+        [1.5, 0.7],
+    ];
+    let mut data = robot.make_data();
+    for t in targets {
+        let plan = learner.planner().plan(t).unwrap();
+        let thrown = robot.throw_plan(&mut data, &plan, &mut rng).unwrap();
+        let e = LogEntry::new(
+            t,
+            plan.configuration.clone(),
+            plan.predicted_landing,
+            thrown.measured_landing,
+        );
+        learner.learn(e).unwrap();
+    }
+    assert!(!learner.effects().is_empty());
+    // New targets: the learnt planner's throws land (without noise) far nearer than the
+    // paper's model's.
+    let miss = |p: &throw_planner::Planner, t: [f64; 2], data: &mut _| {
+        let plan = p.plan(t).unwrap();
+        let l = robot
+            .noise_free_landing(data, &plan.configuration)
+            .unwrap()
+            .true_landing;
+        (l[0] - t[0]).hypot(l[1] - t[1])
+    };
+    for t in [[1.8, 0.0], [1.45, -0.35]] {
+        let (ours, theirs) = (
+            miss(learner.planner(), t, &mut data),
+            miss(&plain, t, &mut data),
+        );
+        assert!(
+            ours < 0.02 && ours < 0.25 * theirs,
+            "{t:?}: {ours} vs {theirs}"
+        );
+    }
+}
+
+#[test]
+fn bad_entries_and_settings_are_refused_and_leave_the_learner_as_it_was() {
+    let full = log("paper_noise", 9, 1);
+    let mut learner = OnlineLearner::new(planner(), OnlineConfig::default()).unwrap();
+    for e in &full.entries()[..5] {
+        learner.learn(e.clone()).unwrap();
+    }
+    let before = learner.planner().residual().cloned();
+    let mut bad = full.entries()[5].clone();
+    bad.measured_landing[0] = f64::NAN;
+    assert!(matches!(learner.learn(bad), Err(Error::Data(_))));
+    assert_eq!(learner.log().len(), 5);
+    assert_eq!(learner.planner().residual().cloned(), before);
+    for config in [
+        OnlineConfig {
+            first_diagnosis: 3,
+            ..OnlineConfig::default()
+        },
+        OnlineConfig {
+            diagnosis_growth: 1.0,
+            ..OnlineConfig::default()
+        },
+        OnlineConfig {
+            diagnosis_growth: f64::NAN,
+            ..OnlineConfig::default()
+        },
+        OnlineConfig {
+            refit_iterations: 0,
+            ..OnlineConfig::default()
+        },
+    ] {
+        assert!(
+            matches!(
+                OnlineLearner::new(planner(), config.clone()),
+                Err(Error::InvalidSetting { .. })
+            ),
+            "{config:?}"
+        );
+    }
+    let fm = planner().forward_model().clone();
+    let lag = [Effect::ReleaseDelay(ReleaseDelay { delay: 0.01 })];
+    let noise = NoiseParameters {
+        release_jitter: 0.014,
+        isotropic: 0.01,
+    };
+    let short = prefix(&full, 5);
+    assert!(matches!(
+        refit_effects(&short, &fm, &lag, &noise, &DiagnosisConfig::default()),
+        Err(Error::TooFewThrows { got: 5, need: 8 })
+    ));
+    for bad in [
+        NoiseParameters {
+            isotropic: 0.0,
+            ..noise
+        },
+        NoiseParameters {
+            release_jitter: f64::INFINITY,
+            ..noise
+        },
+    ] {
+        assert!(matches!(
+            refit_effects(&full, &fm, &lag, &bad, &DiagnosisConfig::default()),
+            Err(Error::InvalidSetting { .. })
+        ));
+        assert!(learner.set_effects(lag.to_vec(), bad).is_err());
+    }
+    // Set by hand, the effect is refitted from the next throw on.
+    learner.set_effects(lag.to_vec(), noise).unwrap();
+    for e in &full.entries()[5..] {
+        learner.update(e.clone()).unwrap();
+    }
+    // No late hand on this robot: the refit takes the delay back towards zero.
+    let d = delay(learner.effects());
+    assert!(d.abs() < 0.005, "{d}");
+}
+
+#[test]
+fn the_learning_curve_measures_both_methods_on_the_same_throws() {
+    let robot = robot("release_delay");
+    let config = CurveConfig {
+        checkpoints: vec![0, 8],
+        targets: 2,
+        throws_per_target: 3,
+        ..CurveConfig::default()
+    };
+    let run = |seed| {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        learning_curve("release_delay", &planner(), &robot, &config, &mut rng).unwrap()
+    };
+    let c = run(3);
+    assert_eq!(c, run(3));
+    let throws: Vec<usize> = c.online.iter().map(|p| p.throws).collect();
+    assert_eq!(throws, [0, 8]);
+    // With no throw learnt the paper's method is the uncorrected planner.
+    assert_eq!(c.paper[0].correction, "none");
+    assert_eq!(c.paper[1].correction, "network");
+    // Eight throws take ours from the model's miss to the jitter's.
+    assert!(
+        c.online[1].miss_rms < 0.5 * c.online[0].miss_rms,
+        "{:?}",
+        c.online
+    );
+    assert_eq!(c.online[1].effects, ["release_delay"]);
+    let bad = CurveConfig {
+        checkpoints: vec![8, 4],
+        ..config.clone()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    assert!(matches!(
+        learning_curve("x", &planner(), &robot, &bad, &mut rng),
+        Err(Error::InvalidSetting { .. })
+    ));
+}
