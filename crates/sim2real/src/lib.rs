@@ -9,7 +9,10 @@
 //! encoders' trace, an observation of the release). [`Preset`]s name the truths the tests and
 //! examples use; [`run_campaign`] plans and throws a list of targets into a `ThrowLog`;
 //! [`run_paper_experiment`] reproduces the paper's experiment (§7.3-7.4, Table 1) on it, with
-//! the noise ceiling beside the success rate.
+//! the noise ceiling beside the success rate. [`diagnose`] tells from a throw log what makes a
+//! robot miss; [`OnlineLearner`] learns from every throw (the diagnosed effects refitted, the
+//! residual and the templates updated, the next throw planned with them) and
+//! [`learning_curve`] measures it against the paper's method.
 //!
 //! It does not simulate rigid-body dynamics: the robot's "reality" is the forward model with
 //! effects, which is what makes its truth known.

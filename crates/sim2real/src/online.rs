@@ -11,6 +11,9 @@
 //! by a set factor ([`OnlineConfig::diagnosis_growth`]): [`OnlineLearner::learn`] does both as
 //! they fall due; a campaign that must not wait runs [`OnlineLearner::diagnose`] beside the
 //! robot (it takes `&self`) and hands the result to [`OnlineLearner::adopt`].
+//!
+//! To resume a campaign from a log, `learn` its entries in order: the same schedule of
+//! diagnoses gives the same learner.
 
 use ballistic_fwd::{Effect, ForwardModelConfig};
 use serde::{Deserialize, Serialize};
