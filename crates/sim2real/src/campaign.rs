@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use throw_planner::{LogEntry, PlanError, Planner, ThrowLog, ThrowPlan};
 
 use crate::error::Error;
+use crate::online::OnlineLearner;
 use crate::robot::{VirtualRobot, VirtualThrow};
 
 /// How a campaign throws.
@@ -116,6 +117,32 @@ pub fn run_campaign<R: Rng + ?Sized>(
     }
     progress.finish();
     Ok(out)
+}
+
+/// Plans each target with what `learner` has learnt so far, throws it once with `robot`, appends
+/// the throw to `log` and has `learner` learn from it ([`OnlineLearner::learn`]), in order: a
+/// campaign that learns from every throw. The noise is drawn from `rng`.
+pub(crate) fn run_online_campaign<R: Rng + ?Sized>(
+    learner: &mut OnlineLearner,
+    robot: &VirtualRobot,
+    targets: &[[f64; 2]],
+    config: &CampaignConfig,
+    log: &mut ThrowLog,
+    rng: &mut R,
+) -> Result<(), Error> {
+    let once = CampaignConfig {
+        repeats: 1,
+        ..*config
+    };
+    for target in targets {
+        let mut one = ThrowLog::new();
+        run_campaign(learner.planner(), robot, &[*target], &once, &mut one, rng)?;
+        for e in one.entries() {
+            log.push(e.clone())?;
+            learner.learn(e.clone())?;
+        }
+    }
+    Ok(())
 }
 
 /// Throws each configuration once with `robot`, without planning (exploration throws, a test

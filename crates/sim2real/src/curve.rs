@@ -5,10 +5,11 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use throw_planner::{
-    Correction, CorrectionConfig, Planner, RobustConfig, TemplateLibrary, ThrowLog,
+    Correction, CorrectionConfig, Planner, ResidualCorrection, ResidualForm, RobustConfig,
+    TemplateLibrary, ThrowLog,
 };
 
-use crate::campaign::{CampaignConfig, run_campaign};
+use crate::campaign::{CampaignConfig, run_campaign, run_online_campaign};
 use crate::error::{Error, check_range};
 use crate::experiment::{
     Bins, check_bin, draw_bins, miss_rms, random_target, rate, rebuilt, score,
@@ -200,36 +201,29 @@ pub fn learning_curve<R: Rng + ?Sized>(
     let mut online = Vec::with_capacity(config.checkpoints.len());
     let mut thrown = 0;
     for &n in &config.checkpoints {
-        for target in &training[thrown..n] {
-            let mut one = ThrowLog::new();
-            run_campaign(
-                learner.planner(),
-                robot,
-                &[*target],
-                &once,
-                &mut one,
-                &mut train_rng,
-            )?;
-            for e in one.entries() {
-                learner.learn(e.clone())?;
-            }
-        }
+        run_online_campaign(
+            &mut learner,
+            robot,
+            &training[thrown..n],
+            &once,
+            &mut ThrowLog::new(),
+            &mut train_rng,
+        )?;
         thrown = n;
         let effects = learner
             .effects()
             .iter()
             .map(|e| e.name().to_string())
             .collect();
-        let correction = match learner.planner().residual().map(|r| r.form()) {
-            None | Some(throw_planner::ResidualForm::None) => "none",
-            Some(throw_planner::ResidualForm::Offset) => "offset",
-            Some(throw_planner::ResidualForm::Linear { .. }) => "linear",
-        };
+        let correction = learner
+            .planner()
+            .residual()
+            .map_or(ResidualForm::None, ResidualCorrection::form);
         online.push(evaluate(
             learner.planner(),
             n,
             effects,
-            correction.to_string(),
+            correction.name().to_string(),
         )?);
     }
     Ok(LearningCurve {

@@ -2,17 +2,17 @@
 //! operating range, the correction trained on them, then 5 bins × 10 throws with the corrected
 //! and with the uncorrected planner, scored in the paper's bin, beside the noise ceiling.
 
-use ballistic_fwd::ForwardModelConfig;
+use ballistic_fwd::{Effect, ForwardModelConfig};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 use throw_planner::{
     Correction, CorrectionConfig, Planner, PlannerConfig, ResidualConfig, ResidualCorrection,
-    ResidualForm, RobustConfig, TemplateLibrary, ThrowLog, ThrowPlan,
+    RobustConfig, TemplateLibrary, ThrowLog, ThrowPlan,
 };
 
 use crate::diagnosis::{DiagnosisConfig, diagnose};
 
-use crate::campaign::{CampaignConfig, CampaignTarget, run_campaign};
+use crate::campaign::{CampaignConfig, CampaignTarget, run_campaign, run_online_campaign};
 use crate::error::{Error, check_range};
 use crate::noise::NoiseModel;
 use crate::online::{OnlineConfig, OnlineLearner};
@@ -431,14 +431,7 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
             ..OnlineConfig::default()
         };
         let mut l = OnlineLearner::new(trainer, online)?;
-        for target in &training {
-            let mut one = ThrowLog::new();
-            run_campaign(l.planner(), robot, &[*target], &once, &mut one, rng)?;
-            for e in one.entries() {
-                log.push(e.clone())?;
-                l.learn(e.clone())?;
-            }
-        }
+        run_online_campaign(&mut l, robot, &training, &once, &mut log, rng)?;
         learner = Some(l);
     } else {
         run_campaign(&trainer, robot, &training, &once, &mut log, rng)?;
@@ -454,7 +447,7 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
     let (mut corrected, effects_added, form, train_rms, loo_rms) = match (config.method, learner) {
         (_, Some(l)) => {
             let (form, train_rms, loo) = match l.planner().residual() {
-                Some(r) => residual_summary(Some(r))?,
+                Some(r) => residual_summary(r)?,
                 None => ("none".to_string(), report.uncorrected_rms, None),
             };
             let added = l.effects().iter().map(|e| e.name().to_string()).collect();
@@ -478,7 +471,7 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
                 base.forward_model(),
                 &ResidualConfig::default(),
             )?;
-            let (form, train_rms, loo) = residual_summary(Some(&r))?;
+            let (form, train_rms, loo) = residual_summary(&r)?;
             (base.with_residual(r), added, form, train_rms, loo)
         }
     };
@@ -528,24 +521,17 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
 }
 
 /// A fitted residual's form (`none`, `offset`, `linear`), training and leave-one-out RMS.
-fn residual_summary(
-    residual: Option<&ResidualCorrection>,
-) -> Result<(String, f64, Option<f64>), Error> {
+fn residual_summary(residual: &ResidualCorrection) -> Result<(String, f64, Option<f64>), Error> {
     let chosen = *residual
-        .and_then(ResidualCorrection::report)
+        .report()
         .ok_or(Error::InvalidSetting {
             what: "residual report",
             value: f64::NAN,
             reason: "a fitted residual has one",
         })?
         .chosen();
-    let form = match chosen.form {
-        ResidualForm::None => "none",
-        ResidualForm::Offset => "offset",
-        ResidualForm::Linear { .. } => "linear",
-    };
     Ok((
-        form.to_string(),
+        chosen.form.name().to_string(),
         chosen.train_rms,
         Some(chosen.leave_one_out_rms),
     ))
@@ -561,14 +547,25 @@ fn with_diagnosed_effects(
     let fm = planner.forward_model();
     let d = diagnose(log, None, fm, &DiagnosisConfig::default())?;
     let fitted = d.recommended_effects();
+    let p = with_effects(planner, fitted, robust)?;
+    Ok((p, fitted.iter().map(|e| e.name().to_string()).collect()))
+}
+
+/// `planner` with `added` effects after its forward model's own, planning robustly with
+/// `robust` (its templates kept).
+pub(crate) fn with_effects(
+    planner: &Planner,
+    added: &[Effect],
+    robust: Option<RobustConfig>,
+) -> Result<Planner, Error> {
+    let fm = planner.forward_model();
     let mut effects = fm.config().effects.clone();
-    effects.extend(fitted.iter().cloned());
+    effects.extend(added.iter().cloned());
     let forward = ForwardModelConfig {
         effects,
         ..fm.config().clone()
     };
-    let p = rebuilt(planner, forward, robust)?;
-    Ok((p, fitted.iter().map(|e| e.name().to_string()).collect()))
+    rebuilt(planner, forward, robust)
 }
 
 /// `planner` with other forward-model settings and robust-planning settings (its templates kept).

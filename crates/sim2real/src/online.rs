@@ -7,24 +7,26 @@
 //! ([`OnlineLearner::update`]) moves the chosen effects' parameters a few Levenberg-Marquardt
 //! steps towards their optimum on the whole log, from where they were (the fit of
 //! [`refit_effects`](crate::refit_effects), each throw's opening error warm-started), refits the
-//! residual on the whole log and adds the throw to the template library — milliseconds — and the choice itself is revisited when the log has grown
-//! by a set factor ([`OnlineConfig::diagnosis_growth`]): [`OnlineLearner::learn`] does both as
+//! residual on the whole log and adds the throw to the template library — milliseconds — and
+//! the choice itself is revisited when the log has grown by a set factor
+//! ([`OnlineConfig::diagnosis_growth`]): [`OnlineLearner::learn`] does both as
 //! they fall due; a campaign that must not wait runs [`OnlineLearner::diagnose`] beside the
 //! robot (it takes `&self`) and hands the result to [`OnlineLearner::adopt`].
 //!
 //! To resume a campaign from a log, `learn` its entries in order: the same schedule of
 //! diagnoses gives the same learner.
 
-use ballistic_fwd::{Effect, ForwardModelConfig};
+use ballistic_fwd::Effect;
 use serde::{Deserialize, Serialize};
 use throw_planner::{
-    LogEntry, Planner, ResidualConfig, ResidualCorrection, ResidualForm, TemplateLibrary, ThrowLog,
+    LogEntry, Planner, ResidualConfig, ResidualCorrection, ResidualForm, ThrowLog,
 };
 
 use crate::diagnosis::{
     Diagnosis, DiagnosisConfig, MIN_THROWS, NoiseParameters, check_noise, diagnose, refit_warm,
 };
 use crate::error::{Error, check_range};
+use crate::experiment::with_effects;
 
 /// How an [`OnlineLearner`] learns.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -44,7 +46,8 @@ pub struct OnlineConfig {
     /// Levenberg-Marquardt steps an update's refit may take (≥ 1): the effects follow the data
     /// a few steps per throw, from where they were, and the next diagnosis fits them fully.
     /// Default: 3 (a one-parameter effect settles in one or two; a servo's three
-    /// correlated parameters creep along a valley for 25 and more, 8 ms a step after 40 throws).
+    /// correlated parameters creep along a valley for 25 and more, tens of milliseconds a step
+    /// after 40 throws).
     pub refit_iterations: usize,
 }
 
@@ -118,7 +121,6 @@ pub struct OnlineLearner {
     noise: Option<NoiseParameters>,
     diagnosed_at: usize,
     diagnosis: Option<Diagnosis>,
-    templates: TemplateLibrary,
     planner: Planner,
     /// Each throw's most likely opening error under the effects as last refitted (the warm
     /// start of the next refit).
@@ -134,7 +136,6 @@ impl OnlineLearner {
         current.set_correction(None);
         current.set_residual(None);
         Ok(OnlineLearner {
-            templates: planner.templates().clone(),
             base: current.clone(),
             config,
             log: ThrowLog::new(),
@@ -218,12 +219,8 @@ impl OnlineLearner {
             )?,
             _ => self.effects.clone(),
         };
-        let mut templates = self.templates.clone();
-        if self.config.templates {
-            templates.add(entry.configuration, entry.measured_landing)?;
-        }
-        self.planner = self.rebuilt(&log, &effects, &templates)?;
-        (self.log, self.effects, self.templates) = (log, effects, templates);
+        self.planner = self.rebuilt(&log, &effects)?;
+        (self.log, self.effects) = (log, effects);
         self.opening_errors = opening_errors;
         Ok(self.summary(false))
     }
@@ -261,7 +258,7 @@ impl OnlineLearner {
                 self.config.refit_iterations,
             )?
         };
-        self.planner = self.rebuilt(&self.log, &effects, &self.templates)?;
+        self.planner = self.rebuilt(&self.log, &effects)?;
         self.effects = effects;
         self.noise = Some(noise);
         self.opening_errors = opening_errors;
@@ -279,7 +276,7 @@ impl OnlineLearner {
         noise: NoiseParameters,
     ) -> Result<(), Error> {
         check_noise(&noise)?;
-        self.planner = self.rebuilt(&self.log, &effects, &self.templates)?;
+        self.planner = self.rebuilt(&self.log, &effects)?;
         self.effects = effects;
         self.noise = Some(noise);
         self.opening_errors.clear();
@@ -287,29 +284,13 @@ impl OnlineLearner {
     }
 
     /// The user's planner with `effects` added to its forward model, the residual fitted on
-    /// `log` with that model (none below 3 throws) and `templates`.
-    fn rebuilt(
-        &self,
-        log: &ThrowLog,
-        effects: &[Effect],
-        templates: &TemplateLibrary,
-    ) -> Result<Planner, Error> {
+    /// `log` with that model (none below 3 throws), and its templates plus the logged throws.
+    fn rebuilt(&self, log: &ThrowLog, effects: &[Effect]) -> Result<Planner, Error> {
         let base = &self.base;
         let mut planner = if effects.is_empty() {
             base.clone()
         } else {
-            let fm = base.forward_model();
-            let mut all = fm.config().effects.clone();
-            all.extend(effects.iter().cloned());
-            Planner::new(
-                fm.model().clone(),
-                ForwardModelConfig {
-                    effects: all,
-                    ..fm.config().clone()
-                },
-                base.source().clone(),
-                base.config().clone(),
-            )?
+            with_effects(base, effects, base.config().robust.clone())?
         };
         if log.len() >= 3 {
             let residual = ResidualCorrection::fit(
@@ -319,7 +300,11 @@ impl OnlineLearner {
             )?;
             planner.set_residual(Some(residual));
         }
-        planner.set_templates(templates.clone())?;
+        if self.config.templates {
+            let mut templates = base.templates().clone();
+            templates.extend_from_log(log);
+            planner.set_templates(templates)?;
+        }
         Ok(planner)
     }
 

@@ -104,6 +104,17 @@ pub enum ResidualForm {
     },
 }
 
+impl ResidualForm {
+    /// The form's name: `none`, `offset` or `linear`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ResidualForm::None => "none",
+            ResidualForm::Offset => "offset",
+            ResidualForm::Linear { .. } => "linear",
+        }
+    }
+}
+
 /// One candidate's figures \[m\].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

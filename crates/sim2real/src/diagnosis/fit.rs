@@ -363,13 +363,9 @@ pub(crate) fn fit(
     let base = effects.values().to_vec();
     let mut best: Option<(f64, Vec<f64>, Vec<f64>)> = None;
     for start in starts {
-        let mut values = base.clone();
-        for (k, &i) in free.iter().enumerate() {
-            values[i] = start[k].clamp(bounds[k].0, bounds[k].1);
-        }
-        if effects.set_values(&values).is_err() {
+        let Some(mut values) = set_start(effects, &base, free, bounds, start) else {
             continue;
-        }
+        };
         let mut delta = vec![0.0; n];
         let v = levenberg_marquardt(
             problem,
@@ -466,13 +462,10 @@ pub(crate) fn refit(
 ) -> f64 {
     let mut data = problem.model.make_data();
     delta.resize(problem.throws.len(), 0.0);
-    let mut values = effects.values().to_vec();
-    for (k, &i) in free.iter().enumerate() {
-        values[i] = start[k].clamp(bounds[k].0, bounds[k].1);
-    }
-    if effects.set_values(&values).is_err() {
+    let base = effects.values().to_vec();
+    let Some(mut values) = set_start(effects, &base, free, bounds, start) else {
         return f64::INFINITY;
-    }
+    };
     levenberg_marquardt(
         problem,
         &mut data,
@@ -485,11 +478,28 @@ pub(crate) fn refit(
     )
 }
 
+/// `base` with the `free` values from `start` (clamped into `bounds`), set on `effects`; `None`
+/// when the set refuses them.
+fn set_start(
+    effects: &mut Effects,
+    base: &[f64],
+    free: &[usize],
+    bounds: &[(f64, f64)],
+    start: &[f64],
+) -> Option<Vec<f64>> {
+    let mut values = base.to_vec();
+    for (k, &i) in free.iter().enumerate() {
+        values[i] = start[k].clamp(bounds[k].0, bounds[k].1);
+    }
+    effects.set_values(&values).ok()?;
+    Some(values)
+}
+
 /// Levenberg-Marquardt steps a fit may take.
 pub(crate) const FIT_ITERATIONS: usize = 25;
 
-/// Levenberg-Marquardt from `values` (in range), at most `iterations` steps; returns the final `Σ|r|²` and leaves the
-/// optimum in `values`, `effects` and `delta`.
+/// Levenberg-Marquardt from `values` (in range), at most `iterations` steps; returns the final
+/// `Σ|r|²` and leaves the optimum in `values`, `effects` and `delta`.
 #[allow(clippy::too_many_arguments)]
 fn levenberg_marquardt(
     problem: &Problem<'_>,
