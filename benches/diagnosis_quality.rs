@@ -1,17 +1,25 @@
 //! The diagnosis checked on withheld-effect data: for every preset of the virtual robot (one
 //! catalogue effect each at a plausible size, the paper's model, and the two effects outside the
 //! catalogue; all with the paper's noise), logs of 17 and 40 exploration throws and a test log of
-//! 50, over `DIAGNOSIS_SEEDS` seeds (default 20) from `DIAGNOSIS_FIRST_SEED` (default 1); prints the confusion matrix (truth × verdict) and
-//! the rates the issue asks for, as Markdown.
+//! 50, over `DIAGNOSIS_SEEDS` seeds (default 20) from `DIAGNOSIS_FIRST_SEED` (default 1); prints
+//! the confusion matrix (truth × verdict) and the rates the issue asks for, as Markdown.
+//! `DIAGNOSIS_OBSERVE=1` logs the release observations and 500 Hz encoder traces too.
 //!
 //! The held-out columns compare the test-log RMS of the model with the diagnosed effect against
 //! the noise floor: per run (how often it is within 1.2 × the floor; with 50 test throws of
 //! heavy-tailed noise a single run's RMS scatters by about ±15 %, so even the true model misses
 //! that bound now and then) and pooled over the seeds (√(mean square) over √(mean floor²)).
 //!
+//! The size columns: how often the named effect's size (its RMS landing shift) is within 20 % of
+//! the truth's; how often an unbiased estimator as precise as the fit's own covariance says it
+//! is would be (`… at the bound`: Σ erf(0.2 / (σ√2)) over the named runs, σ the size's standard
+//! error over the truth's — what the log's information allows); and how often the size's 95 %
+//! interval holds the truth (the interval's calibration).
+//!
 //! ```text
 //! cargo bench --bench diagnosis_quality
 //! DIAGNOSIS_SEEDS=5 DIAGNOSIS_THROWS=40 DIAGNOSIS_PRESETS=servo,wind cargo bench --bench diagnosis_quality
+//! DIAGNOSIS_OBSERVE=1 DIAGNOSIS_THROWS=40 DIAGNOSIS_PRESETS=servo cargo bench --bench diagnosis_quality
 //! ```
 
 #![allow(clippy::expect_used)] // bench setup on shipped files: a failure should stop the bench
@@ -45,6 +53,27 @@ const COLUMNS: [&str; 6] = [
     "unexplained",
 ];
 
+/// The chance that an unbiased estimator as precise as this fit (its standard error from the
+/// 95 % interval's upper half, `hi − ratio = 1.96 σ`) lands within 20 % of the truth:
+/// `erf(0.2 / (σ √2))` — what the Cramér-Rao bound allows on this log.
+fn within_20_percent(ratio: f64, hi: f64) -> f64 {
+    let sigma = (hi - ratio) / 1.96;
+    if sigma <= 0.0 {
+        return 1.0;
+    }
+    erf(0.2 / (sigma * std::f64::consts::SQRT_2))
+}
+
+/// The error function, Abramowitz & Stegun 7.1.26 (absolute error below 1.5e-7), for x ≥ 0.
+fn erf(x: f64) -> f64 {
+    let t = 1.0 / (1.0 + 0.327_591_1 * x);
+    let poly = t
+        * (0.254_829_592
+            + t * (-0.284_496_736
+                + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    1.0 - poly * (-x * x).exp()
+}
+
 fn main() {
     let first: u64 = std::env::var("DIAGNOSIS_FIRST_SEED").ok().map_or(1, |v| {
         v.parse().expect("DIAGNOSIS_FIRST_SEED: a positive integer")
@@ -69,6 +98,8 @@ fn main() {
     let source = ThrowConfiguration::from_file(root("robots/throwbot_source.json"))
         .expect("source configuration");
     let config = DiagnosisConfig::default();
+    // With the release observations and encoder traces in the log (version 2).
+    let observe = std::env::var("DIAGNOSIS_OBSERVE").is_ok_and(|v| v == "1");
     let only: Option<Vec<String>> = std::env::var("DIAGNOSIS_PRESETS")
         .ok()
         .map(|v| v.split(',').map(str::to_string).collect());
@@ -80,17 +111,26 @@ fn main() {
         .collect();
     for &n in &sizes {
         println!(
-            "\n### {n} training throws, 50 test throws, seeds {first}-{}\n",
+            "\n### {n} training throws{}, 50 test throws, seeds {first}-{}\n",
+            if observe {
+                " with release observations and encoder traces"
+            } else {
+                ""
+            },
             first + seeds - 1
         );
         println!(
-            "| truth | {} | right | size within 20 % | held-out ≤ 1.2 × floor | pooled held-out / floor | s per case |",
+            "| truth | {} | right | size within 20 % | … at the bound | size interval ∋ truth | held-out ≤ 1.2 × floor | pooled held-out / floor | s per case |",
             COLUMNS.join(" | ")
         );
-        println!("|---|{}---|---|---|---|---|", "---|".repeat(COLUMNS.len()));
+        println!(
+            "|---|{}---|---|---|---|---|---|---|",
+            "---|".repeat(COLUMNS.len())
+        );
         for p in &presets {
             let mut counts = [0usize; 6];
-            let (mut right, mut sized, mut named, mut held) = (0, 0, 0, 0);
+            let (mut right, mut sized, mut named, mut held, mut covered) = (0, 0, 0, 0, 0);
+            let mut attainable = 0.0;
             let mut seconds = 0.0;
             let (mut held_sq, mut floor_sq) = (0.0, 0.0);
             for seed in first..first + seeds {
@@ -99,7 +139,7 @@ fn main() {
                     throws: n,
                     test_throws: 50,
                     seed,
-                    observe: false,
+                    observe,
                 };
                 let (c, _) = study_case(&model, &source, p, &setup, &config)
                     .expect("a study case of a shipped preset");
@@ -110,17 +150,25 @@ fn main() {
                     named += 1;
                     sized += usize::from(c.size_ratio.is_some_and(|r| (r - 1.0).abs() <= 0.2));
                 }
+                if let (Some(r), Some([lo, hi])) = (c.size_ratio, c.size_interval) {
+                    covered += usize::from(lo <= 1.0 && 1.0 <= hi);
+                    attainable += within_20_percent(r, hi);
+                }
                 held += usize::from(c.held_out[1] <= 1.2 * c.held_out[2]);
                 held_sq += c.held_out[1].powi(2);
                 floor_sq += c.held_out[2].powi(2);
             }
-            let size = if named > 0 {
-                format!("{sized}/{named}")
+            let (size, bound, cover) = if named > 0 {
+                (
+                    format!("{sized}/{named}"),
+                    format!("{attainable:.1}/{named}"),
+                    format!("{covered}/{named}"),
+                )
             } else {
-                "–".to_string()
+                ("–".to_string(), "–".to_string(), "–".to_string())
             };
             println!(
-                "| `{p}` | {} | {right}/{seeds} | {size} | {held}/{seeds} | {:.2} | {:.2} |",
+                "| `{p}` | {} | {right}/{seeds} | {size} | {bound} | {cover} | {held}/{seeds} | {:.2} | {:.2} |",
                 counts.map(|c| c.to_string()).join(" | "),
                 (held_sq / floor_sq).sqrt(),
                 seconds / seeds as f64

@@ -1,7 +1,7 @@
 //! The diagnosis on logs of the virtual robot whose truth it is not told (a small sample of the
 //! `diagnosis_quality` bench's study), its JSON interface, its report, and its typed errors.
 
-use ballistic_fwd::{ForwardModel, ForwardModelConfig};
+use ballistic_fwd::{ForwardModel, ForwardModelConfig, Stage};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sim2real::{
@@ -30,6 +30,25 @@ fn case(preset: &str, throws: usize, test_throws: usize, seed: u64) -> (StudyCas
         test_throws,
         seed,
         observe: false,
+    };
+    study_case(
+        &throwbot(),
+        &source(),
+        preset,
+        &setup,
+        &DiagnosisConfig::default(),
+    )
+    .unwrap()
+}
+
+/// [`case`] with release observations and encoder traces in the training log, validated by
+/// leave-one-out.
+fn observed_case(preset: &str, throws: usize, seed: u64) -> (StudyCase, Diagnosis) {
+    let setup = StudySetup {
+        throws,
+        test_throws: 0,
+        seed,
+        observe: true,
     };
     study_case(
         &throwbot(),
@@ -77,6 +96,15 @@ fn a_late_hand_is_identified_with_its_size_and_the_gap_shrinks_to_the_floor() {
     assert_eq!(best.units["release_delay.delay"], "s");
     let ratio = c.size_ratio.unwrap();
     assert!((ratio - 1.0).abs() <= 0.2, "size ratio {ratio}");
+    // The size's interval holds the truth's, and is narrower than the size itself.
+    let [lo, hi] = c.size_interval.unwrap();
+    assert!(
+        lo <= 1.0 && 1.0 <= hi,
+        "size interval [{lo}, {hi}] of the truth's"
+    );
+    assert!(hi - lo < ratio, "[{lo}, {hi}]");
+    let [lo_m, hi_m] = best.landing_shift_interval.unwrap();
+    assert!(lo_m < best.landing_shift_rms && best.landing_shift_rms < hi_m);
     // Tested on the 50-throw test log: the effect takes the error down to the floor.
     assert!(d.tested_on_separate_log);
     assert!(
@@ -173,14 +201,7 @@ fn a_crosswind_is_not_given_a_catalogue_name() {
 
 #[test]
 fn encoder_traces_tell_a_tracking_lag_from_a_late_hand() {
-    let setup = StudySetup {
-        throws: 17,
-        test_throws: 0,
-        seed: 2,
-        observe: true,
-    };
-    let config = DiagnosisConfig::default();
-    let (c, d) = study_case(&throwbot(), &source(), "tracking_lag", &setup, &config).unwrap();
+    let (c, d) = observed_case("tracking_lag", 17, 2);
     assert_eq!(d.verdict, Verdict::Identified, "{}", report_text(&d));
     assert_eq!(d.effects[0].name, "tracking_lag");
     assert!(c.correct);
@@ -195,14 +216,7 @@ fn encoder_traces_tell_a_tracking_lag_from_a_late_hand() {
 #[test]
 fn encoder_traces_rule_out_a_lag_for_a_servo() {
     // A servo's traces overshoot where a first-order lag cannot: no candidate with a lag is left.
-    let setup = StudySetup {
-        throws: 17,
-        test_throws: 0,
-        seed: 2,
-        observe: true,
-    };
-    let config = DiagnosisConfig::default();
-    let (_, d) = study_case(&throwbot(), &source(), "servo", &setup, &config).unwrap();
+    let (_, d) = observed_case("servo", 17, 2);
     let names: Vec<&str> = d.effects.iter().map(|e| e.name.as_str()).collect();
     assert!(names.iter().any(|n| n.contains("servo")), "{names:?}");
     assert!(
@@ -212,6 +226,56 @@ fn encoder_traces_rule_out_a_lag_for_a_servo() {
     // The lag fitted to the traces leaves far more than the encoders' noise (1e-4 rad).
     let tracking = d.chain.tracking.as_ref().unwrap();
     assert!(tracking.rms_with_lag > 1e-3, "{tracking:?}");
+}
+
+#[test]
+fn observed_releases_tell_a_ball_s_drag_from_a_slip_at_the_fingers() {
+    // A tennis ball's drag moves the landings by 2 cm, less than the noise: from landings alone
+    // it looks like a slower release (seed 1: finger_slip, ball_offset and drag within noise).
+    // Flown from the observed releases, only a model whose flight is right lands the balls
+    // where they were measured; every model that changes the throw before the release only is
+    // contradicted.
+    let (c, d) = observed_case("drag", 40, 1);
+    assert_eq!(d.verdict, Verdict::Identified, "{}", report_text(&d));
+    assert_eq!(d.effects[0].name, "drag");
+    assert!(c.correct);
+    for e in &d.effects {
+        assert!(
+            e.stages
+                .iter()
+                .any(|s| matches!(s, Stage::Flight | Stage::Measuring)),
+            "{} is left though nothing of it acts after the release",
+            e.name
+        );
+    }
+    // The gap after the release is above what the observation noise leaves.
+    let release = d.chain.release.as_ref().unwrap();
+    assert!(
+        release.after_release_rms > 1.1 * release.after_release_floor,
+        "{release:?}"
+    );
+}
+
+#[test]
+fn observed_releases_rule_out_a_flight_effect_for_a_late_hand() {
+    let (c, d) = observed_case("release_delay", 40, 1);
+    assert_eq!(d.verdict, Verdict::Identified, "{}", report_text(&d));
+    assert!(c.correct);
+    // Drag or a camera that moved the landings would move the landings flown from the observed
+    // releases too, where the measured ones are already met: what is left of them does nothing.
+    let release = d.chain.release.as_ref().unwrap();
+    for e in d.effects.iter().filter(|e| {
+        e.stages
+            .iter()
+            .all(|s| matches!(s, Stage::Flight | Stage::Measuring))
+    }) {
+        assert!(
+            e.landing_shift_rms < 0.2 * release.after_release_floor,
+            "{} moves the landings {} m and was not contradicted",
+            e.name,
+            e.landing_shift_rms
+        );
+    }
 }
 
 #[test]
@@ -234,7 +298,15 @@ fn the_json_interface_has_the_documented_fields_and_round_trips() {
     assert!(order.windows(2).all(|w| at(w[0]) < at(w[1])), "{text}");
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
     let first = json["effects"][0].as_object().unwrap();
-    for k in ["name", "stage", "parameters", "interval", "held_out_rms"] {
+    for k in [
+        "name",
+        "stage",
+        "parameters",
+        "interval",
+        "held_out_rms",
+        "landing_shift_rms",
+        "landing_shift_interval",
+    ] {
         assert!(first.contains_key(k), "{k} missing from {first:?}");
     }
     // Every catalogue effect was tried, each with finite figures.

@@ -39,6 +39,10 @@ pub struct StudyCase {
     pub correct: bool,
     /// The named truth's size (RMS landing shift) over the true effect's, when named.
     pub size_ratio: Option<f64>,
+    /// The size's 95 % interval over the true effect's size, when named (whether it holds 1 is
+    /// the interval's check; its width is how precisely the log can measure the size).
+    #[serde(default)]
+    pub size_interval: Option<[f64; 2]>,
     /// Held-out RMS of the paper's model, with the diagnosed effect, and the noise floor \[m\].
     pub held_out: [f64; 3],
 }
@@ -143,14 +147,17 @@ pub fn study_case(
             _ => false,
         }
     };
-    let size_ratio = if correct && !truth.is_empty() {
+    let (size_ratio, size_interval) = if correct && !truth.is_empty() {
         let want = true_shift(robot.forward_model(), paper, &train_c)?;
-        d.effects
-            .iter()
-            .find(|e| e.effects == truth)
-            .map(|e| e.landing_shift_rms / want)
+        let named = d.effects.iter().find(|e| e.effects == truth);
+        (
+            named.map(|e| e.landing_shift_rms / want),
+            named
+                .and_then(|e| e.landing_shift_interval)
+                .map(|[lo, hi]| [lo / want, hi / want]),
+        )
     } else {
-        None
+        (None, None)
     };
     let case = StudyCase {
         preset: preset.to_string(),
@@ -162,6 +169,7 @@ pub fn study_case(
         named,
         correct,
         size_ratio,
+        size_interval,
         held_out: [
             d.baseline_held_out_rms,
             d.with_effect_held_out_rms,

@@ -4,6 +4,7 @@
 use std::collections::BTreeMap;
 
 use ballistic_fwd::{Effects, ForwardModel, JointRole, PreparedThrow, Stage};
+use kinematics::nalgebra::DVector;
 use rand::SeedableRng;
 use throw_planner::{Correction, LogEntry, ThrowLog};
 
@@ -11,7 +12,7 @@ use super::candidates::{Candidate, candidate, separating_observation};
 use super::fit::{Fit, Problem, fit, profile_chi2, profile_terms};
 use super::golden;
 use super::noise::{Mat2, apply, estimate, floor, moments, whitener};
-use super::observations::{ChainGap, Traces, chain_gap};
+use super::observations::{ChainGap, Releases, Traces, chain_gap};
 use super::workspace::{Features, black_box_loo, dependences};
 use super::{
     CandidateResult, Diagnosis, DiagnosisConfig, Gap, MIN_THROWS, NoiseFloor, NoiseParameters,
@@ -64,6 +65,10 @@ pub(super) fn prepare(
     }
     Ok(t)
 }
+
+/// How far (in the standard deviations of a χ² of `2n` degrees of freedom) a model's
+/// after-release χ² may exceed the best model's before the observed releases contradict it.
+const AFTER_RELEASE_SIGMAS: f64 = 3.0;
 
 /// Each throw's expected landing, jitter covariance and jitter bias (expected minus
 /// jitter-free landing) under `effects`; a throw that cannot be predicted gets a NaN landing, a
@@ -532,15 +537,35 @@ pub fn diagnose(
     scored.extend(ctx.score_all(pairs, &noise)?);
     // What the observations contradict goes (but never every candidate).
     let traces = Traces::from_log(model, log)?;
-    let chain = chain_gap(model, log, traces.as_ref(), &config.noise)?;
-    let agreed = |s: &Scored| {
-        s.model
-            .parts
+    let releases = Releases::from_log(model, log, &config.noise)?;
+    let chain = chain_gap(model, traces.as_ref(), releases.as_ref())?;
+    // After the release: each model's flight and camera, flown from the observed releases, must
+    // land the balls where they were measured about as well as the best model's do.
+    let after: Vec<f64> = match &releases {
+        Some(r) => scored
             .iter()
-            .all(|c| chain.supports(c.name, c.stage) != Some(false))
+            .map(|s| Ok(r.chi2(model, &s.fitted_effects()?)))
+            .collect::<Result<_, Error>>()?,
+        None => vec![0.0; scored.len()],
     };
-    if scored.iter().any(agreed) {
-        scored.retain(agreed);
+    let best_after = after.iter().copied().fold(f64::INFINITY, f64::min);
+    // The χ²'s own standard deviation, √(2 · 2n), times AFTER_RELEASE_SIGMAS.
+    let after_tolerance =
+        AFTER_RELEASE_SIGMAS * (4.0 * releases.as_ref().map_or(0, Releases::len) as f64).sqrt();
+    let agreed: Vec<bool> = scored
+        .iter()
+        .zip(&after)
+        .map(|(s, &a)| {
+            a <= best_after + after_tolerance
+                && s.model
+                    .parts
+                    .iter()
+                    .all(|c| chain.supports(c.name, c.stage) != Some(false))
+        })
+        .collect();
+    if agreed.iter().any(|&a| a) {
+        let mut keep = agreed.iter();
+        scored.retain(|_| keep.next().copied().unwrap_or(true));
     }
     // Encoder traces also tell tracking models apart. Each tracking model is fitted to the
     // traces (from its start and from its fit to the landings): one that cannot explain them
@@ -847,11 +872,28 @@ fn result(model: &ForwardModel, train: &Throws, s: &Scored) -> Result<CandidateR
     // The effect's size: how far it moves the (jitter-free) landings.
     let mut data = model.make_data();
     let mut shifts = Vec::with_capacity(train.prepared.len());
-    for (p, base) in train.prepared.iter().zip(&train.predicted) {
+    // ∂ rms / ∂θ = Σᵢ sᵢᵀ Gᵢ / (n rms), for the interval (delta method).
+    let mut gradient = DVector::zeros(s.fit.free.len());
+    for (i, (p, base)) in train.prepared.iter().zip(&train.predicted).enumerate() {
         if let Ok(q) = model.predict_prepared(&mut data, p, &effects) {
-            shifts.push([q.landing[0] - base[0], q.landing[1] - base[1]]);
+            let d = [q.landing[0] - base[0], q.landing[1] - base[1]];
+            shifts.push(d);
+            for (c, dc) in d.iter().enumerate() {
+                gradient += *dc * s.fit.landing_jacobian.row(2 * i + c).transpose();
+            }
         }
     }
+    let raw_size = rms(&shifts);
+    // Less what the parameters' uncertainty adds to it: a fit to noise has a size too.
+    let size = (raw_size.powi(2) - s.fit.landing_variance * inflate)
+        .max(0.0)
+        .sqrt();
+    let size_sd = if raw_size > 0.0 && !shifts.is_empty() {
+        gradient /= shifts.len() as f64 * raw_size;
+        ((gradient.transpose() * &s.fit.covariance * &gradient)[(0, 0)] * inflate).sqrt()
+    } else {
+        (s.fit.landing_variance * inflate).sqrt()
+    };
     let base = model.effects().effects().len();
     let stages: Vec<Stage> = s.model.parts.iter().map(|c| c.stage).collect();
     Ok(CandidateResult {
@@ -870,10 +912,10 @@ fn result(model: &ForwardModel, train: &Throws, s: &Scored) -> Result<CandidateR
         fitted: effects.effects()[base..].to_vec(),
         held_out_chi2: s.held_out_chi2,
         score: s.score,
-        // Less what the parameters' uncertainty adds to it: a fit to noise has a size too.
-        landing_shift_rms: (rms(&shifts).powi(2) - s.fit.landing_variance * inflate)
-            .max(0.0)
-            .sqrt(),
+        landing_shift_rms: size,
+        landing_shift_interval: size_sd
+            .is_finite()
+            .then(|| [(size - 1.96 * size_sd).max(0.0), size + 1.96 * size_sd]),
     })
 }
 

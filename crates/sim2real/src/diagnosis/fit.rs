@@ -54,6 +54,10 @@ pub(crate) struct Fit {
     /// `tr(Gᵢ C Gᵢᵀ)` with `Gᵢ = ∂landingᵢ/∂θ` at fixed opening error \[m²\]: how much of a
     /// fitted effect's size is noise.
     pub(crate) landing_variance: f64,
+    /// Each throw's landing derivatives in the free parameters at fixed opening error, `2n × p`
+    /// (rows x, y of throw `i` at `2i`, `2i + 1`) \[m per parameter unit\]: how the parameters'
+    /// uncertainty reaches the effect's size.
+    pub(crate) landing_jacobian: DMatrix<f64>,
 }
 
 /// Residual components per throw: the landing's two, the opening error's, the curve's speed.
@@ -403,6 +407,14 @@ pub(crate) fn fit(
     let mut loo_shift = Vec::with_capacity(n);
     let usable = p > 0 && covariance.iter().all(|v| v.is_finite());
     let mut landing_variance = 0.0;
+    let mut landing_jacobian = DMatrix::zeros(2 * n, p);
+    for i in 0..n {
+        for c in 0..2 {
+            for k in 0..p {
+                landing_jacobian[(2 * i + c, k)] = raw[(R * i + c, k)] * problem.sigma_m;
+            }
+        }
+    }
     if usable {
         // The landing itself, not its part the opening error cannot absorb: the raw rows.
         for i in 0..n {
@@ -442,6 +454,7 @@ pub(crate) fn fit(
         loo_shift,
         covariance,
         landing_variance,
+        landing_jacobian,
     }
 }
 

@@ -286,6 +286,12 @@ pub struct CandidateResult {
     /// size, with the part the parameters' uncertainty adds removed (`√(shift² − tr GCGᵀ)`: a
     /// six-parameter fit to pure noise moves landings too).
     pub landing_shift_rms: f64,
+    /// The size's 95 % confidence interval \[m\] (from the parameters' covariance, by the delta
+    /// method; clipped at 0): how precisely the log measures the effect. `None` when the
+    /// parameters are not determined (a singular fit), and in diagnoses written before it was
+    /// added.
+    #[serde(default)]
+    pub landing_shift_interval: Option<[f64; 2]>,
 }
 
 /// What the diagnosis concludes.

@@ -4,7 +4,9 @@
 
 use std::collections::BTreeMap;
 
-use ballistic_fwd::{Effect, Effects, ForwardModel, PreparedThrow, Stage, TrackingLag};
+use ballistic_fwd::{
+    Effect, Effects, ForwardModel, Prediction, PreparedThrow, ReleaseState, Stage, TrackingLag,
+};
 use bezier_traj::JointMotion;
 use kinematics::nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -65,10 +67,8 @@ impl ChainGap {
             Stage::Release if name == "release_delay" => self.release.as_ref().map(|r| {
                 r.time_offset[0].abs() > 3.0 * r.time_offset[1] && r.time_offset[0].abs() > 1e-3
             }),
-            Stage::Flight | Stage::Measuring => self
-                .release
-                .as_ref()
-                .map(|r| r.after_release_rms > 1.5 * r.after_release_floor),
+            // The flight and the camera are checked model by model ([`Releases::chi2`]): a
+            // small flight effect hides in the after-release gap's noise but not in its χ².
             _ => None,
         }
     }
@@ -80,18 +80,119 @@ const SAMPLES_PER_TRACE: usize = 24;
 const TRACES: usize = 12;
 
 /// The chain's gaps from the log's observations (none when it has none): the tracking stage
-/// from the log's encoder `traces` ([`Traces::from_log`]), the release with the noise of the
-/// landing measurement and of the release observations.
+/// from the log's encoder `traces` ([`Traces::from_log`]), the release from its observed
+/// `releases` ([`Releases::from_log`]).
 pub(crate) fn chain_gap(
     model: &ForwardModel,
-    log: &ThrowLog,
     traces: Option<&Traces>,
-    noise: &NoisePrior,
+    releases: Option<&Releases>,
 ) -> Result<ChainGap, Error> {
     Ok(ChainGap {
         tracking: traces.map(|t| tracking_gap(model, t)).transpose()?,
-        release: release_gap(model, log, noise)?,
+        release: releases.map(|r| r.gap(model)).transpose()?,
     })
+}
+
+/// One observed release: the model's prediction of the throw, the release as observed, the
+/// measured landing and the variance per coordinate the observation and measurement noise
+/// alone leave of the landing flown from it \[m²\].
+struct ObservedRelease {
+    predicted: Prediction,
+    observed: ReleaseState,
+    measured: [f64; 2],
+    floor: f64,
+}
+
+/// The log's observed releases (at least 3), to check what happens after the release against:
+/// the flight and measuring stages of a model, flown from each observed release, must land the
+/// ball where it was measured within the noise.
+pub(crate) struct Releases {
+    throws: Vec<ObservedRelease>,
+}
+
+impl Releases {
+    /// The observed releases of `log` (`None` with fewer than 3), under the observation and
+    /// measurement noise of `noise`.
+    pub(crate) fn from_log(
+        model: &ForwardModel,
+        log: &ThrowLog,
+        noise: &NoisePrior,
+    ) -> Result<Option<Releases>, Error> {
+        let mut data = model.make_data();
+        let mut throws = Vec::new();
+        for e in log.entries() {
+            let Some(r) = &e.release else { continue };
+            let predicted = model.predict_with(&mut data, &e.configuration)?;
+            // The observed release, with the hand's spin.
+            let mut observed = predicted.release;
+            observed.time = r.time;
+            observed.position = r.position;
+            observed.velocity = r.velocity;
+            let flight_time = model.fly(model.effects(), &observed)?.flight.time;
+            // The observation's velocity error moves the landing by it times the flight time,
+            // its position error by itself; the measurement adds its own.
+            let floor = noise.measurement_noise.powi(2)
+                + (noise.release_velocity_noise * flight_time).powi(2)
+                + noise.release_position_noise.powi(2);
+            throws.push(ObservedRelease {
+                predicted,
+                observed,
+                measured: e.measured_landing,
+                floor,
+            });
+        }
+        Ok((throws.len() >= 3).then_some(Releases { throws }))
+    }
+
+    /// Observed releases.
+    pub(crate) fn len(&self) -> usize {
+        self.throws.len()
+    }
+
+    /// `Σ |measured − landing flown from the observed release under effects|² / floor`: a χ²
+    /// of `2 × len()` degrees of freedom when the model's flight and measuring stages are right
+    /// (a flight that does not come down counts as a miss of a metre).
+    pub(crate) fn chi2(&self, model: &ForwardModel, effects: &Effects) -> f64 {
+        self.throws
+            .iter()
+            .map(|t| {
+                let miss = model.fly(effects, &t.observed).map_or(1.0, |p| {
+                    (p.landing[0] - t.measured[0]).powi(2) + (p.landing[1] - t.measured[1]).powi(2)
+                });
+                miss / t.floor
+            })
+            .sum()
+    }
+
+    /// The release stage's gap under the model's own effects.
+    fn gap(&self, model: &ForwardModel) -> Result<ReleaseGap, Error> {
+        let n = self.throws.len() as f64;
+        let (mut dp, mut dv, mut after, mut floor) = (0.0, 0.0, 0.0, 0.0);
+        let d2 = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>();
+        let dt: Vec<f64> = self
+            .throws
+            .iter()
+            .map(|t| t.observed.time - t.predicted.release.planned_time)
+            .collect();
+        for t in &self.throws {
+            dp += d2(t.observed.position, t.predicted.release.position);
+            dv += d2(t.observed.velocity, t.predicted.release.velocity);
+            let flown = model.fly(model.effects(), &t.observed)?;
+            after += (flown.landing[0] - t.measured[0]).powi(2)
+                + (flown.landing[1] - t.measured[1]).powi(2);
+            floor += 2.0 * t.floor;
+        }
+        let mean = dt.iter().sum::<f64>() / n;
+        let spread = (dt.iter().map(|t| (t - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        Ok(ReleaseGap {
+            throws: self.throws.len(),
+            time_offset: [mean, spread / n.sqrt()],
+            time_spread: spread,
+            state_rms: [(dp / n).sqrt(), (dv / n).sqrt()],
+            after_release_rms: (after / n).sqrt(),
+            after_release_floor: (floor / n).sqrt(),
+        })
+    }
 }
 
 /// One encoder sample: (prepared throw, time, [(joint index, encoder reading)]).
@@ -297,53 +398,4 @@ fn tracking_gap(model: &ForwardModel, traces: &Traces) -> Result<TrackingGap, Er
         lag_interval: [(tau - 1.96 * se).max(0.0), tau + 1.96 * se],
         rms_with_lag: (s0 / m).sqrt(),
     })
-}
-
-fn release_gap(
-    model: &ForwardModel,
-    log: &ThrowLog,
-    noise: &NoisePrior,
-) -> Result<Option<ReleaseGap>, Error> {
-    let observed: Vec<_> = log
-        .entries()
-        .iter()
-        .filter_map(|e| e.release.as_ref().map(|r| (e, r)))
-        .collect();
-    if observed.len() < 3 {
-        return Ok(None);
-    }
-    let mut data = model.make_data();
-    let (mut dt, mut dp, mut dv, mut after) = (Vec::new(), 0.0, 0.0, 0.0);
-    let mut floor = 0.0;
-    for (e, r) in &observed {
-        let pred = model.predict_with(&mut data, &e.configuration)?;
-        dt.push(r.time - pred.release.planned_time);
-        let d2 = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>();
-        dp += d2(r.position, pred.release.position);
-        dv += d2(r.velocity, pred.release.velocity);
-        // The observed release, flown by the model (with the hand's spin).
-        let mut state = pred.release;
-        state.time = r.time;
-        state.position = r.position;
-        state.velocity = r.velocity;
-        let flown = model.fly(model.effects(), &state)?;
-        after += (flown.landing[0] - e.measured_landing[0]).powi(2)
-            + (flown.landing[1] - e.measured_landing[1]).powi(2);
-        // The observation's velocity error moves the landing by it times the flight time, its
-        // position error by itself; the measurement adds its own.
-        floor += 2.0 * noise.measurement_noise.powi(2)
-            + 2.0 * (noise.release_velocity_noise * flown.flight.time).powi(2)
-            + 2.0 * noise.release_position_noise.powi(2);
-    }
-    let n = observed.len() as f64;
-    let mean = dt.iter().sum::<f64>() / n;
-    let spread = (dt.iter().map(|t| (t - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
-    Ok(Some(ReleaseGap {
-        throws: observed.len(),
-        time_offset: [mean, spread / n.sqrt()],
-        time_spread: spread,
-        state_rms: [(dp / n).sqrt(), (dv / n).sqrt()],
-        after_release_rms: (after / n).sqrt(),
-        after_release_floor: (floor / n).sqrt(),
-    }))
 }

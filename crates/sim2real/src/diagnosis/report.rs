@@ -14,6 +14,17 @@ pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
                      held-out error {:.3} m instead of {:.3} m.",
                     e.name, e.held_out_rms, d.baseline_held_out_rms
                 ));
+                // The size's precision: a landing log of this length cannot say more.
+                if let Some([lo, hi]) = e.landing_shift_interval {
+                    let half = 0.5 * (hi - lo) / e.landing_shift_rms.max(1e-12);
+                    if half > 0.2 {
+                        out.push(format!(
+                            "Its size is known to ±{:.0} % (95 %): the landings' noise allows no                              better from {} throws. Four times as many throws halve that;                              observations of the stage it acts in (encoder traces for the                              tracking, release observations for the release and the flight)                              measure it directly.",
+                            100.0 * half,
+                            d.gap.throws
+                        ));
+                    }
+                }
             }
         }
         Verdict::Confounded => {
@@ -154,14 +165,17 @@ pub fn text(d: &Diagnosis) -> String {
                 format!("{name} = {v:.4} {unit} [{:.4}, {:.4}]", i[0], i[1])
             })
             .collect();
+        let size = match e.landing_shift_interval {
+            Some([lo, hi]) => format!("{:.3} m [{lo:.3}, {hi:.3}]", e.landing_shift_rms),
+            None => format!("{:.3} m", e.landing_shift_rms),
+        };
         s += &format!(
-            "  {}. {:<26} {}: held-out {:.3} m (score {:.1}), moves landings {:.3} m\n     {}\n",
+            "  {}. {:<26} {}: held-out {:.3} m (score {:.1}), moves landings {size}\n     {}\n",
             k + 1,
             e.name,
             e.stage,
             e.held_out_rms,
             e.score,
-            e.landing_shift_rms,
             params.join(", ")
         );
     }
