@@ -229,6 +229,20 @@ fn encoder_traces_rule_out_a_lag_for_a_servo() {
 }
 
 #[test]
+fn encoder_traces_measure_a_servo_that_landings_only_roughly_size() {
+    // From 40 landings a servo's size is known to about ±20 % (its lag is under the hand's
+    // jitter); its traces pin its parameters, and the fit takes what they say.
+    let (c, d) = observed_case("servo", 40, 1);
+    assert!(c.correct, "{}", report_text(&d));
+    let ratio = c.size_ratio.unwrap();
+    assert!((ratio - 1.0).abs() < 0.1, "size ratio {ratio}");
+    let servo = d.effects.iter().find(|e| e.name == "servo").unwrap();
+    let [lo, hi] = servo.interval["servo.omega_n"];
+    assert!(lo < 30.0 && 30.0 < hi, "ω_n in [{lo}, {hi}]");
+    assert!(hi - lo < 10.0, "ω_n in [{lo}, {hi}]");
+}
+
+#[test]
 fn observed_releases_tell_a_ball_s_drag_from_a_slip_at_the_fingers() {
     // A tennis ball's drag moves the landings by 2 cm, less than the noise: from landings alone
     // it looks like a slower release (seed 1: finger_slip, ball_offset and drag within noise).

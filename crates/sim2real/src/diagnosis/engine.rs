@@ -9,10 +9,10 @@ use rand::SeedableRng;
 use throw_planner::{Correction, LogEntry, ThrowLog};
 
 use super::candidates::{Candidate, candidate, separating_observation};
-use super::fit::{Fit, Problem, fit, profile_chi2, profile_terms};
+use super::fit::{Fit, Prior, Problem, fit, profile_chi2, profile_terms};
 use super::golden;
 use super::noise::{Mat2, apply, estimate, floor, moments, whitener};
-use super::observations::{ChainGap, Releases, Traces, chain_gap};
+use super::observations::{ChainGap, ObservationFit, Releases, Traces, chain_gap};
 use super::workspace::{Features, black_box_loo, dependences};
 use super::{
     CandidateResult, Diagnosis, DiagnosisConfig, Gap, MIN_THROWS, NoiseFloor, NoiseParameters,
@@ -125,6 +125,9 @@ pub(super) struct Model {
     pub(super) free: Vec<usize>,
     pub(super) bounds: Vec<(f64, f64)>,
     pub(super) starts: Vec<Vec<f64>>,
+    /// What the encoder traces say of the free parameters (a tracking model in a log with
+    /// traces).
+    prior: Option<Prior>,
 }
 
 impl Model {
@@ -164,7 +167,28 @@ impl Model {
             free,
             bounds,
             starts,
+            prior: None,
         })
+    }
+
+    /// `like` (its parts, unfitted) with `fit` — what an observation says of its free
+    /// parameters — as its prior, starting from the observation's values; `None` when the fit
+    /// has no values.
+    fn with_prior(
+        base: &ForwardModel,
+        like: &Model,
+        fit: ObservationFit,
+    ) -> Result<Option<Model>, Error> {
+        if fit.values.len() != like.free.len() {
+            return Ok(None);
+        }
+        let mut m = Model::new(base, like.parts.clone())?;
+        m.starts = vec![fit.values.clone()];
+        m.prior = Some(Prior {
+            mean: fit.values,
+            information: fit.information,
+        });
+        Ok(Some(m))
     }
 
     fn name(&self) -> String {
@@ -178,6 +202,20 @@ impl Model {
     fn contains(&self, name: &str) -> bool {
         self.parts.iter().any(|c| c.name == name)
     }
+}
+
+/// Scores each `(index, model)` of `refits` under `noise` and puts it in `scored` at its index.
+fn rescore(
+    ctx: &Context<'_>,
+    scored: &mut [Scored],
+    refits: Vec<(usize, Model)>,
+    noise: &NoiseParameters,
+) -> Result<(), Error> {
+    let (at, models): (Vec<usize>, Vec<Model>) = refits.into_iter().unzip();
+    for (k, s) in at.into_iter().zip(ctx.score_all(models, noise)?) {
+        scored[k] = s;
+    }
+    Ok(())
 }
 
 fn whiteners(jitter: &[Mat2], isotropic: f64) -> Vec<Mat2> {
@@ -265,7 +303,14 @@ impl Context<'_> {
     fn score(&self, mut m: Model, noise: &NoiseParameters) -> Result<Scored, Error> {
         let (model, train) = (self.model, self.train);
         let problem = self.problem(train, noise);
-        let fit = fit(&problem, &mut m.effects, &m.free, &m.bounds, &m.starts);
+        let fit = fit(
+            &problem,
+            &mut m.effects,
+            &m.free,
+            &m.bounds,
+            &m.starts,
+            m.prior.as_ref(),
+        );
         let (expected, jitter, _) = jitter_moments(model, train, &m.effects, noise.release_jitter);
         let (held_out, held_out_chi2) = match self.test {
             Some(t) => {
@@ -567,34 +612,58 @@ pub fn diagnose(
         let mut keep = agreed.iter();
         scored.retain(|_| keep.next().copied().unwrap_or(true));
     }
-    // Encoder traces also tell tracking models apart. Each tracking model is fitted to the
-    // traces (from its start and from its fit to the landings): one that cannot explain them
-    // within twice the best one's RMS (and 1e-4, an encoder's noise) is contradicted by them;
-    // one that explains them no better than a model with fewer parameters (a servo's
-    // overdamped limit is a lag) adds nothing the traces can see.
-    if let Some(traces) = &traces {
-        let mut family: Vec<(&'static str, f64, usize)> = Vec::new();
-        for s in scored.iter().filter(|s| s.model.parts.len() == 1) {
-            let c = &s.model.parts[0];
-            if c.stage != Stage::Tracking {
+    // The flights from the observed releases also measure a flight or camera model: each is
+    // fitted again with what they say of its parameters added to the landings' likelihood.
+    if let Some(r) = &releases {
+        let mut refits = Vec::new();
+        for (k, s) in scored.iter().enumerate() {
+            let after_release = matches!(s.model.parts[0].stage, Stage::Flight | Stage::Measuring);
+            if s.model.parts.len() != 1 || !after_release {
                 continue;
             }
             let mut starts = s.model.starts.clone();
             starts.push(s.free_values());
             let (effects, free, bounds) = (&s.model.effects, &s.model.free, &s.model.bounds);
-            let rms = traces.best_rms(model, effects, free, bounds, &starts)?;
-            family.push((c.name, rms, free.len()));
+            let f = r.fit(model, effects, free, bounds, &starts)?;
+            if let Some(m) = Model::with_prior(model, &s.model, f)? {
+                refits.push((k, m));
+            }
         }
-        let best = family.iter().map(|f| f.1).fold(f64::INFINITY, f64::min);
-        let dropped: Vec<&str> = family
-            .iter()
-            .filter(|f| {
-                let contradicted = f.1 > 2.0 * best + 1e-4;
-                let superfluous = family.iter().any(|g| g.2 < f.2 && g.1 <= 1.1 * f.1 + 1e-6);
-                contradicted || superfluous
-            })
-            .map(|f| f.0)
-            .collect();
+        rescore(&ctx, &mut scored, refits, &noise)?;
+    }
+    // Encoder traces also tell tracking models apart. Each tracking model is fitted to the
+    // traces (from its start and from its fit to the landings): one that cannot explain them
+    // within twice the best one's RMS (and 1e-4, an encoder's noise) is contradicted by them;
+    // one that explains them no better than a model with fewer parameters (a servo's
+    // overdamped limit is a lag) adds nothing the traces can see. The others are fitted again
+    // with what the traces say of their parameters added to the landings' likelihood: the
+    // traces measure a tracking model far better than landings do.
+    if let Some(traces) = &traces {
+        let mut family: Vec<(usize, ObservationFit, usize)> = Vec::new();
+        for (k, s) in scored.iter().enumerate() {
+            let c = &s.model.parts[0];
+            if s.model.parts.len() != 1 || c.stage != Stage::Tracking {
+                continue;
+            }
+            let mut starts = s.model.starts.clone();
+            starts.push(s.free_values());
+            let (effects, free, bounds) = (&s.model.effects, &s.model.free, &s.model.bounds);
+            let f = traces.fit(model, effects, free, bounds, &starts)?;
+            family.push((k, f, free.len()));
+        }
+        let best = family.iter().map(|f| f.1.rms).fold(f64::INFINITY, f64::min);
+        let ranks: Vec<(f64, usize)> = family.iter().map(|f| (f.1.rms, f.2)).collect();
+        let (mut dropped, mut refits) = (Vec::new(), Vec::new());
+        for (k, fit, p) in family {
+            let contradicted = fit.rms > 2.0 * best + 1e-4;
+            let superfluous = ranks.iter().any(|g| g.1 < p && g.0 <= 1.1 * fit.rms + 1e-6);
+            if contradicted || superfluous {
+                dropped.push(scored[k].model.parts[0].name);
+            } else if let Some(m) = Model::with_prior(model, &scored[k].model, fit)? {
+                refits.push((k, m));
+            }
+        }
+        rescore(&ctx, &mut scored, refits, &noise)?;
         scored.retain(|s| !s.model.parts.iter().any(|c| dropped.contains(&c.name)));
     }
     scored.sort_by(|a, b| a.score.total_cmp(&b.score));

@@ -60,6 +60,33 @@ pub(crate) struct Fit {
     pub(crate) landing_jacobian: DMatrix<f64>,
 }
 
+/// What another observation says of the free parameters, as a Gaussian: `−2 log p(θ) =
+/// (θ − mean)ᵀ information (θ − mean)` (encoder traces' fit of a tracking model, by its Laplace
+/// approximation). It joins the landings' likelihood in the fit.
+#[derive(Clone, Debug)]
+pub(crate) struct Prior {
+    /// The free parameters' most likely values.
+    pub(crate) mean: Vec<f64>,
+    /// Their information matrix (inverse covariance), `p × p`.
+    pub(crate) information: DMatrix<f64>,
+}
+
+impl Prior {
+    /// `(θ − mean)` for the free values of `values`.
+    fn offset(&self, values: &[f64], free: &[usize]) -> DVector<f64> {
+        DVector::from_iterator(
+            free.len(),
+            free.iter().zip(&self.mean).map(|(&i, m)| values[i] - m),
+        )
+    }
+
+    /// `−2 log p` of the free values of `values`.
+    fn cost(&self, values: &[f64], free: &[usize]) -> f64 {
+        let d = self.offset(values, free);
+        (d.transpose() * &self.information * &d)[(0, 0)]
+    }
+}
+
 /// Residual components per throw: the landing's two, the opening error's, the curve's speed.
 const R: usize = 4;
 
@@ -353,14 +380,16 @@ pub(crate) fn profile_chi2(problem: &Problem<'_>, effects: &Effects) -> (f64, f6
 }
 
 /// Fits the `free` parameters of `effects` within `bounds` (one per free parameter), starting
-/// from each of `starts` (the free values); the other parameters keep their values. Returns the
-/// best fit, with `effects` set to it.
+/// from each of `starts` (the free values), with what `prior` says of them added to the
+/// landings' likelihood; the other parameters keep their values. Returns the best fit, with
+/// `effects` set to it.
 pub(crate) fn fit(
     problem: &Problem<'_>,
     effects: &mut Effects,
     free: &[usize],
     bounds: &[(f64, f64)],
     starts: &[Vec<f64>],
+    prior: Option<&Prior>,
 ) -> Fit {
     let n = problem.throws.len();
     let mut data = problem.model.make_data();
@@ -380,6 +409,7 @@ pub(crate) fn fit(
             &mut values,
             &mut delta,
             FIT_ITERATIONS,
+            prior,
         );
         if best.as_ref().is_none_or(|(b, _, _)| v < *b) {
             best = Some((v, values, delta));
@@ -398,7 +428,11 @@ pub(crate) fn fit(
     let mut jac = raw.clone();
     problem.project(&mut jac, &speed);
     let p = free.len();
-    let covariance = (jac.transpose() * &jac)
+    let mut information = jac.transpose() * &jac;
+    if let Some(prior) = prior {
+        information += &prior.information;
+    }
+    let covariance = information
         .try_inverse()
         .unwrap_or_else(|| DMatrix::from_element(p, p, f64::INFINITY));
     // Leave-one-out: r₍ᵢ₎ = (I − Hᵢᵢ)⁻¹ rᵢ with Hᵢᵢ = Jᵢ (JᵀJ)⁻¹ Jᵢᵀ, and the parameters'
@@ -488,6 +522,7 @@ pub(crate) fn refit(
         &mut values,
         delta,
         iterations,
+        None,
     )
 }
 
@@ -512,7 +547,8 @@ fn set_start(
 pub(crate) const FIT_ITERATIONS: usize = 25;
 
 /// Levenberg-Marquardt from `values` (in range), at most `iterations` steps; returns the final
-/// `Σ|r|²` and leaves the optimum in `values`, `effects` and `delta`.
+/// `Σ|r|²` (plus the prior's `−2 log p`) and leaves the optimum in `values`, `effects` and
+/// `delta`.
 #[allow(clippy::too_many_arguments)]
 fn levenberg_marquardt(
     problem: &Problem<'_>,
@@ -523,10 +559,12 @@ fn levenberg_marquardt(
     values: &mut [f64],
     delta: &mut [f64],
     iterations: usize,
+    prior: Option<&Prior>,
 ) -> f64 {
     let n = problem.throws.len();
     let (mut r, mut speed) = (vec![[0.0; R]; n], vec![[0.0; 3]; n]);
-    let mut chi2 = problem.profile(data, effects, delta, &mut speed, &mut r);
+    let prior_cost = |v: &[f64]| prior.map_or(0.0, |p| p.cost(v, free));
+    let mut chi2 = problem.profile(data, effects, delta, &mut speed, &mut r) + prior_cost(values);
     if free.is_empty() {
         return chi2;
     }
@@ -537,8 +575,12 @@ fn levenberg_marquardt(
     for _ in 0..iterations {
         let jac = problem.jacobian(data, effects, free, bounds, delta, &speed, &r);
         let rv = DVector::from_iterator(R * n, r.iter().flat_map(|x| *x));
-        let a = jac.transpose() * &jac;
-        let g = jac.transpose() * rv;
+        let mut a = jac.transpose() * &jac;
+        let mut g = jac.transpose() * rv;
+        if let Some(prior) = prior {
+            a += &prior.information;
+            g += &prior.information * prior.offset(values, free);
+        }
         let mut improved = false;
         for _ in 0..6 {
             let mut m = a.clone();
@@ -564,7 +606,7 @@ fn levenberg_marquardt(
                 &mut trial_delta,
                 &mut trial_speed,
                 &mut trial_r,
-            );
+            ) + prior_cost(&trial);
             if c < chi2 {
                 let gain = chi2 - c;
                 values.copy_from_slice(&trial);

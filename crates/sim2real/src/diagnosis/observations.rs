@@ -153,15 +153,42 @@ impl Releases {
     /// of `2 × len()` degrees of freedom when the model's flight and measuring stages are right
     /// (a flight that does not come down counts as a miss of a metre).
     pub(crate) fn chi2(&self, model: &ForwardModel, effects: &Effects) -> f64 {
-        self.throws
-            .iter()
-            .map(|t| {
-                let miss = model.fly(effects, &t.observed).map_or(1.0, |p| {
-                    (p.landing[0] - t.measured[0]).powi(2) + (p.landing[1] - t.measured[1]).powi(2)
-                });
-                miss / t.floor
-            })
-            .sum()
+        let mut r = Vec::with_capacity(2 * self.throws.len());
+        self.residuals(model, effects, &mut r);
+        r.iter().map(|x| x * x).sum()
+    }
+
+    /// Each observed release's miss after the release under `effects`, `(flown − measured) /
+    /// √floor` per coordinate, into `out` (a flight that does not come down misses by a metre).
+    fn residuals(&self, model: &ForwardModel, effects: &Effects, out: &mut Vec<f64>) {
+        out.clear();
+        for t in &self.throws {
+            let w = t.floor.sqrt();
+            match model.fly(effects, &t.observed) {
+                Ok(p) => {
+                    out.push((p.landing[0] - t.measured[0]) / w);
+                    out.push((p.landing[1] - t.measured[1]) / w);
+                }
+                Err(_) => out.extend([1.0 / w, 1.0 / w]),
+            }
+        }
+    }
+
+    /// The `free` parameters of `effects` (within `bounds`, from `start`) fitted to the flights
+    /// from the observed releases: what they say of a flight or camera model. The residuals
+    /// are in units of their noise, so their variance is taken as at least 1.
+    pub(crate) fn fit(
+        &self,
+        model: &ForwardModel,
+        effects: &Effects,
+        free: &[usize],
+        bounds: &[(f64, f64)],
+        starts: &[Vec<f64>],
+    ) -> Result<ObservationFit, Error> {
+        least_squares(effects, free, bounds, starts, Some(1.0), |fx, out| {
+            self.residuals(model, fx, out);
+            Ok(())
+        })
     }
 
     /// The release stage's gap under the model's own effects.
@@ -285,81 +312,137 @@ impl Traces {
         Ok(())
     }
 
-    /// The least RMS of executed − encoder [rad or m] over the `free` parameters of `effects`
-    /// (within `bounds`), by Levenberg-Marquardt from each of `starts`: how well a tracking
-    /// model can explain the traces at all.
-    pub(crate) fn best_rms(
+    /// The tracking model's fit to the traces: the least RMS of executed − encoder \[rad or m\]
+    /// over the `free` parameters of `effects` (within `bounds`), from each of `starts` — how
+    /// well the model can explain the traces at all — with the best values and their
+    /// information matrix (the readings' noise taken from what the fit leaves).
+    pub(crate) fn fit(
         &self,
         model: &ForwardModel,
         effects: &Effects,
         free: &[usize],
         bounds: &[(f64, f64)],
         starts: &[Vec<f64>],
-    ) -> Result<f64, Error> {
-        let mut fx = effects.clone();
-        let (mut r, mut trial) = (Vec::new(), Vec::new());
-        let mut best = f64::INFINITY;
-        for start in starts {
-            let mut values = fx.values().to_vec();
-            for (k, &i) in free.iter().enumerate() {
-                values[i] = start[k].clamp(bounds[k].0, bounds[k].1);
+    ) -> Result<ObservationFit, Error> {
+        least_squares(effects, free, bounds, starts, None, |fx, out| {
+            self.residuals(model, fx, out)
+        })
+    }
+}
+
+/// Levenberg-Marquardt on `residuals` (written into the vector for the effects given) over the
+/// `free` parameters of `effects` within `bounds`, from each of `starts`: the best fit, with
+/// its information matrix `JᵀJ / σ²`, `σ²` the mean square the fit leaves per degree of
+/// freedom (at least `noise_floor`, when given, for residuals already in units of their noise).
+fn least_squares(
+    effects: &Effects,
+    free: &[usize],
+    bounds: &[(f64, f64)],
+    starts: &[Vec<f64>],
+    noise_floor: Option<f64>,
+    residuals: impl Fn(&Effects, &mut Vec<f64>) -> Result<(), Error>,
+) -> Result<ObservationFit, Error> {
+    let mut fx = effects.clone();
+    let (mut r, mut trial) = (Vec::new(), Vec::new());
+    // The forward-difference Jacobian at `values` (`r` the residuals there).
+    let jacobian = |fx: &mut Effects,
+                    values: &[f64],
+                    r: &[f64],
+                    trial: &mut Vec<f64>|
+     -> Result<DMatrix<f64>, Error> {
+        let mut jac = DMatrix::zeros(r.len(), free.len());
+        for (k, &i) in free.iter().enumerate() {
+            let h = 1e-4 * fx.parameters()[i].typical.max(1e-6);
+            let h = if values[i] + h > bounds[k].1 { -h } else { h };
+            fx.set_value(i, values[i] + h)?;
+            residuals(fx, trial)?;
+            fx.set_value(i, values[i])?;
+            for (row, (a, b)) in trial.iter().zip(r).enumerate() {
+                jac[(row, k)] = (a - b) / h;
             }
-            if fx.set_values(&values).is_err() {
-                continue;
-            }
-            self.residuals(model, &fx, &mut r)?;
-            let mut sse: f64 = r.iter().map(|x| x * x).sum();
-            let mut mu = 1e-3;
-            for _ in 0..30 {
-                // Forward-difference Jacobian, one column per free parameter.
-                let mut jac = DMatrix::zeros(r.len(), free.len());
+        }
+        Ok(jac)
+    };
+    let mut best: Option<(f64, Vec<f64>)> = None;
+    for start in starts {
+        let mut values = fx.values().to_vec();
+        for (k, &i) in free.iter().enumerate() {
+            values[i] = start[k].clamp(bounds[k].0, bounds[k].1);
+        }
+        if fx.set_values(&values).is_err() {
+            continue;
+        }
+        residuals(&fx, &mut r)?;
+        let mut sse: f64 = r.iter().map(|x| x * x).sum();
+        let mut mu = 1e-3;
+        for _ in 0..30 {
+            let jac = jacobian(&mut fx, &values, &r, &mut trial)?;
+            let a = jac.transpose() * &jac;
+            let g = jac.transpose() * DVector::from_column_slice(&r);
+            let mut improved = false;
+            for _ in 0..8 {
+                let mut m = a.clone();
+                for k in 0..free.len() {
+                    m[(k, k)] += mu * a[(k, k)].max(1e-18);
+                }
+                let Some(step) = m.lu().solve(&(-&g)) else {
+                    break;
+                };
+                let mut next = values.clone();
                 for (k, &i) in free.iter().enumerate() {
-                    let h = 1e-4 * fx.parameters()[i].typical.max(1e-6);
-                    let h = if values[i] + h > bounds[k].1 { -h } else { h };
-                    fx.set_value(i, values[i] + h)?;
-                    self.residuals(model, &fx, &mut trial)?;
-                    fx.set_value(i, values[i])?;
-                    for (row, (a, b)) in trial.iter().zip(&r).enumerate() {
-                        jac[(row, k)] = (a - b) / h;
-                    }
+                    next[i] = (values[i] + step[k]).clamp(bounds[k].0, bounds[k].1);
                 }
-                let a = jac.transpose() * &jac;
-                let g = jac.transpose() * DVector::from_column_slice(&r);
-                let mut improved = false;
-                for _ in 0..8 {
-                    let mut m = a.clone();
-                    for k in 0..free.len() {
-                        m[(k, k)] += mu * a[(k, k)].max(1e-18);
-                    }
-                    let Some(step) = m.lu().solve(&(-&g)) else {
-                        break;
-                    };
-                    let mut next = values.clone();
-                    for (k, &i) in free.iter().enumerate() {
-                        next[i] = (values[i] + step[k]).clamp(bounds[k].0, bounds[k].1);
-                    }
-                    fx.set_values(&next)?;
-                    self.residuals(model, &fx, &mut trial)?;
-                    let s: f64 = trial.iter().map(|x| x * x).sum();
-                    if s < sse {
-                        let gain = sse - s;
-                        (values, sse) = (next, s);
-                        std::mem::swap(&mut r, &mut trial);
-                        mu = (mu / 3.0).max(1e-12);
-                        improved = gain > 1e-6 * sse;
-                        break;
-                    }
-                    fx.set_values(&values)?;
-                    mu *= 8.0;
-                }
-                if !improved {
+                fx.set_values(&next)?;
+                residuals(&fx, &mut trial)?;
+                let s: f64 = trial.iter().map(|x| x * x).sum();
+                if s < sse {
+                    let gain = sse - s;
+                    (values, sse) = (next, s);
+                    std::mem::swap(&mut r, &mut trial);
+                    mu = (mu / 3.0).max(1e-12);
+                    improved = gain > 1e-6 * sse;
                     break;
                 }
+                fx.set_values(&values)?;
+                mu *= 8.0;
             }
-            best = best.min((sse / r.len().max(1) as f64).sqrt());
+            if !improved {
+                break;
+            }
         }
-        Ok(best)
+        if best.as_ref().is_none_or(|b| sse < b.0) {
+            best = Some((sse, values));
+        }
     }
+    let Some((sse, values)) = best else {
+        return Ok(ObservationFit {
+            rms: f64::INFINITY,
+            values: Vec::new(),
+            information: DMatrix::zeros(free.len(), free.len()),
+        });
+    };
+    fx.set_values(&values)?;
+    residuals(&fx, &mut r)?;
+    let jac = jacobian(&mut fx, &values, &r, &mut trial)?;
+    let dof = r.len().saturating_sub(free.len()).max(1) as f64;
+    // At least an encoder's (1e-5 rad)² for raw readings.
+    let var = (sse / dof).max(noise_floor.unwrap_or(1e-10));
+    Ok(ObservationFit {
+        rms: (sse / r.len().max(1) as f64).sqrt(),
+        values: free.iter().map(|&i| values[i]).collect(),
+        information: jac.transpose() * &jac / var,
+    })
+}
+
+/// A model's parameters fitted to an observation (encoder traces, observed releases).
+pub(crate) struct ObservationFit {
+    /// RMS of the residuals at the best values (executed − encoder \[rad or m\]; the
+    /// after-release miss in units of its noise); ∞ when no start could be set.
+    pub(crate) rms: f64,
+    /// The free parameters' best values.
+    pub(crate) values: Vec<f64>,
+    /// Their information matrix: `JᵀJ / σ²`, `σ` the residuals' noise as the fit leaves it.
+    pub(crate) information: DMatrix<f64>,
 }
 
 fn tracking_gap(model: &ForwardModel, traces: &Traces) -> Result<TrackingGap, Error> {
