@@ -8,7 +8,7 @@ use sim2real::{
     CampaignConfig, Diagnosis, DiagnosisConfig, Error, MIN_THROWS, NoiseSource, Preset, StudyCase,
     StudySetup, Verdict, VirtualRobot, diagnose, exploration_logs, report_text, study_case,
 };
-use throw_planner::{LogEntry, ThrowLog};
+use throw_planner::{LogEntry, ReleaseObservation, ThrowLog};
 
 use crate::ballistic::{source, throwbot};
 use crate::planner::planner;
@@ -370,6 +370,40 @@ fn too_few_throws_say_how_many_are_needed() {
     )
     .unwrap_err();
     assert!(matches!(err, Error::TooFewThrows { got: 0, .. }), "{err:?}");
+}
+
+#[test]
+fn a_release_observation_that_never_comes_down_names_its_entry() {
+    // A release observed 5 m below the bin, at rest: no flight from it reaches the bin's
+    // height (a mis-tracked observation). The diagnosis says which entry, instead of failing
+    // without a place or leaving the observation out silently.
+    let l = log("paper_noise", MIN_THROWS, 1);
+    let mut broken = ThrowLog::new();
+    for (i, e) in l.entries().iter().enumerate() {
+        let mut e = e.clone();
+        e.release = Some(ReleaseObservation {
+            time: 0.5,
+            position: if i == 4 {
+                [0.5, 0.0, -5.0]
+            } else {
+                [0.3, 0.0, 1.2]
+            },
+            velocity: if i == 4 { [0.0; 3] } else { [3.0, 0.0, 2.0] },
+        });
+        broken.push(e).unwrap();
+    }
+    let err = diagnose(&broken, None, &paper_model(), &DiagnosisConfig::default()).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Error::LogEntry {
+                log: "training log",
+                entry: 5,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
 }
 
 #[test]

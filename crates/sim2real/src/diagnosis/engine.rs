@@ -66,8 +66,9 @@ pub(super) fn prepare(
     Ok(t)
 }
 
-/// How far (in the standard deviations of a χ² of `2n` degrees of freedom) a model's
-/// after-release χ² may exceed the best model's before the observed releases contradict it.
+/// How far (in the standard deviations of a χ² of its degrees of freedom) a model's χ² of the
+/// landings flown from the observed releases may exceed the best model's before the
+/// observations contradict it.
 const AFTER_RELEASE_SIGMAS: f64 = 3.0;
 
 /// Each throw's expected landing, jitter covariance and jitter bias (expected minus
@@ -173,13 +174,18 @@ impl Model {
 
     /// `like` (its parts, unfitted) with `fit` — what an observation says of its free
     /// parameters — as its prior, starting from the observation's values; `None` when the fit
-    /// has no values.
+    /// has no values or not finite ones (a degenerate observation says nothing).
     fn with_prior(
         base: &ForwardModel,
         like: &Model,
         fit: ObservationFit,
     ) -> Result<Option<Model>, Error> {
-        if fit.values.len() != like.free.len() {
+        let finite = fit
+            .values
+            .iter()
+            .chain(fit.information.iter())
+            .all(|v| v.is_finite());
+        if fit.values.len() != like.free.len() || !finite {
             return Ok(None);
         }
         let mut m = Model::new(base, like.parts.clone())?;
@@ -202,6 +208,19 @@ impl Model {
     fn contains(&self, name: &str) -> bool {
         self.parts.iter().any(|c| c.name == name)
     }
+}
+
+/// Which models' observation χ² (`dof` degrees of freedom each) is within
+/// [`AFTER_RELEASE_SIGMAS`] of its own standard deviation `√(2 dof)` of the best model's, the
+/// noise scaled up by what the best model leaves when that is more than `dof` (an observation
+/// noisier than configured must not contradict every model but the best).
+fn within_observation_noise(chi2: &[f64], dof: usize) -> Vec<bool> {
+    let best = chi2.iter().copied().fold(f64::INFINITY, f64::min);
+    let scale = (best / dof.max(1) as f64).max(1.0);
+    let tolerance = AFTER_RELEASE_SIGMAS * (2.0 * dof as f64).sqrt();
+    chi2.iter()
+        .map(|&c| (c - best) / scale <= tolerance)
+        .collect()
 }
 
 /// Scores each `(index, model)` of `refits` under `noise` and puts it in `scored` at its index.
@@ -593,19 +612,16 @@ pub fn diagnose(
             .collect::<Result<_, Error>>()?,
         None => vec![0.0; scored.len()],
     };
-    let best_after = after.iter().copied().fold(f64::INFINITY, f64::min);
-    // The χ²'s own standard deviation, √(2 · 2n), times AFTER_RELEASE_SIGMAS.
-    let after_tolerance =
-        AFTER_RELEASE_SIGMAS * (4.0 * releases.as_ref().map_or(0, Releases::len) as f64).sqrt();
+    let after_ok = within_observation_noise(&after, 2 * releases.as_ref().map_or(0, Releases::len));
     let agreed: Vec<bool> = scored
         .iter()
-        .zip(&after)
-        .map(|(s, &a)| {
-            a <= best_after + after_tolerance
-                && s.model
-                    .parts
-                    .iter()
-                    .all(|c| chain.supports(c.name, c.stage) != Some(false))
+        .zip(&after_ok)
+        .map(|(s, &ok)| {
+            ok && s
+                .model
+                .parts
+                .iter()
+                .all(|c| chain.supports(c.name, c.stage) != Some(false))
         })
         .collect();
     if agreed.iter().any(|&a| a) {

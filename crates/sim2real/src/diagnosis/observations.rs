@@ -120,15 +120,28 @@ impl Releases {
     ) -> Result<Option<Releases>, Error> {
         let mut data = model.make_data();
         let mut throws = Vec::new();
-        for e in log.entries() {
+        for (i, e) in log.entries().iter().enumerate() {
             let Some(r) = &e.release else { continue };
-            let predicted = model.predict_with(&mut data, &e.configuration)?;
+            // An observed release the model cannot fly (it never comes down to the bin) is a
+            // broken observation: say which.
+            let wrap = |source: ballistic_fwd::Error| Error::LogEntry {
+                log: "training log",
+                entry: i + 1,
+                source,
+            };
+            let predicted = model
+                .predict_with(&mut data, &e.configuration)
+                .map_err(wrap)?;
             // The observed release, with the hand's spin.
             let mut observed = predicted.release;
             observed.time = r.time;
             observed.position = r.position;
             observed.velocity = r.velocity;
-            let flight_time = model.fly(model.effects(), &observed)?.flight.time;
+            let flight_time = model
+                .fly(model.effects(), &observed)
+                .map_err(wrap)?
+                .flight
+                .time;
             // The observation's velocity error moves the landing by it times the flight time,
             // its position error by itself; the measurement adds its own.
             let floor = noise.measurement_noise.powi(2)
