@@ -243,6 +243,26 @@ fn encoder_traces_measure_a_servo_that_landings_only_roughly_size() {
 }
 
 #[test]
+fn observed_release_states_measure_joint_offsets() {
+    // Six offsets from 40 landings are known only roughly; the observed release states (2 mm,
+    // 0.02 m/s) pin them, and the fit takes what they say.
+    let (c, d) = observed_case("joint_offset", 40, 1);
+    assert_eq!(d.verdict, Verdict::Identified, "{}", report_text(&d));
+    assert_eq!(d.effects[0].name, "joint_offset");
+    let ratio = c.size_ratio.unwrap();
+    assert!((ratio - 1.0).abs() < 0.1, "size ratio {ratio}");
+    // Every offset within a few milliradians of the truth.
+    let truth = Preset::named("joint_offset", &source()).unwrap().truth;
+    let ballistic_fwd::Effect::JointOffset(offsets) = &truth.effects[0] else {
+        panic!("the preset's effect: {:?}", truth.effects);
+    };
+    for (joint, want) in &offsets.offsets {
+        let got = d.effects[0].parameters[&format!("joint_offset.offset[{joint}]")];
+        assert!((got - want).abs() < 0.005, "{joint}: {got} against {want}");
+    }
+}
+
+#[test]
 fn observed_releases_tell_a_ball_s_drag_from_a_slip_at_the_fingers() {
     // A tennis ball's drag moves the landings by 2 cm, less than the noise: from landings alone
     // it looks like a slower release (seed 1: finger_slip, ball_offset and drag within noise).

@@ -223,6 +223,31 @@ fn within_observation_noise(chi2: &[f64], dof: usize) -> Vec<bool> {
         .collect()
 }
 
+/// Fits each single model of one of `stages` again with what an observation says of its
+/// parameters (`observe(effects, free, bounds, starts)`, from the model's starts and its fit
+/// to the landings) as its prior, in place.
+fn refit_observed(
+    ctx: &Context<'_>,
+    scored: &mut [Scored],
+    stages: &[Stage],
+    noise: &NoiseParameters,
+    observe: impl Fn(&Effects, &[usize], &[(f64, f64)], &[Vec<f64>]) -> Result<ObservationFit, Error>,
+) -> Result<(), Error> {
+    let mut refits = Vec::new();
+    for (k, s) in scored.iter().enumerate() {
+        if s.model.parts.len() != 1 || !stages.contains(&s.model.parts[0].stage) {
+            continue;
+        }
+        let mut starts = s.model.starts.clone();
+        starts.push(s.free_values());
+        let f = observe(&s.model.effects, &s.model.free, &s.model.bounds, &starts)?;
+        if let Some(m) = Model::with_prior(ctx.model, &s.model, f)? {
+            refits.push((k, m));
+        }
+    }
+    rescore(ctx, scored, refits, noise)
+}
+
 /// Scores each `(index, model)` of `refits` under `noise` and puts it in `scored` at its index.
 fn rescore(
     ctx: &Context<'_>,
@@ -603,6 +628,14 @@ pub fn diagnose(
     let traces = Traces::from_log(model, log)?;
     let releases = Releases::from_log(model, log, &config.noise)?;
     let chain = chain_gap(model, traces.as_ref(), releases.as_ref())?;
+    // The observed release states measure the stages up to the release: each single model of
+    // the kinematics or the release is fitted again with what they say of its parameters.
+    if let Some(r) = &releases {
+        let stages = [Stage::Kinematics, Stage::Release];
+        refit_observed(&ctx, &mut scored, &stages, &noise, |e, f, b, s| {
+            r.fit_state(model, e, f, b, s)
+        })?;
+    }
     // After the release: each model's flight and camera, flown from the observed releases, must
     // land the balls where they were measured about as well as the best model's do.
     let after: Vec<f64> = match &releases {
@@ -612,16 +645,35 @@ pub fn diagnose(
             .collect::<Result<_, Error>>()?,
         None => vec![0.0; scored.len()],
     };
-    let after_ok = within_observation_noise(&after, 2 * releases.as_ref().map_or(0, Releases::len));
+    let observed = releases.as_ref().map_or(0, Releases::len);
+    let after_ok = within_observation_noise(&after, 2 * observed);
+    // Up to the release: each model's release state at the observed instant must match the
+    // observed one about as well as the best model's does. Tracking models are left to the
+    // encoder traces: fitted to landings alone, a servo's three parameters miss the observed
+    // states though the servo is right.
+    let tracking = |s: &Scored| s.model.parts.iter().any(|c| c.stage == Stage::Tracking);
+    let up_to: Vec<f64> = match &releases {
+        Some(r) => scored
+            .iter()
+            .map(|s| {
+                if tracking(s) {
+                    return Ok(f64::INFINITY);
+                }
+                Ok(r.state_chi2(model, &s.fitted_effects()?))
+            })
+            .collect::<Result<_, Error>>()?,
+        None => vec![0.0; scored.len()],
+    };
+    let up_to_ok = within_observation_noise(&up_to, 6 * observed);
     let agreed: Vec<bool> = scored
         .iter()
-        .zip(&after_ok)
-        .map(|(s, &ok)| {
-            ok && s
-                .model
-                .parts
-                .iter()
-                .all(|c| chain.supports(c.name, c.stage) != Some(false))
+        .zip(after_ok.iter().zip(&up_to_ok))
+        .map(|(s, (&a, &b))| {
+            a && (b || tracking(s))
+                && s.model
+                    .parts
+                    .iter()
+                    .all(|c| chain.supports(c.name, c.stage) != Some(false))
         })
         .collect();
     if agreed.iter().any(|&a| a) {
@@ -631,21 +683,10 @@ pub fn diagnose(
     // The flights from the observed releases also measure a flight or camera model: each is
     // fitted again with what they say of its parameters added to the landings' likelihood.
     if let Some(r) = &releases {
-        let mut refits = Vec::new();
-        for (k, s) in scored.iter().enumerate() {
-            let after_release = matches!(s.model.parts[0].stage, Stage::Flight | Stage::Measuring);
-            if s.model.parts.len() != 1 || !after_release {
-                continue;
-            }
-            let mut starts = s.model.starts.clone();
-            starts.push(s.free_values());
-            let (effects, free, bounds) = (&s.model.effects, &s.model.free, &s.model.bounds);
-            let f = r.fit(model, effects, free, bounds, &starts)?;
-            if let Some(m) = Model::with_prior(model, &s.model, f)? {
-                refits.push((k, m));
-            }
-        }
-        rescore(&ctx, &mut scored, refits, &noise)?;
+        let stages = [Stage::Flight, Stage::Measuring];
+        refit_observed(&ctx, &mut scored, &stages, &noise, |e, f, b, s| {
+            r.fit(model, e, f, b, s)
+        })?;
     }
     // Encoder traces also tell tracking models apart. Each tracking model is fitted to the
     // traces (from its start and from its fit to the landings): one that cannot explain them

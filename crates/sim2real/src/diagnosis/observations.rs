@@ -97,6 +97,7 @@ pub(crate) fn chain_gap(
 /// measured landing and the variance per coordinate the observation and measurement noise
 /// alone leave of the landing flown from it \[m²\].
 struct ObservedRelease {
+    prepared: PreparedThrow,
     predicted: Prediction,
     observed: ReleaseState,
     measured: [f64; 2],
@@ -108,6 +109,8 @@ struct ObservedRelease {
 /// ball where it was measured within the noise.
 pub(crate) struct Releases {
     throws: Vec<ObservedRelease>,
+    /// The observation's noise per coordinate: position \[m\], velocity \[m/s\].
+    noise: [f64; 2],
 }
 
 impl Releases {
@@ -129,8 +132,9 @@ impl Releases {
                 entry: i + 1,
                 source,
             };
+            let prepared = model.prepare(&mut data, &e.configuration).map_err(wrap)?;
             let predicted = model
-                .predict_with(&mut data, &e.configuration)
+                .predict_prepared(&mut data, &prepared, model.effects())
                 .map_err(wrap)?;
             // The observed release, with the hand's spin.
             let mut observed = predicted.release;
@@ -148,13 +152,71 @@ impl Releases {
                 + (noise.release_velocity_noise * flight_time).powi(2)
                 + noise.release_position_noise.powi(2);
             throws.push(ObservedRelease {
+                prepared,
                 predicted,
                 observed,
                 measured: e.measured_landing,
                 floor,
             });
         }
-        Ok((throws.len() >= 3).then_some(Releases { throws }))
+        let noise = [
+            noise.release_position_noise.max(1e-6),
+            noise.release_velocity_noise.max(1e-6),
+        ];
+        Ok((throws.len() >= 3).then_some(Releases { throws, noise }))
+    }
+
+    /// Each observed release's state error under `effects`, into `out`: the predicted minus
+    /// the observed position and velocity, each over its observation noise, the prediction at
+    /// the observed release instant (the hand's jitter moves the release along the throw; that
+    /// is no error of the model). A release that cannot be predicted is a metre off.
+    fn state_residuals(&self, model: &ForwardModel, effects: &Effects, out: &mut Vec<f64>) {
+        let mut data = model.make_data();
+        let [sp, sv] = self.noise;
+        out.clear();
+        for t in &self.throws {
+            let at_observed = model
+                .predict_prepared(&mut data, &t.prepared, effects)
+                .and_then(|p| {
+                    let shift = t.observed.time - p.release.time;
+                    model.predict_prepared_shifted(&mut data, &t.prepared, effects, shift)
+                });
+            match at_observed {
+                Ok(p) => {
+                    out.extend(
+                        (0..3).map(|k| (p.release.position[k] - t.observed.position[k]) / sp),
+                    );
+                    out.extend(
+                        (0..3).map(|k| (p.release.velocity[k] - t.observed.velocity[k]) / sv),
+                    );
+                }
+                Err(_) => out.extend([1.0 / sp; 6]),
+            }
+        }
+    }
+
+    /// `Σ` of the squared [`Self::state_residuals`]: a χ² of `6 × len()` degrees of freedom
+    /// when the model up to the release is right.
+    pub(crate) fn state_chi2(&self, model: &ForwardModel, effects: &Effects) -> f64 {
+        let mut r = Vec::with_capacity(6 * self.throws.len());
+        self.state_residuals(model, effects, &mut r);
+        r.iter().map(|x| x * x).sum()
+    }
+
+    /// The `free` parameters of `effects` (within `bounds`, from `starts`) fitted to the
+    /// observed release states: what they say of a model of the stages up to the release.
+    pub(crate) fn fit_state(
+        &self,
+        model: &ForwardModel,
+        effects: &Effects,
+        free: &[usize],
+        bounds: &[(f64, f64)],
+        starts: &[Vec<f64>],
+    ) -> Result<ObservationFit, Error> {
+        least_squares(effects, free, bounds, starts, Some(1.0), |fx, out| {
+            self.state_residuals(model, fx, out);
+            Ok(())
+        })
     }
 
     /// Observed releases.
