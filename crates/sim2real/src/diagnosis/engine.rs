@@ -12,7 +12,7 @@ use super::candidates::{Candidate, candidate, separating_observation};
 use super::fit::{Fit, Prior, Problem, fit, profile_chi2, profile_terms};
 use super::golden;
 use super::noise::{Mat2, apply, estimate, floor, moments, whitener};
-use super::observations::{ChainGap, ObservationFit, Releases, Traces, chain_gap};
+use super::observations::{ChainGap, ObservationFit, ReleaseCheck, Releases, Traces, chain_gap};
 use super::workspace::{Features, black_box_loo, dependences};
 use super::{
     CandidateResult, Diagnosis, DiagnosisConfig, Gap, MIN_THROWS, NoiseFloor, NoiseParameters,
@@ -626,14 +626,14 @@ pub fn diagnose(
     scored.extend(ctx.score_all(pairs, &noise)?);
     // What the observations contradict goes (but never every candidate).
     let traces = Traces::from_log(model, log)?;
-    let releases = Releases::from_log(model, log, &config.noise)?;
+    let releases = Releases::from_log(model, log, &ctx.train.prepared, &config.noise)?;
     let chain = chain_gap(model, traces.as_ref(), releases.as_ref())?;
     // The observed release states measure the stages up to the release: each single model of
     // the kinematics or the release is fitted again with what they say of its parameters.
     if let Some(r) = &releases {
         let stages = [Stage::Kinematics, Stage::Release];
         refit_observed(&ctx, &mut scored, &stages, &noise, |e, f, b, s| {
-            r.fit_state(model, e, f, b, s)
+            r.fit(model, e, f, b, s, ReleaseCheck::State)
         })?;
     }
     // After the release: each model's flight and camera, flown from the observed releases, must
@@ -641,12 +641,12 @@ pub fn diagnose(
     let after: Vec<f64> = match &releases {
         Some(r) => scored
             .iter()
-            .map(|s| Ok(r.chi2(model, &s.fitted_effects()?)))
+            .map(|s| Ok(r.chi2(model, &s.fitted_effects()?, ReleaseCheck::Flight)))
             .collect::<Result<_, Error>>()?,
         None => vec![0.0; scored.len()],
     };
     let observed = releases.as_ref().map_or(0, Releases::len);
-    let after_ok = within_observation_noise(&after, 2 * observed);
+    let after_ok = within_observation_noise(&after, ReleaseCheck::Flight.dof() * observed);
     // Up to the release: each model's release state at the observed instant must match the
     // observed one about as well as the best model's does. Tracking models are left to the
     // encoder traces: fitted to landings alone, a servo's three parameters miss the observed
@@ -659,12 +659,12 @@ pub fn diagnose(
                 if tracking(s) {
                     return Ok(f64::INFINITY);
                 }
-                Ok(r.state_chi2(model, &s.fitted_effects()?))
+                Ok(r.chi2(model, &s.fitted_effects()?, ReleaseCheck::State))
             })
             .collect::<Result<_, Error>>()?,
         None => vec![0.0; scored.len()],
     };
-    let up_to_ok = within_observation_noise(&up_to, 6 * observed);
+    let up_to_ok = within_observation_noise(&up_to, ReleaseCheck::State.dof() * observed);
     let agreed: Vec<bool> = scored
         .iter()
         .zip(after_ok.iter().zip(&up_to_ok))
@@ -685,7 +685,7 @@ pub fn diagnose(
     if let Some(r) = &releases {
         let stages = [Stage::Flight, Stage::Measuring];
         refit_observed(&ctx, &mut scored, &stages, &noise, |e, f, b, s| {
-            r.fit(model, e, f, b, s)
+            r.fit(model, e, f, b, s, ReleaseCheck::Flight)
         })?;
     }
     // Encoder traces also tell tracking models apart. Each tracking model is fitted to the

@@ -104,6 +104,25 @@ struct ObservedRelease {
     floor: f64,
 }
 
+/// Which side of the release observed releases check a model on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum ReleaseCheck {
+    /// Up to the release: the release state at the observed instant against the observed one.
+    State,
+    /// After it: the landing flown from the observed release against the measured one.
+    Flight,
+}
+
+impl ReleaseCheck {
+    /// Residual components per observed release.
+    pub(crate) fn dof(self) -> usize {
+        match self {
+            ReleaseCheck::State => 6,
+            ReleaseCheck::Flight => 2,
+        }
+    }
+}
+
 /// The log's observed releases (at least 3), to check what happens after the release against:
 /// the flight and measuring stages of a model, flown from each observed release, must land the
 /// ball where it was measured within the noise.
@@ -114,16 +133,17 @@ pub(crate) struct Releases {
 }
 
 impl Releases {
-    /// The observed releases of `log` (`None` with fewer than 3), under the observation and
-    /// measurement noise of `noise`.
+    /// The observed releases of `log` (`None` with fewer than 3), whose entries `prepared`
+    /// holds prepared in order, under the observation and measurement noise of `noise`.
     pub(crate) fn from_log(
         model: &ForwardModel,
         log: &ThrowLog,
+        prepared: &[PreparedThrow],
         noise: &NoisePrior,
     ) -> Result<Option<Releases>, Error> {
         let mut data = model.make_data();
         let mut throws = Vec::new();
-        for (i, e) in log.entries().iter().enumerate() {
+        for (i, (e, prepared)) in log.entries().iter().zip(prepared).enumerate() {
             let Some(r) = &e.release else { continue };
             // An observed release the model cannot fly (it never comes down to the bin) is a
             // broken observation: say which.
@@ -132,9 +152,8 @@ impl Releases {
                 entry: i + 1,
                 source,
             };
-            let prepared = model.prepare(&mut data, &e.configuration).map_err(wrap)?;
             let predicted = model
-                .predict_prepared(&mut data, &prepared, model.effects())
+                .predict_prepared(&mut data, prepared, model.effects())
                 .map_err(wrap)?;
             // The observed release, with the hand's spin.
             let mut observed = predicted.release;
@@ -152,7 +171,7 @@ impl Releases {
                 + (noise.release_velocity_noise * flight_time).powi(2)
                 + noise.release_position_noise.powi(2);
             throws.push(ObservedRelease {
-                prepared,
+                prepared: prepared.clone(),
                 predicted,
                 observed,
                 measured: e.measured_landing,
@@ -166,92 +185,68 @@ impl Releases {
         Ok((throws.len() >= 3).then_some(Releases { throws, noise }))
     }
 
-    /// Each observed release's state error under `effects`, into `out`: the predicted minus
-    /// the observed position and velocity, each over its observation noise, the prediction at
-    /// the observed release instant (the hand's jitter moves the release along the throw; that
-    /// is no error of the model). A release that cannot be predicted is a metre off.
-    fn state_residuals(&self, model: &ForwardModel, effects: &Effects, out: &mut Vec<f64>) {
+    /// Each observed release's error under `effects` on one side of the release, into `out`,
+    /// each coordinate over its noise:
+    /// - [`ReleaseCheck::State`]: the predicted minus the observed position and velocity, the
+    ///   prediction at the observed release instant (the hand's jitter moves the release along
+    ///   the throw; that is no error of the model); a release that cannot be predicted is a
+    ///   metre off;
+    /// - [`ReleaseCheck::Flight`]: the landing flown from the observed release minus the
+    ///   measured one, over `√floor`; a flight that does not come down misses by a metre.
+    fn residuals(
+        &self,
+        model: &ForwardModel,
+        effects: &Effects,
+        check: ReleaseCheck,
+        out: &mut Vec<f64>,
+    ) {
         let mut data = model.make_data();
         let [sp, sv] = self.noise;
         out.clear();
         for t in &self.throws {
-            let at_observed = model
-                .predict_prepared(&mut data, &t.prepared, effects)
-                .and_then(|p| {
-                    let shift = t.observed.time - p.release.time;
-                    model.predict_prepared_shifted(&mut data, &t.prepared, effects, shift)
-                });
-            match at_observed {
-                Ok(p) => {
-                    out.extend(
-                        (0..3).map(|k| (p.release.position[k] - t.observed.position[k]) / sp),
-                    );
-                    out.extend(
-                        (0..3).map(|k| (p.release.velocity[k] - t.observed.velocity[k]) / sv),
-                    );
+            match check {
+                ReleaseCheck::State => {
+                    let at_observed = model
+                        .predict_prepared(&mut data, &t.prepared, effects)
+                        .and_then(|p| {
+                            let shift = t.observed.time - p.release.time;
+                            model.predict_prepared_shifted(&mut data, &t.prepared, effects, shift)
+                        });
+                    match at_observed {
+                        Ok(p) => {
+                            let (q, o) = (p.release, t.observed);
+                            out.extend((0..3).map(|k| (q.position[k] - o.position[k]) / sp));
+                            out.extend((0..3).map(|k| (q.velocity[k] - o.velocity[k]) / sv));
+                        }
+                        Err(_) => out.extend([1.0 / sp; 6]),
+                    }
                 }
-                Err(_) => out.extend([1.0 / sp; 6]),
+                ReleaseCheck::Flight => {
+                    let w = t.floor.sqrt();
+                    match model.fly(effects, &t.observed) {
+                        Ok(p) => {
+                            out.push((p.landing[0] - t.measured[0]) / w);
+                            out.push((p.landing[1] - t.measured[1]) / w);
+                        }
+                        Err(_) => out.extend([1.0 / w, 1.0 / w]),
+                    }
+                }
             }
         }
     }
 
-    /// `Σ` of the squared [`Self::state_residuals`]: a χ² of `6 × len()` degrees of freedom
-    /// when the model up to the release is right.
-    pub(crate) fn state_chi2(&self, model: &ForwardModel, effects: &Effects) -> f64 {
-        let mut r = Vec::with_capacity(6 * self.throws.len());
-        self.state_residuals(model, effects, &mut r);
+    /// `Σ` of the squared [`Self::residuals`]: a χ² of [`ReleaseCheck::dof`] `× len()` degrees
+    /// of freedom when the model on that side of the release is right.
+    pub(crate) fn chi2(&self, model: &ForwardModel, effects: &Effects, check: ReleaseCheck) -> f64 {
+        let mut r = Vec::with_capacity(check.dof() * self.throws.len());
+        self.residuals(model, effects, check, &mut r);
         r.iter().map(|x| x * x).sum()
     }
 
     /// The `free` parameters of `effects` (within `bounds`, from `starts`) fitted to the
-    /// observed release states: what they say of a model of the stages up to the release.
-    pub(crate) fn fit_state(
-        &self,
-        model: &ForwardModel,
-        effects: &Effects,
-        free: &[usize],
-        bounds: &[(f64, f64)],
-        starts: &[Vec<f64>],
-    ) -> Result<ObservationFit, Error> {
-        least_squares(effects, free, bounds, starts, Some(1.0), |fx, out| {
-            self.state_residuals(model, fx, out);
-            Ok(())
-        })
-    }
-
-    /// Observed releases.
-    pub(crate) fn len(&self) -> usize {
-        self.throws.len()
-    }
-
-    /// `Σ |measured − landing flown from the observed release under effects|² / floor`: a χ²
-    /// of `2 × len()` degrees of freedom when the model's flight and measuring stages are right
-    /// (a flight that does not come down counts as a miss of a metre).
-    pub(crate) fn chi2(&self, model: &ForwardModel, effects: &Effects) -> f64 {
-        let mut r = Vec::with_capacity(2 * self.throws.len());
-        self.residuals(model, effects, &mut r);
-        r.iter().map(|x| x * x).sum()
-    }
-
-    /// Each observed release's miss after the release under `effects`, `(flown − measured) /
-    /// √floor` per coordinate, into `out` (a flight that does not come down misses by a metre).
-    fn residuals(&self, model: &ForwardModel, effects: &Effects, out: &mut Vec<f64>) {
-        out.clear();
-        for t in &self.throws {
-            let w = t.floor.sqrt();
-            match model.fly(effects, &t.observed) {
-                Ok(p) => {
-                    out.push((p.landing[0] - t.measured[0]) / w);
-                    out.push((p.landing[1] - t.measured[1]) / w);
-                }
-                Err(_) => out.extend([1.0 / w, 1.0 / w]),
-            }
-        }
-    }
-
-    /// The `free` parameters of `effects` (within `bounds`, from `start`) fitted to the flights
-    /// from the observed releases: what they say of a flight or camera model. The residuals
-    /// are in units of their noise, so their variance is taken as at least 1.
+    /// observed releases on one side: what they say of a model of the stages up to the
+    /// release (`State`) or of the flight and the camera (`Flight`). The residuals are in
+    /// units of their noise, so their variance is taken as at least 1.
     pub(crate) fn fit(
         &self,
         model: &ForwardModel,
@@ -259,11 +254,17 @@ impl Releases {
         free: &[usize],
         bounds: &[(f64, f64)],
         starts: &[Vec<f64>],
+        check: ReleaseCheck,
     ) -> Result<ObservationFit, Error> {
         least_squares(effects, free, bounds, starts, Some(1.0), |fx, out| {
-            self.residuals(model, fx, out);
+            self.residuals(model, fx, check, out);
             Ok(())
         })
+    }
+
+    /// Observed releases.
+    pub(crate) fn len(&self) -> usize {
+        self.throws.len()
     }
 
     /// The release stage's gap under the model's own effects.
