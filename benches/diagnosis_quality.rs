@@ -9,6 +9,8 @@
 //! the noise floor: per run (how often it is within 1.2 × the floor; with 50 test throws of
 //! heavy-tailed noise a single run's RMS scatters by about ±15 %, so even the true model misses
 //! that bound now and then) and pooled over the seeds (√(mean square) over √(mean floor²)).
+//! `true shift / floor`: how far the truth's catalogue effects move the training landings (RMS,
+//! pooled like the held-out column) over the noise floor — how visible the truth is at all.
 //!
 //! The size columns: how often the named effect's size (its RMS landing shift) is within 20 % of
 //! the truth's; how often an unbiased estimator as precise as the fit's own covariance says it
@@ -20,13 +22,18 @@
 //! cargo bench --bench diagnosis_quality
 //! DIAGNOSIS_SEEDS=5 DIAGNOSIS_THROWS=40 DIAGNOSIS_PRESETS=servo,wind cargo bench --bench diagnosis_quality
 //! DIAGNOSIS_OBSERVE=1 DIAGNOSIS_THROWS=40 DIAGNOSIS_PRESETS=servo cargo bench --bench diagnosis_quality
+//! DIAGNOSIS_ROBOT=ur5 DIAGNOSIS_THROWS=40 cargo bench --bench diagnosis_quality
 //! ```
+//!
+//! `DIAGNOSIS_ROBOT` (`throwbot`, the default; `panda`; `ur5`) checks the diagnosis on a vendor's
+//! arm it was not tuned on: mounted on a table, its source throw and region from `first_throw`.
 
 #![allow(clippy::expect_used)] // bench setup on shipped files: a failure should stop the bench
 
-use ballistic_fwd::ThrowConfiguration;
-use kinematics::Urdf;
+use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
+use kinematics::{Pose, Urdf};
 use sim2real::{DiagnosisConfig, PRESET_NAMES, StudyCase, StudySetup, Verdict, study_case};
+use throw_planner::{FirstThrowConfig, Planner, PlannerConfig, first_throw};
 
 fn root(path: &str) -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
@@ -74,6 +81,57 @@ fn erf(x: f64) -> f64 {
     1.0 - poly * (-x * x).exp()
 }
 
+/// The study's robot: the shipped throwbot with its source throw, or a vendor's arm (`panda`,
+/// `ur5`) mounted on a 0.8 m table, a ball 12 cm out along the flange's z (which is also the way
+/// the hand opens), its source throw and region found from the URDF alone by `first_throw`.
+fn planner(robot: &str) -> Planner {
+    if robot == "throwbot" {
+        let model = Urdf::from_file(root("robots/throwbot.urdf"))
+            .expect("shipped robot")
+            .chain("base_link", "ball")
+            .expect("throwing chain");
+        let source = ThrowConfiguration::from_file(root("robots/throwbot_source.json"))
+            .expect("source configuration");
+        return Planner::new(
+            model,
+            ForwardModelConfig::default(),
+            source,
+            PlannerConfig::default(),
+        )
+        .expect("the shipped robot's planner");
+    }
+    let (file, base, tip) = match robot {
+        "panda" => ("robots/panda.urdf", "panda_link0", "panda_link8"),
+        "ur5" => ("robots/ur5.urdf", "base", "tool0"),
+        other => panic!("DIAGNOSIS_ROBOT: throwbot, panda or ur5, not {other}"),
+    };
+    let model = Urdf::from_file(root(file))
+        .expect("shipped vendor URDF")
+        .chain(base, tip)
+        .expect("the arm's chain")
+        .with_tool(Pose::from_xyz_rpy([0.0, 0.0, 0.12], [0.0; 3]))
+        .expect("tool")
+        .with_base(Pose::from_xyz_rpy([0.0, 0.0, 0.8], [0.0; 3]))
+        .expect("table");
+    let scene = ForwardModelConfig {
+        aperture_axis: [0.0, 0.0, 1.0],
+        ..ForwardModelConfig::default()
+    };
+    let first = FirstThrowConfig {
+        seed: 1,
+        ..FirstThrowConfig::default()
+    };
+    let found = first_throw(&model, &scene, &first).expect("a first throw");
+    let config = PlannerConfig {
+        region: Some(found.region.clone()),
+        ..PlannerConfig::default()
+    };
+    Planner::new(model, scene, found.source, config)
+        .expect("the arm's planner")
+        .with_templates(found.templates)
+        .expect("templates")
+}
+
 fn main() {
     let first: u64 = std::env::var("DIAGNOSIS_FIRST_SEED").ok().map_or(1, |v| {
         v.parse().expect("DIAGNOSIS_FIRST_SEED: a positive integer")
@@ -91,12 +149,8 @@ fn main() {
                 })
                 .collect()
         });
-    let model = Urdf::from_file(root("robots/throwbot.urdf"))
-        .expect("shipped robot")
-        .chain("base_link", "ball")
-        .expect("throwing chain");
-    let source = ThrowConfiguration::from_file(root("robots/throwbot_source.json"))
-        .expect("source configuration");
+    let robot = std::env::var("DIAGNOSIS_ROBOT").unwrap_or_else(|_| "throwbot".into());
+    let planner = planner(&robot);
     let config = DiagnosisConfig::default();
     // With the release observations and encoder traces in the log (version 2).
     let observe = std::env::var("DIAGNOSIS_OBSERVE").is_ok_and(|v| v == "1");
@@ -111,7 +165,7 @@ fn main() {
         .collect();
     for &n in &sizes {
         println!(
-            "\n### {n} training throws{}, 50 test throws, seeds {first}-{}\n",
+            "\n### {robot}: {n} training throws{}, 50 test throws, seeds {first}-{}\n",
             if observe {
                 " with release observations and encoder traces"
             } else {
@@ -120,19 +174,20 @@ fn main() {
             first + seeds - 1
         );
         println!(
-            "| truth | {} | right | size within 20 % | … at the bound | size interval ∋ truth | held-out ≤ 1.2 × floor | pooled held-out / floor | s per case |",
+            "| truth | {} | right | size within 20 % | … at the bound | size interval ∋ truth | held-out ≤ 1.2 × floor | pooled held-out / floor | true shift / floor | s per case |",
             COLUMNS.join(" | ")
         );
         println!(
-            "|---|{}---|---|---|---|---|---|---|",
+            "|---|{}---|---|---|---|---|---|---|---|",
             "---|".repeat(COLUMNS.len())
         );
         for p in &presets {
             let mut counts = [0usize; 6];
-            let (mut right, mut sized, mut named, mut held, mut covered) = (0, 0, 0, 0, 0);
+            let (mut right, mut sized, mut named, mut held) = (0, 0, 0, 0);
+            let (mut covered, mut intervals) = (0, 0);
             let mut attainable = 0.0;
             let mut seconds = 0.0;
-            let (mut held_sq, mut floor_sq) = (0.0, 0.0);
+            let (mut held_sq, mut floor_sq, mut shift_sq) = (0.0, 0.0, 0.0);
             for seed in first..first + seeds {
                 let clock = std::time::Instant::now();
                 let setup = StudySetup {
@@ -141,7 +196,7 @@ fn main() {
                     seed,
                     observe,
                 };
-                let (c, _) = study_case(&model, &source, p, &setup, &config)
+                let (c, _) = study_case(&planner, p, &setup, &config)
                     .expect("a study case of a shipped preset");
                 seconds += clock.elapsed().as_secs_f64();
                 counts[column(&c)] += 1;
@@ -152,25 +207,28 @@ fn main() {
                 }
                 if let (Some(r), Some([lo, hi])) = (c.size_ratio, c.size_interval) {
                     covered += usize::from(lo <= 1.0 && 1.0 <= hi);
+                    intervals += 1;
                     attainable += within_20_percent(r, hi);
                 }
                 held += usize::from(c.held_out[1] <= 1.2 * c.held_out[2]);
                 held_sq += c.held_out[1].powi(2);
                 floor_sq += c.held_out[2].powi(2);
+                shift_sq += c.true_shift.powi(2);
             }
             let (size, bound, cover) = if named > 0 {
                 (
                     format!("{sized}/{named}"),
-                    format!("{attainable:.1}/{named}"),
-                    format!("{covered}/{named}"),
+                    format!("{attainable:.1}/{intervals}"),
+                    format!("{covered}/{intervals}"),
                 )
             } else {
                 ("–".to_string(), "–".to_string(), "–".to_string())
             };
             println!(
-                "| `{p}` | {} | {right}/{seeds} | {size} | {bound} | {cover} | {held}/{seeds} | {:.2} | {:.2} |",
+                "| `{p}` | {} | {right}/{seeds} | {size} | {bound} | {cover} | {held}/{seeds} | {:.2} | {:.2} | {:.2} |",
                 counts.map(|c| c.to_string()).join(" | "),
                 (held_sq / floor_sq).sqrt(),
+                (shift_sq / floor_sq).sqrt(),
                 seconds / seeds as f64
             );
         }

@@ -1,9 +1,10 @@
 //! Speed of the sim-to-real tools on the shipped robot, one core:
 //!
 //! - one throw of the virtual robot (`paper_like`: every catalogue effect and the paper's noise);
-//! - one diagnosis of a 40-throw log over the whole catalogue (every single effect, pairs of
-//!   the best four), for a log with an effect (`release_delay`) and one without
-//!   (`paper_noise`), leave-one-out validation; the issue asks for ≤ 2 s;
+//! - diagnoses of 40-throw logs over the whole catalogue (every single effect, pairs of the
+//!   best four), for logs with an effect (`release_delay`) and without (`paper_noise`),
+//!   leave-one-out validation: four logs of each (seeds 1-4), all four per iteration (divide by
+//!   four), each also timed once and printed; the issue asks for ≤ 2 s a diagnosis;
 //! - learning from one throw (`OnlineLearner`) after 39 of `paper_like`: the update (the chosen
 //!   effects refitted, the residual refitted, the templates, the planner rebuilt; the issue asks
 //!   for ≤ 50 ms) and the diagnosis that re-chooses the effects when one is due.
@@ -13,6 +14,9 @@
 //! ```
 
 #![allow(clippy::expect_used)] // bench setup on shipped files: a failure should stop the bench
+
+/// Logs per preset in the diagnosis bench.
+const LOGS: u64 = 4;
 
 use std::hint::black_box;
 
@@ -70,18 +74,38 @@ fn main() {
     });
 
     let config = DiagnosisConfig::default();
+    // The diagnosis's cost depends on the log (a servo among the best four singles brings its
+    // three costly pairs): four logs per preset, each timed once here, all four per iteration.
     for preset in ["release_delay", "paper_noise"] {
         let r = robot(&model, &source, preset);
-        let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let log = exploration_logs(&planner, &r, (40, 0), &CampaignConfig::default(), &mut rng)
-            .expect("exploration throws")
-            .train;
+        let logs: Vec<_> = (1..=LOGS)
+            .map(|seed| {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                exploration_logs(&planner, &r, (40, 0), &CampaignConfig::default(), &mut rng)
+                    .expect("exploration throws")
+                    .train
+            })
+            .collect();
+        let times: Vec<String> = logs
+            .iter()
+            .map(|log| {
+                let clock = std::time::Instant::now();
+                diagnose(log, None, planner.forward_model(), &config).expect("diagnosis");
+                format!("{:.2} s", clock.elapsed().as_secs_f64())
+            })
+            .collect();
+        println!(
+            "{preset}: one diagnosis of each log (seeds 1-{LOGS}): {}",
+            times.join(", ")
+        );
         let mut group = c.benchmark_group("diagnosis");
         group.sample_size(10);
-        group.bench_function(format!("40 throws, {preset}"), |b| {
+        group.bench_function(format!("40 throws, {preset}, {LOGS} logs"), |b| {
             b.iter(|| {
-                diagnose(black_box(&log), None, planner.forward_model(), &config)
-                    .expect("diagnosis")
+                for log in &logs {
+                    diagnose(black_box(log), None, planner.forward_model(), &config)
+                        .expect("diagnosis");
+                }
             })
         });
         group.finish();

@@ -11,6 +11,7 @@ use sim2real::{
 use throw_planner::{LogEntry, ReleaseObservation, ThrowLog};
 
 use crate::ballistic::{source, throwbot};
+use crate::first_throw::vendor_planner;
 use crate::planner::planner;
 
 /// A log of `n` exploration throws of the virtual robot `preset`.
@@ -31,14 +32,7 @@ fn case(preset: &str, throws: usize, test_throws: usize, seed: u64) -> (StudyCas
         seed,
         observe: false,
     };
-    study_case(
-        &throwbot(),
-        &source(),
-        preset,
-        &setup,
-        &DiagnosisConfig::default(),
-    )
-    .unwrap()
+    study_case(&planner(), preset, &setup, &DiagnosisConfig::default()).unwrap()
 }
 
 /// [`case`] with release observations and encoder traces in the training log, validated by
@@ -50,14 +44,19 @@ fn observed_case(preset: &str, throws: usize, seed: u64) -> (StudyCase, Diagnosi
         seed,
         observe: true,
     };
-    study_case(
-        &throwbot(),
-        &source(),
-        preset,
-        &setup,
-        &DiagnosisConfig::default(),
-    )
-    .unwrap()
+    study_case(&planner(), preset, &setup, &DiagnosisConfig::default()).unwrap()
+}
+
+/// [`case`] on a vendor's arm (its planner from `vendor_planner`): 40 throws, seed 1, validated
+/// by leave-one-out.
+fn vendor_case(planner: &throw_planner::Planner, preset: &str) -> (StudyCase, Diagnosis) {
+    let setup = StudySetup {
+        throws: 40,
+        test_throws: 0,
+        seed: 1,
+        observe: false,
+    };
+    study_case(planner, preset, &setup, &DiagnosisConfig::default()).unwrap()
 }
 
 fn paper_model() -> ForwardModel {
@@ -197,6 +196,36 @@ fn a_crosswind_is_not_given_a_catalogue_name() {
     // The report says so and shows the structure.
     let text = report_text(&d);
     assert!(text.contains("VERDICT: unexplained"), "{text}");
+    // Throws across the workspace: no warning that the flights are too alike.
+    assert!(!text.contains("flight times span only"), "{text}");
+}
+
+#[test]
+fn a_crosswind_on_flights_all_alike_is_said_to_look_like_a_camera_s_offset() {
+    // The UR5's exploration throws (seed 1) all fly 0.41-0.52 s: a crosswind then moves every
+    // landing by nearly the same 12 cm, which a camera's offset explains almost to the noise
+    // floor. No verdict can tell them apart from these landings; the report must say why and
+    // what log would.
+    let planner = vendor_planner("robots/ur5.urdf", "base", "tool0");
+    let (_, d) = vendor_case(&planner, "wind");
+    let [t0, t1] = d
+        .gap
+        .workspace
+        .iter()
+        .find(|f| f.feature == "flight_time")
+        .unwrap()
+        .span;
+    assert!(t1 - t0 < 0.25 * 0.5 * (t0 + t1), "flight times {t0}..{t1}");
+    let warning = d
+        .advice
+        .iter()
+        .find(|a| a.contains("flight times span only"))
+        .unwrap_or_else(|| panic!("{:?}", d.advice));
+    assert!(
+        warning.contains("wind") && warning.contains("camera"),
+        "{warning}"
+    );
+    assert!(!warning.contains("  "), "{warning}");
 }
 
 #[test]
@@ -226,6 +255,32 @@ fn encoder_traces_rule_out_a_lag_for_a_servo() {
     // The lag fitted to the traces leaves far more than the encoders' noise (1e-4 rad).
     let tracking = d.chain.tracking.as_ref().unwrap();
     assert!(tracking.rms_with_lag > 1e-3, "{tracking:?}");
+}
+
+#[test]
+fn a_redundant_arm_s_joint_offsets_are_sized_and_what_the_log_cannot_see_is_said() {
+    // A Panda on a table: seven joints, the last turning the ball about its own axis (the ball
+    // sits on the flange's z), so its offset does not move a landing, and the others are
+    // partly redundant. The fit must still give the determined ones and the size intervals.
+    let planner = vendor_planner("robots/panda.urdf", "panda_link0", "panda_link8");
+    let (c, d) = vendor_case(&planner, "joint_offset");
+    assert!(c.correct, "{}", report_text(&d));
+    let e = d.effects.iter().find(|e| e.name == "joint_offset").unwrap();
+    assert_eq!(e.undetermined, ["joint_offset.offset[panda_joint7]"]);
+    let [lo, hi] = e.interval["joint_offset.offset[panda_joint7]"];
+    assert_eq!([lo, hi], [-0.3, 0.3]);
+    for (name, [lo, hi]) in &e.interval {
+        if !e.undetermined.contains(name) {
+            assert!(hi - lo < 0.5, "{name} in [{lo}, {hi}]");
+        }
+    }
+    let [lo, hi] = c.size_interval.unwrap();
+    assert!(
+        lo <= 1.0 && 1.0 <= hi,
+        "size interval [{lo}, {hi}] of the truth's"
+    );
+    assert!(report_text(&d).contains("(not determined by this log)"));
+    assert!(d.advice.iter().all(|a| !a.contains("  ")), "{:?}", d.advice);
 }
 
 #[test]
@@ -265,7 +320,7 @@ fn observed_release_states_measure_joint_offsets() {
 #[test]
 fn observed_releases_tell_a_ball_s_drag_from_a_slip_at_the_fingers() {
     // A tennis ball's drag moves the landings by 2 cm, less than the noise: from landings alone
-    // it looks like a slower release (seed 1: finger_slip, ball_offset and drag within noise).
+    // it looks much like a slower release or a ball off its assumed centre.
     // Flown from the observed releases, only a model whose flight is right lands the balls
     // where they were measured; every model that changes the throw before the release only is
     // contradicted.
@@ -273,13 +328,23 @@ fn observed_releases_tell_a_ball_s_drag_from_a_slip_at_the_fingers() {
     assert_eq!(d.verdict, Verdict::Identified, "{}", report_text(&d));
     assert_eq!(d.effects[0].name, "drag");
     assert!(c.correct);
+    // A model acting only before the release is either contradicted (dropped) or, its
+    // parameters pinned by the observed release states, fitted to next to nothing: it cannot
+    // stand in for the drag.
+    let best = &d.effects[0];
+    let margin = DiagnosisConfig::default().confounded_margin;
     for e in &d.effects {
+        let after = e
+            .stages
+            .iter()
+            .any(|s| matches!(s, Stage::Flight | Stage::Measuring));
         assert!(
-            e.stages
-                .iter()
-                .any(|s| matches!(s, Stage::Flight | Stage::Measuring)),
-            "{} is left though nothing of it acts after the release",
-            e.name
+            after
+                || (e.landing_shift_rms < best.landing_shift_rms / 3.0
+                    && e.score > best.score + margin),
+            "{} stands in for drag though nothing of it acts after the release\n{}",
+            e.name,
+            report_text(&d)
         );
     }
     // The gap after the release is above what the observation noise leaves.

@@ -5,6 +5,8 @@ use ballistic_fwd::ForwardModelConfig;
 use kinematics::{Model, Pose, Urdf};
 use throw_planner::{FirstThrowConfig, PlanError, Planner, PlannerConfig, Region, first_throw};
 
+use rand::SeedableRng;
+
 use crate::repo;
 
 /// A grid over the region's bounding box, `spacing` apart, the points inside.
@@ -33,7 +35,7 @@ fn grid(region: &Region, spacing: f64) -> Vec<[f64; 2]> {
 
 /// The robot of URDF text `urdf` mounted on a 0.8 m table, a gripper's ball 12 cm out along the
 /// flange's z (the approach axis, which is also the way the hand opens), the bin on the floor.
-fn mounted(urdf: &str, base: &str, tip: &str) -> (Model, ForwardModelConfig) {
+pub(crate) fn mounted(urdf: &str, base: &str, tip: &str) -> (Model, ForwardModelConfig) {
     let model = Urdf::from_text(urdf)
         .unwrap()
         .chain(base, tip)
@@ -47,6 +49,46 @@ fn mounted(urdf: &str, base: &str, tip: &str) -> (Model, ForwardModelConfig) {
         ..ForwardModelConfig::default()
     };
     (model, forward)
+}
+
+/// The planner of a vendor's arm [`mounted`] on a table, from the source throw, region and
+/// templates `first_throw` finds for it (seed 1).
+pub(crate) fn vendor_planner(urdf: &str, base: &str, tip: &str) -> Planner {
+    let (model, forward) = mounted(&std::fs::read_to_string(repo(urdf)).unwrap(), base, tip);
+    let config = FirstThrowConfig {
+        seed: 1,
+        ..FirstThrowConfig::default()
+    };
+    let found = first_throw(&model, &forward, &config).unwrap();
+    let config = PlannerConfig {
+        region: Some(found.region.clone()),
+        ..PlannerConfig::default()
+    };
+    Planner::new(model, forward, found.source, config)
+        .unwrap()
+        .with_templates(found.templates)
+        .unwrap()
+}
+
+#[test]
+fn exploration_throws_of_a_ur5_whose_source_sits_at_its_limits_land_in_its_region() {
+    // The UR5's source throw has its elbow 1 % from its position limit and several joints'
+    // inner control points close to their ends: a perturbation that moved only the ends turned
+    // those joints back (and was refused) in every one of 4000 draws.
+    let planner = vendor_planner("robots/ur5.urdf", "base", "tool0");
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let throws = sim2real::explore(&planner, 40, &mut rng).unwrap();
+    let region = planner.config().region.clone().unwrap();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for c in &throws {
+        assert_eq!(planner.feasibility(c).unwrap().penalty, 0.0);
+        let (p, _) = planner.predict(c).unwrap();
+        assert!(region.contains(p.landing), "{:?}", p.landing);
+        lo = lo.min(p.landing[1]);
+        hi = hi.max(p.landing[1]);
+    }
+    // Spread across the region, not 40 copies of the source.
+    assert!(hi - lo > 0.5, "lateral spread {lo}..{hi}");
 }
 
 /// Plans a grid of targets across the region `first_throw` found, from the nearest of the

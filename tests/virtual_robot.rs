@@ -270,6 +270,36 @@ fn a_small_paper_experiment_runs_and_scores_its_bins() {
 }
 
 #[test]
+fn a_paper_experiment_on_an_arm_with_a_region_puts_its_throws_and_bins_inside_it() {
+    // The UR5's region from `first_throw` (a fan from 0.2 to 1.8 m) is not the default
+    // operating range (1-2.5 m ahead): targets drawn from the range would lie partly outside
+    // what the arm can reach.
+    let planner = crate::first_throw::vendor_planner("robots/ur5.urdf", "base", "tool0");
+    let region = planner.config().region.clone().unwrap();
+    let truth = Truth {
+        noise: NoiseModel::none(),
+        ..Truth::default()
+    };
+    let fm = planner.forward_model();
+    let r = VirtualRobot::new(fm.model().clone(), fm.config().clone(), truth).unwrap();
+    let config = ExperimentConfig {
+        training_throws: 6,
+        targets: 3,
+        throws_per_target: 2,
+        ceiling_samples: 20,
+        ..ExperimentConfig::default()
+    };
+    let report = run_paper_experiment("ideal", &planner, &r, &config, &mut rng(3)).unwrap();
+    for t in report.targets.iter().chain(&report.targets_uncorrected) {
+        assert!(region.contains(t.target), "bin at {:?}", t.target);
+    }
+    for e in report.training_log.entries() {
+        assert!(region.contains(e.target), "training target {:?}", e.target);
+    }
+    assert_eq!(report.success_rate_uncorrected, 1.0);
+}
+
+#[test]
 fn the_residual_and_effects_methods_leave_a_right_model_alone_and_fix_a_late_hand() {
     let small = ExperimentConfig {
         training_throws: 12,

@@ -223,13 +223,43 @@ pub struct ExperimentReport {
     pub miss_rms_uncorrected: f64,
 }
 
-/// A point uniformly inside the planner's operating range.
+/// A point uniformly inside where the planner takes targets: its reachable region when one is
+/// set (drawn in the region's bounding box until one falls inside), else its operating range.
 pub(crate) fn random_target<R: Rng + ?Sized>(planner: &Planner, rng: &mut R) -> [f64; 2] {
-    let r = planner.config().range;
-    [
-        r.x[0] + (r.x[1] - r.x[0]) * rng.random::<f64>(),
-        r.y[0] + (r.y[1] - r.y[0]) * rng.random::<f64>(),
-    ]
+    let (lo, hi) = match &planner.config().region {
+        Some(region) => region.bounds(),
+        None => {
+            let r = planner.config().range;
+            ([r.x[0], r.y[0]], [r.x[1], r.y[1]])
+        }
+    };
+    let mut draw = || {
+        [
+            lo[0] + (hi[0] - lo[0]) * rng.random::<f64>(),
+            lo[1] + (hi[1] - lo[1]) * rng.random::<f64>(),
+        ]
+    };
+    let Some(region) = &planner.config().region else {
+        return draw();
+    };
+    // A valid region covers a positive share of its box: rejection ends; the cap only guards
+    // against a sliver of a region (its last draw is then its nearest point).
+    let mut p = draw();
+    for _ in 0..10_000 {
+        if region.contains(p) {
+            return p;
+        }
+        p = draw();
+    }
+    region.nearest(p)
+}
+
+/// True when the planner takes `p` as a target (inside its region, or its operating range).
+pub(crate) fn in_operating_area(planner: &Planner, p: [f64; 2]) -> bool {
+    match &planner.config().region {
+        Some(region) => region.contains(p),
+        None => planner.config().range.contains(p[0], p[1]),
+    }
 }
 
 /// The share of `deviations` within `radius` of zero.
@@ -342,7 +372,6 @@ pub(crate) fn draw_bins<R: Rng + ?Sized>(
     let h = planner.config().bin_height;
     let noise: &NoiseModel = &robot.truth().noise;
     let fx = robot.forward_model().effects();
-    let range = planner.config().range;
     let (mut bins, mut measured) = (Vec::new(), Vec::new());
     for _ in 0..1000 * count {
         if bins.len() == count {
@@ -358,7 +387,7 @@ pub(crate) fn draw_bins<R: Rng + ?Sized>(
             seen[0] + noise.landing_noise * z[0],
             seen[1] + noise.landing_noise * z[1],
         ];
-        if range.contains(m[0], m[1]) {
+        if in_operating_area(planner, m) {
             bins.push(b);
             measured.push(m);
         }

@@ -7,48 +7,98 @@ use throw_planner::{Planner, ThrowLog};
 
 use crate::campaign::{CampaignConfig, throw_configurations};
 use crate::error::Error;
+use crate::experiment::in_operating_area;
 use crate::robot::VirtualRobot;
 
 /// How far exploration moves each kind of parameter from the source: aiming angles by up to
-/// ±0.6 rad, active joints' end positions by ±0.35 rad and durations by ±25 %.
+/// ±0.6 rad, active joints' end positions by ±0.35 rad (at most half the joint's sweep) and
+/// durations by ±25 %.
 const AIM: f64 = 0.6;
 const END: f64 = 0.35;
 const DURATION: f64 = 0.25;
 
-/// `n` throw configurations of the planner's family, each drawn around its source (aiming
-/// angles, end positions and durations uniformly within fixed spans, the rest as in the source)
-/// and kept when it is feasible (zero Eq. 10 penalty) and the planner's model predicts a landing
-/// inside the operating range: a spread of throws like the paper's training throws (§7.3), with
-/// no CMA-ES. Fails when fewer than `n` are found in `1000 n` draws.
+/// The flat indices of one active joint's start, end and inner control points.
+struct Sweep {
+    start: usize,
+    end: usize,
+    inner: [usize; 2],
+}
+
+/// Every active joint's [`Sweep`], from the encoding's parameter names (`joint.start`, …).
+fn sweeps(names: &[&str]) -> Vec<Sweep> {
+    let find = |name: String| names.iter().position(|n| **n == name);
+    names
+        .iter()
+        .filter_map(|n| n.strip_suffix(".end"))
+        .filter_map(|joint| {
+            Some(Sweep {
+                start: find(format!("{joint}.start"))?,
+                end: find(format!("{joint}.end"))?,
+                inner: [find(format!("{joint}.p2"))?, find(format!("{joint}.p3"))?],
+            })
+        })
+        .collect()
+}
+
+/// `n` throw configurations of the planner's family, each drawn around its source — or around
+/// one of its templates, picked at random, when it has any (`first_throw`'s reach across the
+/// region: near and far throws, so that the log's flights differ) — and kept when it is feasible
+/// (zero Eq. 10 penalty) and the planner's model predicts a landing where the planner takes
+/// targets (its reachable region when set, else its operating range): a spread of throws like
+/// the paper's training throws (§7.3), with no CMA-ES. Each draw moves the aiming angles, the
+/// active joints' end positions and the durations uniformly within fixed spans (an end by at
+/// most half its joint's sweep, so that no joint turns back) and keeps the shape of each
+/// joint's motion: its inner control points follow its end, scaled about its start, so a
+/// monotonic sweep stays monotonic. Fails when fewer than `n` are found in `1000 n` draws.
 pub fn explore<R: Rng + ?Sized>(
     planner: &Planner,
     n: usize,
     rng: &mut R,
 ) -> Result<Vec<ThrowConfiguration>, Error> {
     let enc = planner.encoding();
-    let source = enc.encode(planner.source())?;
+    let mut bases = vec![enc.encode(planner.source())?];
+    for t in planner.templates().templates() {
+        bases.push(enc.encode(&t.configuration)?);
+    }
     let params = enc.parameters();
-    let range = planner.config().range;
+    let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
+    let joints = sweeps(&names);
     let mut scratch = planner.make_data();
     let mut out = Vec::with_capacity(n);
-    let mut x = source.clone();
+    let mut x = bases[0].clone();
     for _ in 0..1000 * n.max(1) {
         if out.len() == n {
             break;
         }
+        let source = match bases.len() {
+            1 => &bases[0],
+            k => &bases[rng.random_range(0..k)],
+        };
         for (k, p) in params.iter().enumerate() {
             let u: f64 = 2.0 * rng.random::<f64>() - 1.0;
             let v = source[k];
             x[k] = match p.kind {
                 ParameterKind::AimAngle => v + AIM * u,
-                ParameterKind::Position if p.name.ends_with(".end") => v + END * u,
                 ParameterKind::Duration => v * (1.0 + DURATION * u),
+                ParameterKind::Position if p.name.ends_with(".end") => u,
                 _ => v,
             };
         }
+        for j in &joints {
+            let (start, end) = (source[j.start], source[j.end]);
+            let sweep = end - start;
+            let moved = end + x[j.end] * END.min(0.5 * sweep.abs());
+            x[j.end] = moved;
+            if sweep != 0.0 {
+                let scale = (moved - start) / sweep;
+                for &i in &j.inner {
+                    x[i] = start + (source[i] - start) * scale;
+                }
+            }
+        }
         let score = planner.objective(&mut scratch, [0.0, 0.0], &x)?;
         let l = score.landing;
-        if score.penalty == 0.0 && l[0].is_finite() && range.contains(l[0], l[1]) {
+        if score.penalty == 0.0 && l[0].is_finite() && in_operating_area(planner, l) {
             out.push(enc.decode(&x)?);
         }
     }

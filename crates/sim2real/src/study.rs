@@ -1,12 +1,11 @@
 //! Checking the diagnosis on withheld-effect data: logs of a virtual robot whose truth the
 //! diagnosis is not told, and whether it names the truth.
 
-use ballistic_fwd::{ForwardData, ForwardModel, ForwardModelConfig, ThrowConfiguration};
-use kinematics::Model;
+use ballistic_fwd::{ForwardData, ForwardModel, ThrowConfiguration};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use throw_planner::{Planner, PlannerConfig};
+use throw_planner::Planner;
 
 use crate::campaign::CampaignConfig;
 
@@ -45,6 +44,11 @@ pub struct StudyCase {
     pub size_interval: Option<[f64; 2]>,
     /// Held-out RMS of the paper's model, with the diagnosed effect, and the noise floor \[m\].
     pub held_out: [f64; 3],
+    /// RMS over the training throws of how far the truth's catalogue effects move the landing
+    /// from the paper's model's (0 without catalogue effects) \[m\]: beside the noise floor, how
+    /// visible the truth is in this log.
+    #[serde(default)]
+    pub true_shift: f64,
 }
 
 /// RMS over `configs` of how far the truth's catalogue effects move the landing from the paper's
@@ -78,30 +82,25 @@ pub struct StudySetup {
 }
 
 /// Diagnoses logs of `setup.throws` training and `setup.test_throws` test throws (exploration
-/// throws around `source`) of the virtual robot `preset`, and scores the verdict against its
-/// truth.
+/// throws around the planner's source, landing where it takes targets) of the virtual robot
+/// `preset` — the planner's robot and scene with the preset's truth — and scores the verdict
+/// against its truth. The diagnosis is given the planner's forward model (the paper's).
 pub fn study_case(
-    model: &Model,
-    source: &ThrowConfiguration,
+    planner: &Planner,
     preset: &str,
     setup: &StudySetup,
     config: &DiagnosisConfig,
 ) -> Result<(StudyCase, Diagnosis), Error> {
-    let p = Preset::named(preset, source)?;
+    let paper = planner.forward_model();
+    let p = Preset::named(preset, planner.source())?;
     let mut robot = VirtualRobot::new(
-        model.clone(),
-        ForwardModelConfig::default(),
+        paper.model().clone(),
+        paper.config().clone(),
         p.truth.clone(),
     )?;
     if setup.observe {
         robot = robot.with_encoder_trace(500.0)?;
     }
-    let planner = Planner::new(
-        model.clone(),
-        ForwardModelConfig::default(),
-        source.clone(),
-        PlannerConfig::default(),
-    )?;
     let mut rng = ChaCha8Rng::seed_from_u64(setup.seed);
     let campaign = CampaignConfig {
         log_release: setup.observe,
@@ -109,14 +108,13 @@ pub fn study_case(
         ..CampaignConfig::default()
     };
     let logs = exploration_logs(
-        &planner,
+        planner,
         &robot,
         (setup.throws, setup.test_throws),
         &campaign,
         &mut rng,
     )?;
     let (train, test, train_c) = (logs.train, logs.test, logs.configurations);
-    let paper = planner.forward_model();
     let d = diagnose(&train, test.as_ref(), paper, config)?;
     let truth: Vec<String> = p
         .truth
@@ -147,8 +145,8 @@ pub fn study_case(
             _ => false,
         }
     };
+    let want = true_shift(robot.forward_model(), paper, &train_c)?;
     let (size_ratio, size_interval) = if correct && !truth.is_empty() {
-        let want = true_shift(robot.forward_model(), paper, &train_c)?;
         let named = d.effects.iter().find(|e| e.effects == truth);
         (
             named.map(|e| e.landing_shift_rms / want),
@@ -175,6 +173,7 @@ pub fn study_case(
             d.with_effect_held_out_rms,
             d.noise_floor,
         ],
+        true_shift: want,
     };
     Ok((case, d))
 }

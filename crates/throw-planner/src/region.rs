@@ -83,6 +83,18 @@ impl Region {
             / 2.0
     }
 
+    /// The polygon's bounding box: `([x_min, y_min], [x_max, y_max])` \[m\].
+    pub fn bounds(&self) -> ([f64; 2], [f64; 2]) {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in &self.polygon {
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        (lo, hi)
+    }
+
     /// The largest absolute coordinate of the polygon and its origin \[m\].
     fn extent(&self) -> f64 {
         self.polygon

@@ -984,15 +984,20 @@ fn result(model: &ForwardModel, train: &Throws, s: &Scored) -> Result<CandidateR
     let inflate = (s.fit.quadratic / dof).max(1.0);
     let (mut parameters, mut interval, mut units) =
         (BTreeMap::new(), BTreeMap::new(), BTreeMap::new());
+    let mut undetermined = Vec::new();
     for (k, &i) in s.fit.free.iter().enumerate() {
         let p = &effects.parameters()[i];
-        let sd = (s.fit.covariance[(k, k)] * inflate).sqrt();
         let v = s.fit.values[i];
         parameters.insert(p.name.clone(), v);
-        interval.insert(
-            p.name.clone(),
-            [(v - 1.96 * sd).max(p.lower), (v + 1.96 * sd).min(p.upper)],
-        );
+        // A parameter the log does not determine could be anywhere in its range.
+        let range = if s.fit.identifiable[k] {
+            let sd = (s.fit.covariance[(k, k)] * inflate).sqrt();
+            [(v - 1.96 * sd).max(p.lower), (v + 1.96 * sd).min(p.upper)]
+        } else {
+            undetermined.push(p.name.clone());
+            [p.lower, p.upper]
+        };
+        interval.insert(p.name.clone(), range);
         units.insert(p.name.clone(), p.unit.clone());
     }
     // The effect's size: how far it moves the (jitter-free) landings.
@@ -1032,6 +1037,7 @@ fn result(model: &ForwardModel, train: &Throws, s: &Scored) -> Result<CandidateR
         parameters,
         interval,
         units,
+        undetermined,
         held_out_rms: rms(&s.held_out),
         effects: s.model.parts.iter().map(|c| c.name.to_string()).collect(),
         stages,

@@ -48,8 +48,13 @@ pub(crate) struct Fit {
     /// Each throw's leave-one-out parameter shift's effect on its landing \[m\] (to be added to a
     /// prediction at the fitted parameters to predict it without the throw).
     pub(crate) loo_shift: Vec<[f64; 2]>,
-    /// Covariance of the free parameters, `p × p`.
+    /// Covariance of the free parameters, `p × p`: the information's pseudo-inverse, exact for
+    /// whatever the log determines (a combination of parameters the landings do not move has
+    /// no variance here; see `identifiable`).
     pub(crate) covariance: DMatrix<f64>,
+    /// Per free parameter: whether the log determines it (false when it, alone or with others,
+    /// does not move the landings: its variance is unbounded).
+    pub(crate) identifiable: Vec<bool>,
     /// The mean over the throws of the landing's variance from the parameters' uncertainty,
     /// `tr(Gᵢ C Gᵢᵀ)` with `Gᵢ = ∂landingᵢ/∂θ` at fixed opening error \[m²\]: how much of a
     /// fitted effect's size is noise.
@@ -432,9 +437,7 @@ pub(crate) fn fit(
     if let Some(prior) = prior {
         information += &prior.information;
     }
-    let covariance = information
-        .try_inverse()
-        .unwrap_or_else(|| DMatrix::from_element(p, p, f64::INFINITY));
+    let (covariance, identifiable) = pseudo_inverse(&information);
     // Leave-one-out: r₍ᵢ₎ = (I − Hᵢᵢ)⁻¹ rᵢ with Hᵢᵢ = Jᵢ (JᵀJ)⁻¹ Jᵢᵀ, and the parameters'
     // shift Δθᵢ = −(JᵀJ)⁻¹ Jᵢᵀ r₍ᵢ₎.
     let mut loo_terms = Vec::with_capacity(n);
@@ -487,9 +490,53 @@ pub(crate) fn fit(
         loo_chi2: loo_terms.iter().sum(),
         loo_shift,
         covariance,
+        identifiable,
         landing_variance,
         landing_jacobian,
     }
+}
+
+/// Eigenvalues of the scaled information below this share of its largest are directions the
+/// log does not determine.
+const NULL_EIGENVALUE: f64 = 1e-10;
+
+/// The pseudo-inverse of a symmetric positive semi-definite information matrix, and per
+/// parameter whether it is determined (no part of its unit vector lies in the null space).
+/// Scaled to unit diagonal first, so that the null space does not depend on the parameters'
+/// units; a parameter whose diagonal is zero (the landings do not depend on it) is left out.
+/// Not finite input gives an infinite covariance and no determined parameter.
+pub(crate) fn pseudo_inverse(information: &DMatrix<f64>) -> (DMatrix<f64>, Vec<bool>) {
+    let p = information.nrows();
+    if p == 0 {
+        return (DMatrix::zeros(0, 0), Vec::new());
+    }
+    if !information.iter().all(|v| v.is_finite()) {
+        return (DMatrix::from_element(p, p, f64::INFINITY), vec![false; p]);
+    }
+    let scale: Vec<f64> = (0..p)
+        .map(|k| {
+            let d = information[(k, k)];
+            if d > 0.0 { 1.0 / d.sqrt() } else { 0.0 }
+        })
+        .collect();
+    let scaled = DMatrix::from_fn(p, p, |a, b| information[(a, b)] * scale[a] * scale[b]);
+    let eigen = scaled.symmetric_eigen();
+    let largest = eigen.eigenvalues.iter().fold(0.0_f64, |m, v| m.max(*v));
+    let mut inverse = DMatrix::zeros(p, p);
+    let mut null = vec![0.0; p];
+    for (i, &lambda) in eigen.eigenvalues.iter().enumerate() {
+        let v = eigen.eigenvectors.column(i);
+        if lambda > NULL_EIGENVALUE * largest {
+            inverse += v * v.transpose() / lambda;
+        } else {
+            for k in 0..p {
+                null[k] += v[k] * v[k];
+            }
+        }
+    }
+    let covariance = DMatrix::from_fn(p, p, |a, b| inverse[(a, b)] * scale[a] * scale[b]);
+    let identifiable = (0..p).map(|k| scale[k] > 0.0 && null[k] < 1e-6).collect();
+    (covariance, identifiable)
 }
 
 /// Refits the `free` parameters of `effects` within `bounds` from `start`, the opening errors
@@ -630,4 +677,69 @@ fn levenberg_marquardt(
     }
     effects.set_values(values).ok();
     chi2
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_pseudo_inverse_of_a_full_rank_information_is_its_inverse() {
+        // Parameters in very different units: the scaling must not lose the small one.
+        let info = DMatrix::from_row_slice(3, 3, &[4e6, 1e3, 0.0, 1e3, 2.0, 0.01, 0.0, 0.01, 1e-4]);
+        let (c, ok) = pseudo_inverse(&info);
+        assert_eq!(ok, vec![true; 3]);
+        let id = &info * &c;
+        for a in 0..3 {
+            for b in 0..3 {
+                let want = if a == b { 1.0 } else { 0.0 };
+                assert!((id[(a, b)] - want).abs() < 1e-9, "{id}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_parameter_the_landings_do_not_move_is_not_determined_and_leaves_the_others_alone() {
+        // θ₂ has no effect (zero row and column), θ₁ and θ₃ are measured independently.
+        let info = DMatrix::from_row_slice(3, 3, &[4.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.25]);
+        let (c, ok) = pseudo_inverse(&info);
+        assert_eq!(ok, vec![true, false, true]);
+        assert!(
+            (c[(0, 0)] - 0.25).abs() < 1e-12 && (c[(2, 2)] - 4.0).abs() < 1e-12,
+            "{c}"
+        );
+        assert_eq!(c[(1, 1)], 0.0);
+    }
+
+    #[test]
+    fn two_parameters_seen_only_through_their_sum_give_the_sum_its_variance() {
+        // One reading of θ₁ + θ₂ with unit variance, and one of θ₃ with variance ¼.
+        let j = DMatrix::from_row_slice(2, 3, &[1.0, 1.0, 0.0, 0.0, 0.0, 2.0]);
+        let (c, ok) = pseudo_inverse(&(j.transpose() * &j));
+        assert_eq!(ok, vec![false, false, true]);
+        let g = DVector::from_column_slice(&[1.0, 1.0, 0.0]);
+        let var_sum = (g.transpose() * &c * &g)[(0, 0)];
+        assert!((var_sum - 1.0).abs() < 1e-9, "{var_sum}");
+        assert!((c[(2, 2)] - 0.25).abs() < 1e-12, "{c}");
+        // And the hat matrix of the leave-one-out is still a projection: J C Jᵀ = I here.
+        let h = &j * &c * j.transpose();
+        assert!(
+            (h[(0, 0)] - 1.0).abs() < 1e-9 && (h[(1, 1)] - 1.0).abs() < 1e-9,
+            "{h}"
+        );
+    }
+
+    #[test]
+    fn no_parameter_gives_an_empty_covariance() {
+        let (c, ok) = pseudo_inverse(&DMatrix::zeros(0, 0));
+        assert_eq!((c.nrows(), ok.len()), (0, 0));
+    }
+
+    #[test]
+    fn a_non_finite_information_determines_nothing() {
+        let info = DMatrix::from_row_slice(2, 2, &[1.0, f64::NAN, f64::NAN, 1.0]);
+        let (c, ok) = pseudo_inverse(&info);
+        assert_eq!(ok, vec![false; 2]);
+        assert!(c.iter().all(|v| v.is_infinite()));
+    }
 }

@@ -264,10 +264,16 @@ pub struct CandidateResult {
     pub stage: String,
     /// The fitted parameters by name (`"<effect>.<parameter>"`), in SI units (see `units`).
     pub parameters: BTreeMap<String, f64>,
-    /// Their 95 % confidence intervals, clipped to each parameter's range.
+    /// Their 95 % confidence intervals, clipped to each parameter's range (the whole range for
+    /// a parameter in `undetermined`).
     pub interval: BTreeMap<String, [f64; 2]>,
     /// Their units.
     pub units: BTreeMap<String, String>,
+    /// The parameters the log does not determine: alone or together with others they do not
+    /// move these throws' landings (a redundant arm's joint offsets, a joint turning the ball
+    /// about its own axis); their values are where the fit left them, not measurements.
+    #[serde(default)]
+    pub undetermined: Vec<String>,
     /// Held-out RMS of `|measured − predicted|` \[m\] (leave-one-out, or on the test log; the
     /// prediction is the expected landing under the hand's jitter).
     pub held_out_rms: f64,
@@ -287,9 +293,9 @@ pub struct CandidateResult {
     /// six-parameter fit to pure noise moves landings too).
     pub landing_shift_rms: f64,
     /// The size's 95 % confidence interval \[m\] (from the parameters' covariance, by the delta
-    /// method; clipped at 0): how precisely the log measures the effect. `None` when the
-    /// parameters are not determined (a singular fit), and in diagnoses written before it was
-    /// added.
+    /// method; clipped at 0): how precisely the log measures the effect (what the log does not
+    /// determine does not widen it: it does not move the landings). `None` when the fit is not
+    /// finite, and in diagnoses written before it was added.
     #[serde(default)]
     pub landing_shift_interval: Option<[f64; 2]>,
 }

@@ -19,7 +19,11 @@ pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
                     let half = 0.5 * (hi - lo) / e.landing_shift_rms.max(1e-12);
                     if half > 0.2 {
                         out.push(format!(
-                            "Its size is known to ±{:.0} % (95 %): the landings' noise allows no                              better from {} throws. Four times as many throws halve that;                              observations of the stage it acts in (encoder traces for the                              tracking, release observations for the release and the flight)                              measure it directly.",
+                            "Its size is known to ±{:.0} % (95 %): the landings' noise allows no \
+                             better from {} throws. Four times as many throws halve that; \
+                             observations of the stage it acts in (encoder traces for the \
+                             tracking, release observations for the release and the flight) \
+                             measure it directly.",
                             100.0 * half,
                             d.gap.throws
                         ));
@@ -63,6 +67,9 @@ pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
                 .to_string(),
         );
     }
+    if let Some(a) = narrow_flights(d) {
+        out.push(a);
+    }
     if d.gap.throws < 30 {
         out.push(format!(
             "{} throws is few: effects with similar signatures separate better with 40 or more, \
@@ -71,6 +78,38 @@ pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
         ));
     }
     out
+}
+
+/// Flight times spanning less than this share of their mean (max − min over mean) are too alike
+/// to tell an effect that grows with flight time from a constant one.
+pub(crate) const NARROW_FLIGHTS: f64 = 0.25;
+
+/// When the log's flight times are all alike: an effect growing with the flight (air drag,
+/// wind) then moves every landing alike, as a camera's offset or scale would, and no verdict
+/// can tell them apart — say so, and what log would.
+fn narrow_flights(d: &Diagnosis) -> Option<String> {
+    let span = |name: &str| {
+        d.gap
+            .workspace
+            .iter()
+            .find(|f| f.feature == name)
+            .map(|f| f.span)
+    };
+    let [t0, t1] = span("flight_time")?;
+    let mean = 0.5 * (t0 + t1);
+    if !(mean > 0.0 && (t1 - t0) < NARROW_FLIGHTS * mean) {
+        return None;
+    }
+    let ranges = span("range").map_or(String::new(), |[r0, r1]| {
+        format!(" and their ranges {r0:.2}-{r1:.2} m")
+    });
+    Some(format!(
+        "These throws' flight times span only {t0:.2}-{t1:.2} s (±{:.0} %){ranges}: an effect \
+         that grows with the flight (air drag, wind) moves every landing alike here, as a \
+         camera's offset or scale would, so the log cannot tell them apart. Log throws across \
+         the workspace — near and far, flat and lofted — to separate them.",
+        50.0 * (t1 - t0) / mean
+    ))
 }
 
 /// The report for a person who has never seen the code.
@@ -162,7 +201,11 @@ pub fn text(d: &Diagnosis) -> String {
             .map(|(name, v)| {
                 let i = e.interval.get(name).copied().unwrap_or([f64::NAN; 2]);
                 let unit = e.units.get(name).map_or("", String::as_str);
-                format!("{name} = {v:.4} {unit} [{:.4}, {:.4}]", i[0], i[1])
+                if e.undetermined.contains(name) {
+                    format!("{name} = {v:.4} {unit} (not determined by this log)")
+                } else {
+                    format!("{name} = {v:.4} {unit} [{:.4}, {:.4}]", i[0], i[1])
+                }
             })
             .collect();
         let size = match e.landing_shift_interval {
