@@ -7,7 +7,8 @@
 //!     [--bin-height H] [--model MODEL.json]
 //!     [--source CONFIG.json] [--config DIAGNOSIS.json] [--json] [--plots DIR]
 //! cargo run --release --example diagnose -- --virtual PRESET [--throws N] [--test-throws N]
-//!     [--observe] [--seed N] [--save-logs DIR] [--json] [--plots DIR]
+//!     [--observe] [--seed N] [--save-logs DIR] [--region REGION.json] [--templates LIBRARY.json]
+//!     [--json] [--plots DIR]
 //! ```
 //!
 //! Reads a throw log (`docs/throw-log.md`) of the robot — by default the shipped one
@@ -22,7 +23,10 @@
 //! preset (`sim2real::PRESET_NAMES`), and `--test-throws` (default 0) more for a test log, and
 //! says at the end what the truth was; with `--observe` its log also holds what an instrumented
 //! lab records (encoder traces at 500 Hz, release observations); `--save-logs DIR` writes the
-//! logs there (`train.jsonl`, `test.jsonl`), to diagnose again as a file. `--config` reads a
+//! logs there (`train.jsonl`, `test.jsonl`), to diagnose again as a file. For another robot,
+//! give what `first_throw` wrote for it: `--source`, and `--region` and `--templates`, so that
+//! the exploration throws land in its reachable region and spread from near to far (without
+//! them they land in the default operating range, 1-2.5 m ahead). `--config` reads a
 //! `sim2real::DiagnosisConfig` (JSON; e.g. `{"noise": {"release_jitter": 0.005}}` for a hand
 //! that opens to within 5 ms).
 //!
@@ -46,7 +50,7 @@ use sim2real::{
     CampaignConfig, DiagnosisConfig, ExplorationLogs, Preset, VirtualRobot, diagnose,
     exploration_logs, report_text,
 };
-use throw_planner::{Planner, PlannerConfig, ThrowLog};
+use throw_planner::{Planner, PlannerConfig, Region, TemplateLibrary, ThrowLog};
 
 struct Args {
     train: Option<PathBuf>,
@@ -63,6 +67,8 @@ struct Args {
     observe: bool,
     seed: u64,
     save_logs: Option<PathBuf>,
+    region: Option<PathBuf>,
+    templates: Option<PathBuf>,
 }
 
 fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
@@ -81,6 +87,8 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
         observe: false,
         seed: 1,
         save_logs: None,
+        region: None,
+        templates: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -101,11 +109,14 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
             "--seed" => a.seed = value()?.parse().context("--seed")?,
             "--observe" => a.observe = true,
             "--save-logs" => a.save_logs = Some(value()?.into()),
+            "--region" => a.region = Some(value()?.into()),
+            "--templates" => a.templates = Some(value()?.into()),
             "-h" | "--help" => {
                 println!(
                     "usage: diagnose TRAIN.jsonl [--test TEST.jsonl] {} [--model MODEL.json] \
                      [--source CONFIG.json] [--config DIAGNOSIS.json] [--json] [--plots DIR]\n       diagnose --virtual PRESET [--throws N] \
-                     [--test-throws N] [--observe] [--seed N] [--save-logs DIR] [--json] [--plots DIR]",
+                     [--test-throws N] [--observe] [--seed N] [--save-logs DIR] [--region REGION.json] \
+                     [--templates LIBRARY.json] [--json] [--plots DIR]",
                     robot::USAGE
                 );
                 std::process::exit(0);
@@ -120,6 +131,11 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
 fn main() -> anyhow::Result<()> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let args = parse_args(root)?;
+    if args.virtual_preset.is_none() && (args.region.is_some() || args.templates.is_some()) {
+        bail!(
+            "--region and --templates place the virtual robot's exploration throws: only with --virtual"
+        );
+    }
     let (model, robot_forward) = args.robot.build(root)?;
     let config = match &args.config {
         Some(p) => serde_json::from_str::<DiagnosisConfig>(
@@ -158,7 +174,24 @@ fn main() -> anyhow::Result<()> {
             if args.observe {
                 robot = robot.with_encoder_trace(500.0)?;
             }
-            let planner = Planner::new(model.clone(), scene, source, PlannerConfig::default())?;
+            let mut planner_config = PlannerConfig::default();
+            if let Some(p) = &args.region {
+                let region = Region::load(p)?;
+                if region.bin_height != scene.bin_height {
+                    bail!(
+                        "{} is a region at the bin height {} m, but the throws are for {} m \
+                         (--bin-height)",
+                        p.display(),
+                        region.bin_height,
+                        scene.bin_height
+                    );
+                }
+                planner_config.region = Some(region);
+            }
+            let mut planner = Planner::new(model.clone(), scene, source, planner_config)?;
+            if let Some(p) = &args.templates {
+                planner.set_templates(TemplateLibrary::load(p)?)?;
+            }
             let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
             let campaign = CampaignConfig {
                 log_release: args.observe,
