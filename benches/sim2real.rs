@@ -74,8 +74,8 @@ fn main() {
     });
 
     let config = DiagnosisConfig::default();
-    // The diagnosis's cost depends on the log (a servo among the best four singles brings its
-    // three costly pairs): four logs per preset, each timed once here, all four per iteration.
+    // The diagnosis's cost depends on the log (0.4-1.9 s over twelve paper_noise logs): four
+    // logs per preset, each timed once here, all four per iteration.
     for preset in ["release_delay", "paper_noise"] {
         let r = robot(&model, &source, preset);
         let logs: Vec<_> = (1..=LOGS)
