@@ -3,9 +3,12 @@
 
 use ballistic_fwd::ForwardModelConfig;
 use kinematics::{Model, Pose, Urdf};
-use throw_planner::{FirstThrowConfig, PlanError, Planner, PlannerConfig, Region, first_throw};
+use throw_planner::{
+    FirstThrow, FirstThrowConfig, PlanError, Planner, PlannerConfig, Region, first_throw,
+};
 
 use rand::SeedableRng;
+use std::sync::OnceLock;
 
 use crate::repo;
 
@@ -51,22 +54,38 @@ pub(crate) fn mounted(urdf: &str, base: &str, tip: &str) -> (Model, ForwardModel
     (model, forward)
 }
 
+/// A vendor's arm [`mounted`] on a table and what `first_throw` finds for it (seed 1), found
+/// once per test binary: several tests start from the same arm, and each search takes seconds.
+fn found(urdf: &str, base: &str, tip: &str) -> &'static (Model, ForwardModelConfig, FirstThrow) {
+    static UR5: OnceLock<(Model, ForwardModelConfig, FirstThrow)> = OnceLock::new();
+    static PANDA: OnceLock<(Model, ForwardModelConfig, FirstThrow)> = OnceLock::new();
+    let cell = match (urdf, base, tip) {
+        ("robots/ur5.urdf", "base", "tool0") => &UR5,
+        ("robots/panda.urdf", "panda_link0", "panda_link8") => &PANDA,
+        _ => panic!("no cached first throw for {urdf} {base}..{tip}"),
+    };
+    cell.get_or_init(|| {
+        let (model, forward) = mounted(&std::fs::read_to_string(repo(urdf)).unwrap(), base, tip);
+        let config = FirstThrowConfig {
+            seed: 1,
+            ..FirstThrowConfig::default()
+        };
+        let found = first_throw(&model, &forward, &config).unwrap();
+        (model, forward, found)
+    })
+}
+
 /// The planner of a vendor's arm [`mounted`] on a table, from the source throw, region and
 /// templates `first_throw` finds for it (seed 1).
 pub(crate) fn vendor_planner(urdf: &str, base: &str, tip: &str) -> Planner {
-    let (model, forward) = mounted(&std::fs::read_to_string(repo(urdf)).unwrap(), base, tip);
-    let config = FirstThrowConfig {
-        seed: 1,
-        ..FirstThrowConfig::default()
-    };
-    let found = first_throw(&model, &forward, &config).unwrap();
+    let (model, forward, found) = found(urdf, base, tip);
     let config = PlannerConfig {
         region: Some(found.region.clone()),
         ..PlannerConfig::default()
     };
-    Planner::new(model, forward, found.source, config)
+    Planner::new(model.clone(), forward.clone(), found.source.clone(), config)
         .unwrap()
-        .with_templates(found.templates)
+        .with_templates(found.templates.clone())
         .unwrap()
 }
 
@@ -95,12 +114,7 @@ fn exploration_throws_of_a_ur5_whose_source_sits_at_its_limits_land_in_its_regio
 /// templates it found: at least 20 targets, 95 % of them planned within 1 mm and feasible with
 /// the planner's defaults.
 fn plans_across_the_region(urdf: &str, base: &str, tip: &str) {
-    let (model, forward) = mounted(&std::fs::read_to_string(repo(urdf)).unwrap(), base, tip);
-    let config = FirstThrowConfig {
-        seed: 1,
-        ..FirstThrowConfig::default()
-    };
-    let found = first_throw(&model, &forward, &config).unwrap();
+    let (model, forward, found) = found(urdf, base, tip);
     let region = found.region.clone();
     assert!(
         region.validate().is_ok() && region.area() > 0.5,
@@ -113,8 +127,8 @@ fn plans_across_the_region(urdf: &str, base: &str, tip: &str) {
     assert_eq!(back, region);
 
     let planner = Planner::new(
-        model,
-        forward,
+        model.clone(),
+        forward.clone(),
         found.source.clone(),
         PlannerConfig {
             region: Some(region.clone()),
