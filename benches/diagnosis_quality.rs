@@ -3,7 +3,9 @@
 //! catalogue; all with the paper's noise), logs of 17 and 40 exploration throws and a test log of
 //! 50, over `DIAGNOSIS_SEEDS` seeds (default 20) from `DIAGNOSIS_FIRST_SEED` (default 1); prints
 //! the confusion matrix (truth × verdict) and the rates the issue asks for, as Markdown.
-//! `DIAGNOSIS_OBSERVE=1` logs the release observations and 500 Hz encoder traces too.
+//! `DIAGNOSIS_OBSERVE=1` logs the release observations and 500 Hz encoder traces too;
+//! `DIAGNOSIS_VERBOSE=1` prints each run's verdict, names, held-out RMS, flight-time span and
+//! structure checks to stderr.
 //!
 //! The held-out columns compare the test-log RMS of the model with the diagnosed effect against
 //! the noise floor: per run (how often it is within 1.2 × the floor; with 50 test throws of
@@ -32,7 +34,9 @@
 
 use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
 use kinematics::{Pose, Urdf};
-use sim2real::{DiagnosisConfig, PRESET_NAMES, StudyCase, StudySetup, Verdict, study_case};
+use sim2real::{
+    Diagnosis, DiagnosisConfig, PRESET_NAMES, StudyCase, StudySetup, Verdict, study_case,
+};
 use throw_planner::{FirstThrowConfig, Planner, PlannerConfig, first_throw};
 
 fn root(path: &str) -> std::path::PathBuf {
@@ -132,6 +136,37 @@ fn planner(robot: &str) -> Planner {
         .expect("templates")
 }
 
+/// One run's line for `DIAGNOSIS_VERBOSE=1`.
+fn print_case(c: &StudyCase, d: &Diagnosis) {
+    let flights = d
+        .gap
+        .workspace
+        .iter()
+        .find(|f| f.feature == "flight_time")
+        .map_or([f64::NAN; 2], |f| f.span);
+    let s = &d.structure;
+    eprintln!(
+        "{} seed {}: {:?} {:?} (right: {}), held-out {:.1}/{:.1}/{:.1} cm (paper/effect/floor), \
+         flights {:.2}-{:.2} s, excess {:.1} σ (test log {:.1} σ), loo χ² {:.1} vs black box {:.1}, best {:?} then {:?}",
+        c.preset,
+        c.seed,
+        c.verdict,
+        c.named,
+        c.correct,
+        100.0 * c.held_out[0],
+        100.0 * c.held_out[1],
+        100.0 * c.held_out[2],
+        flights[0],
+        flights[1],
+        s.excess_sigmas,
+        s.test_excess_sigmas.unwrap_or(f64::NAN),
+        s.black_box_chi2[0],
+        s.black_box_chi2[1],
+        d.effects.first().map(|e| (&e.effects, e.score)),
+        d.effects.get(1).map(|e| (&e.effects, e.score)),
+    );
+}
+
 fn main() {
     let first: u64 = std::env::var("DIAGNOSIS_FIRST_SEED").ok().map_or(1, |v| {
         v.parse().expect("DIAGNOSIS_FIRST_SEED: a positive integer")
@@ -154,6 +189,7 @@ fn main() {
     let config = DiagnosisConfig::default();
     // With the release observations and encoder traces in the log (version 2).
     let observe = std::env::var("DIAGNOSIS_OBSERVE").is_ok_and(|v| v == "1");
+    let verbose = std::env::var("DIAGNOSIS_VERBOSE").is_ok_and(|v| v == "1");
     let only: Option<Vec<String>> = std::env::var("DIAGNOSIS_PRESETS")
         .ok()
         .map(|v| v.split(',').map(str::to_string).collect());
@@ -196,9 +232,12 @@ fn main() {
                     seed,
                     observe,
                 };
-                let (c, _) = study_case(&planner, p, &setup, &config)
+                let (c, d) = study_case(&planner, p, &setup, &config)
                     .expect("a study case of a shipped preset");
                 seconds += clock.elapsed().as_secs_f64();
+                if verbose {
+                    print_case(&c, &d);
+                }
                 counts[column(&c)] += 1;
                 right += usize::from(c.correct);
                 if c.size_ratio.is_some() {

@@ -47,13 +47,18 @@ fn observed_case(preset: &str, throws: usize, seed: u64) -> (StudyCase, Diagnosi
     study_case(&planner(), preset, &setup, &DiagnosisConfig::default()).unwrap()
 }
 
-/// [`case`] on a vendor's arm (its planner from `vendor_planner`): 40 throws, seed 1, validated
-/// by leave-one-out.
-fn vendor_case(planner: &throw_planner::Planner, preset: &str) -> (StudyCase, Diagnosis) {
+/// [`case`] on a vendor's arm (its planner from `vendor_planner`): 40 throws, validated by
+/// leave-one-out (`test_throws` 0) or on a test log.
+fn vendor_case(
+    planner: &throw_planner::Planner,
+    preset: &str,
+    test_throws: usize,
+    seed: u64,
+) -> (StudyCase, Diagnosis) {
     let setup = StudySetup {
         throws: 40,
-        test_throws: 0,
-        seed: 1,
+        test_throws,
+        seed,
         observe: false,
     };
     study_case(planner, preset, &setup, &DiagnosisConfig::default()).unwrap()
@@ -207,7 +212,7 @@ fn a_crosswind_on_flights_all_alike_is_said_to_look_like_a_camera_s_offset() {
     // floor. No verdict can tell them apart from these landings; the report must say why and
     // what log would.
     let planner = vendor_planner("robots/ur5.urdf", "base", "tool0");
-    let (_, d) = vendor_case(&planner, "wind");
+    let (_, d) = vendor_case(&planner, "wind", 0, 1);
     let [t0, t1] = d
         .gap
         .workspace
@@ -226,6 +231,28 @@ fn a_crosswind_on_flights_all_alike_is_said_to_look_like_a_camera_s_offset() {
         "{warning}"
     );
     assert!(!warning.contains("  "), "{warning}");
+}
+
+#[test]
+fn a_crosswind_that_looks_like_a_camera_s_offset_on_the_training_log_is_caught_by_the_test_log() {
+    // Seed 2: on the UR5's 40 alike training throws a camera's offset leaves the noise floor's
+    // χ² (within 1 σ). On 50 test throws planned across the region the offset misses by far
+    // more than noise: the verdict must be `unexplained`, and say why.
+    let planner = vendor_planner("robots/ur5.urdf", "base", "tool0");
+    let (c, d) = vendor_case(&planner, "wind", 50, 2);
+    assert_eq!(d.verdict, Verdict::Unexplained, "{}", report_text(&d));
+    assert!(c.correct);
+    // The best is the camera's offset; the training log's own check passes, the test log's
+    // fails.
+    assert_eq!(d.effects[0].name, "vision_bias");
+    assert!(d.structure.excess_sigmas < 4.0, "{:?}", d.structure);
+    let test = d.structure.test_excess_sigmas.unwrap();
+    assert!(test > 4.0, "{test}");
+    let text = report_text(&d);
+    assert!(
+        text.contains("on the test log, which it was not fitted to"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -263,7 +290,7 @@ fn a_redundant_arm_s_joint_offsets_are_sized_and_what_the_log_cannot_see_is_said
     // sits on the flange's z), so its offset does not move a landing, and the others are
     // partly redundant. The fit must still give the determined ones and the size intervals.
     let planner = vendor_planner("robots/panda.urdf", "panda_link0", "panda_link8");
-    let (c, d) = vendor_case(&planner, "joint_offset");
+    let (c, d) = vendor_case(&planner, "joint_offset", 0, 1);
     assert!(c.correct, "{}", report_text(&d));
     let e = d.effects.iter().find(|e| e.name == "joint_offset").unwrap();
     assert_eq!(e.undetermined, ["joint_offset.offset[panda_joint7]"]);

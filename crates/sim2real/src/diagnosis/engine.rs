@@ -9,8 +9,9 @@ use rand::SeedableRng;
 use throw_planner::{Correction, LogEntry, ThrowLog};
 
 use super::candidates::{Candidate, candidate, separating_observation};
-use super::fit::{Fit, Prior, Problem, fit, profile_chi2, profile_terms};
+use super::fit::{Fit, Prior, Problem, fit, profile_chi2, profile_chi2_each, profile_terms};
 use super::golden;
+use super::noise::test_excess_sigmas;
 use super::noise::{Mat2, apply, estimate, floor, moments, whitener};
 use super::observations::{ChainGap, ObservationFit, ReleaseCheck, Releases, Traces, chain_gap};
 use super::workspace::{Features, black_box_loo, dependences};
@@ -834,6 +835,22 @@ fn decide(
     let expected = expected - j_params as f64;
     let excess = (chi2_floor - expected) / sd;
     let excess_found = noise.source != NoiseSource::BestModel && excess > config.excess_sigmas;
+    // With a test log, the same check on throws the fit never saw, under the floor's noise (or,
+    // when the floor is the best model's own, the noise it left on the training log): a model
+    // that explains its training throws only where they lie (a crosswind on flights all alike
+    // looks like a camera's offset) fails it.
+    let test_excess = match ctx.test {
+        Some(t) => {
+            let judged_noise = match noise.source {
+                NoiseSource::BestModel => &noise.fitted,
+                _ => &noise.floor,
+            };
+            let each = profile_chi2_each(&ctx.problem(t, judged_noise), &judged_effects);
+            Some(test_excess_sigmas(&each, j_params, n))
+        }
+        None => None,
+    };
+    let excess_found = excess_found || test_excess.is_some_and(|e| e > config.excess_sigmas);
     // ...and is there a structure left, that a linear model of the throws' features finds? Both
     // compared as Gaussian residuals, each throw weighted by its jitter's spread.
     let j_expected = match judged {
@@ -924,6 +941,7 @@ fn decide(
     let structure = Structure {
         chi2_vs_floor: [chi2_floor, expected],
         excess_sigmas: excess,
+        test_excess_sigmas: test_excess,
         black_box_chi2: [model_chi2, bb_score],
         workspace: dependences(&features, &j_residuals),
     };

@@ -369,19 +369,35 @@ pub(crate) fn profile_terms(
         .collect()
 }
 
+/// Every throw's profiled residuals under `effects` (each opening error at its optimum).
+fn profiled_residuals(problem: &Problem<'_>, effects: &Effects) -> Vec<[f64; R]> {
+    let mut data = problem.model.make_data();
+    let n = problem.throws.len();
+    let (mut delta, mut speed, mut r) = (vec![0.0; n], vec![[0.0; 3]; n], vec![[0.0; R]; n]);
+    problem.profile(&mut data, effects, &mut delta, &mut speed, &mut r);
+    r
+}
+
+/// A throw's χ² part: its landing and opening-error terms.
+fn chi2_part(r: &[f64; R]) -> f64 {
+    r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+}
+
 /// Every throw's `−2 log p` under `effects` (opening errors integrated out), summed, without the
 /// constant, `Σᵢ |rᵢ|²`; and its χ² part (the landing and opening-error terms, two degrees of
 /// freedom per throw when the model and the noise are right).
 pub(crate) fn profile_chi2(problem: &Problem<'_>, effects: &Effects) -> (f64, f64) {
-    let mut data = problem.model.make_data();
-    let n = problem.throws.len();
-    let (mut delta, mut speed, mut r) = (vec![0.0; n], vec![[0.0; 3]; n], vec![[0.0; R]; n]);
-    let total = problem.profile(&mut data, effects, &mut delta, &mut speed, &mut r);
-    let chi2 = r
+    let r = profiled_residuals(problem, effects);
+    let total = r.iter().map(|x| x.iter().map(|v| v * v).sum::<f64>()).sum();
+    (total, r.iter().map(chi2_part).sum())
+}
+
+/// Each throw's χ² part of [`profile_chi2`], in order.
+pub(crate) fn profile_chi2_each(problem: &Problem<'_>, effects: &Effects) -> Vec<f64> {
+    profiled_residuals(problem, effects)
         .iter()
-        .map(|x| x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
-        .sum();
-    (total, chi2)
+        .map(chi2_part)
+        .collect()
 }
 
 /// Fits the `free` parameters of `effects` within `bounds` (one per free parameter), starting

@@ -323,6 +323,11 @@ pub struct Structure {
     pub chi2_vs_floor: [f64; 2],
     /// How many standard deviations `√(4n)` above `2n` it is.
     pub excess_sigmas: f64,
+    /// With a test log: the same for the best model on its `m` throws (χ² over `2m`, in units
+    /// of `√(4m)`), under the floor's noise (the noise the best model left, when the floor is
+    /// its own). `None` without a test log.
+    #[serde(default)]
+    pub test_excess_sigmas: Option<f64>,
     /// Held-out χ² of the best model, and of it plus a linear model of the features.
     pub black_box_chi2: [f64; 2],
     /// How the best model's residual depends on the features.

@@ -211,6 +211,28 @@ pub(crate) fn estimate(
     (p, [se_t, se_m])
 }
 
+/// A test throw's χ² counts at most this much in [`test_excess_sigmas`]: noise alone exceeds it
+/// once in 3000 throws (`e⁻⁸`, two degrees of freedom), a landing's nonlinear response to the
+/// opening time more often, and one such throw must not decide the verdict.
+const TEST_CHI2_CLIP: f64 = 16.0;
+
+/// How many standard deviations the test throws' χ² parts `each`, each clipped at
+/// [`TEST_CHI2_CLIP`], lie above what noise alone gives a model with `params` parameters fitted
+/// on `n` other throws: for `X ~ χ²₂ = 2E`, `E ~ Exp(1)` and `a = clip/2`, `E[min(X, 2a)] =
+/// 2(1 − e⁻ᵃ)` and `Var = 4(2 − 2e⁻ᵃ(1 + a) − (1 − e⁻ᵃ)²)`; the fitted parameters' own error
+/// adds about `params/n` per throw (a linear model's prediction variance on throws like those
+/// it was fitted on).
+pub(crate) fn test_excess_sigmas(each: &[f64], params: usize, n: usize) -> f64 {
+    let m = each.len() as f64;
+    let a = 0.5 * TEST_CHI2_CLIP;
+    let tail = (-a).exp();
+    let mean = 2.0 * (1.0 - tail);
+    let var = 4.0 * (2.0 - 2.0 * tail * (1.0 + a) - (1.0 - tail).powi(2));
+    let sum: f64 = each.iter().map(|c| c.min(TEST_CHI2_CLIP)).sum();
+    let expected = m * (mean + params as f64 / n.max(1) as f64);
+    (sum - expected) / (m * var).sqrt()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -269,5 +291,46 @@ mod tests {
         let (q, _) = estimate(&e, &j, 0.014, &ones, true, 0.05);
         assert_eq!(q.release_jitter, 0.014);
         assert!(q.isotropic >= 0.05 && q.isotropic - 0.05 < 1e-9, "{q:?}");
+    }
+
+    #[test]
+    fn a_test_log_of_pure_noise_is_not_in_excess_and_one_wild_throw_counts_as_clipped() {
+        // χ²₂ draws (|z|² of two standard normals) for a model with no fitted parameters.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let draws = |rng: &mut rand_chacha::ChaCha8Rng, m: usize| -> Vec<f64> {
+            (0..m)
+                .map(|_| {
+                    let (a, b): (f64, f64) = (
+                        StandardNormal.sample(&mut *rng),
+                        StandardNormal.sample(&mut *rng),
+                    );
+                    a * a + b * b
+                })
+                .collect()
+        };
+        let (mut sum, mut sq) = (0.0, 0.0);
+        let runs = 400;
+        for _ in 0..runs {
+            let z = test_excess_sigmas(&draws(&mut rng, 50), 0, 40);
+            sum += z;
+            sq += z * z;
+        }
+        // Standardised: mean 0, variance 1 (within the sampling error of 400 runs).
+        let mean = sum / runs as f64;
+        let var = sq / runs as f64 - mean * mean;
+        assert!(mean.abs() < 0.2, "{mean}");
+        assert!((var - 1.0).abs() < 0.25, "{var}");
+        // One throw of χ² 1000 among 49 of exactly the clipped mean counts as the clip.
+        let a = 0.5 * TEST_CHI2_CLIP;
+        let mean_each = 2.0 * (1.0 - (-a).exp());
+        let mut each = vec![mean_each; 50];
+        each[7] = 1000.0;
+        let var = 4.0 * (2.0 - 2.0 * (-a).exp() * (1.0 + a) - (1.0 - (-a).exp()).powi(2));
+        let want = (TEST_CHI2_CLIP - mean_each) / (50.0 * var).sqrt();
+        assert_relative_eq!(test_excess_sigmas(&each, 0, 40), want, max_relative = 1e-12);
+        // Fitted parameters raise what noise gives: 4 parameters on 20 throws, 0.2 per throw.
+        let each = vec![mean_each + 0.2; 50];
+        assert!(test_excess_sigmas(&each, 4, 20).abs() < 1e-12);
+        assert!(test_excess_sigmas(&each, 0, 20) > 0.0);
     }
 }

@@ -245,9 +245,16 @@ pub fn text(d: &Diagnosis) -> String {
                 } else {
                     "a linear model of the throws' features finds no further structure".to_string()
                 };
+                let test = d.structure.test_excess_sigmas.map_or(String::new(), |e| {
+                    format!(
+                        ", and on the test log, which it was not fitted to, {e:+.1} σ (an \
+                         effect that only fits where the training throws lie does not carry \
+                         over)"
+                    )
+                });
                 format!(
                     "unexplained — the best ({}) leaves χ² {:.0} where noise would leave {:.0} \
-                     ({:+.1} σ); {structure}",
+                     ({:+.1} σ){test}; {structure}",
                     d.effects.first().map_or("?", |e| e.name.as_str()),
                     d.structure.chi2_vs_floor[0],
                     d.structure.chi2_vs_floor[1],
