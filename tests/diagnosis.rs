@@ -89,6 +89,13 @@ fn a_late_hand_is_identified_with_its_size_and_the_gap_shrinks_to_the_floor() {
     let (c, d) = case("release_delay", 40, 50, 2);
     assert_eq!(d.verdict, Verdict::Identified, "{}", report_text(&d));
     assert!(c.correct);
+    // Checked on the test log, within noise there; no advice to log one.
+    assert!(d.structure.test_excess_sigmas.unwrap() < 4.0);
+    assert!(
+        d.advice.iter().all(|a| !a.contains("--test")),
+        "{:?}",
+        d.advice
+    );
     let best = &d.effects[0];
     assert_eq!(best.name, "release_delay");
     assert_eq!(best.stage, "release");
@@ -190,6 +197,12 @@ fn a_biased_camera_is_identified_at_the_measuring_stage() {
     assert_eq!(d.effects[0].stage, "measuring");
     assert!(c.correct);
     assert!(d.with_effect_held_out_rms < d.baseline_held_out_rms);
+    // Validated by leave-one-out only: the advice asks for a test log.
+    assert!(
+        d.advice.iter().any(|a| a.contains("test log (`--test`)")),
+        "{:?}",
+        d.advice
+    );
 }
 
 #[test]

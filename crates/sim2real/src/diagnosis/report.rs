@@ -70,6 +70,16 @@ pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
     if let Some(a) = narrow_flights(d) {
         out.push(a);
     }
+    let named = matches!(d.verdict, Verdict::Identified | Verdict::Confounded);
+    if named && !d.tested_on_separate_log {
+        out.push(
+            "Check it on a test log (`--test`): throws planned at targets elsewhere in the \
+             workspace, not used for the fit. The verdict is then checked there too: an effect \
+             that only fits where these throws lie (a crosswind on flights all alike looks like \
+             a camera's offset) does not carry over, and the verdict says so."
+                .to_string(),
+        );
+    }
     if d.gap.throws < 30 {
         out.push(format!(
             "{} throws is few: effects with similar signatures separate better with 40 or more, \
