@@ -269,6 +269,26 @@ fn a_crosswind_that_looks_like_a_camera_s_offset_on_the_training_log_is_caught_b
 }
 
 #[test]
+fn a_lag_and_a_servo_within_the_margin_are_one_tracking_explanation() {
+    // Seed 3, 17 throws: a lag, a late hand and a servo all explain the log within the margin.
+    // The servo's overdamped limit is the lag: the two are one explanation (the better named),
+    // the late hand is the rival, and encoder traces or a release-time measurement the way out.
+    let (c, d) = case("tracking_lag", 17, 50, 3);
+    assert_eq!(d.verdict, Verdict::Confounded, "{}", report_text(&d));
+    let best = d.effects[0].score;
+    let servo = d.effects.iter().find(|e| e.name == "servo").unwrap();
+    assert!(
+        servo.score <= best + DiagnosisConfig::default().confounded_margin,
+        "the servo fits within the margin: {} vs {best}",
+        servo.score
+    );
+    assert_eq!(d.confounded_with.len(), 2, "{:?}", d.confounded_with);
+    assert!(d.confounded_with.contains(&"tracking_lag".to_string()));
+    assert!(d.confounded_with.contains(&"release_delay".to_string()));
+    assert!(c.correct);
+}
+
+#[test]
 fn encoder_traces_tell_a_tracking_lag_from_a_late_hand() {
     let (c, d) = observed_case("tracking_lag", 17, 2);
     assert_eq!(d.verdict, Verdict::Identified, "{}", report_text(&d));

@@ -209,6 +209,15 @@ impl Model {
     fn contains(&self, name: &str) -> bool {
         self.parts.iter().any(|c| c.name == name)
     }
+
+    /// Whether one of the parts gives the explanation `c` gives: `c` itself, or for a tracking
+    /// model the other one (a joint follows one response, and a lag is a servo's overdamped
+    /// limit: when both fit, they are one explanation at two resolutions).
+    fn covers(&self, c: &Candidate) -> bool {
+        self.parts
+            .iter()
+            .any(|p| p.name == c.name || (p.stage == Stage::Tracking && c.stage == Stage::Tracking))
+    }
 }
 
 /// Which models' observation χ² (`dof` degrees of freedom each) is within
@@ -766,14 +775,16 @@ struct Noise {
     base_jitter: Vec<Mat2>,
 }
 
-/// True when `b` is only a part or an extension of `a` (the same explanation, not a rival).
+/// True when `b` is only a part or an extension of `a` (the same explanation, not a rival; the
+/// two tracking models count as one, [`Model::covers`]).
 fn nested(a: &Model, b: &Model) -> bool {
-    a.parts.iter().all(|c| b.contains(c.name)) || b.parts.iter().all(|c| a.contains(c.name))
+    a.parts.iter().all(|c| b.covers(c)) || b.parts.iter().all(|c| a.covers(c))
 }
 
 /// The candidates that explain the log as well as the best (within `confounded_margin`) and are
-/// other explanations: not the best's parts or extensions, and not pairs whose parts are
-/// already rivals (a pair of two equal explanations adds none).
+/// other explanations: not the best's parts or extensions, not a single that a better rival
+/// already gives (the servo after the lag, or the lag after the servo), and not pairs whose
+/// parts are already rivals (a pair of two equal explanations adds none).
 fn rivals<'s>(scored: &'s [Scored], config: &DiagnosisConfig) -> Vec<&'s Scored> {
     let Some(best) = scored.first() else {
         return Vec::new();
@@ -788,13 +799,16 @@ fn rivals<'s>(scored: &'s [Scored], config: &DiagnosisConfig) -> Vec<&'s Scored>
     let (singles, pairs): (Vec<&Scored>, Vec<&Scored>) =
         close.partition(|s| s.model.parts.len() == 1);
     for s in singles {
-        out.push(s);
+        if !out.iter().any(|o| nested(&o.model, &s.model)) {
+            out.push(s);
+        }
     }
     for p in pairs {
-        let covered =
-            p.model.parts.iter().any(|c| {
-                best.model.contains(c.name) || out.iter().any(|o| o.model.contains(c.name))
-            });
+        let covered = p
+            .model
+            .parts
+            .iter()
+            .any(|c| best.model.covers(c) || out.iter().any(|o| o.model.covers(c)));
         if !covered {
             out.push(p);
         }
