@@ -114,7 +114,7 @@ fn exploration_throws_of_a_ur5_whose_source_sits_at_its_limits_land_in_its_regio
 /// templates it found: at least 20 targets, 95 % of them planned within 1 mm and feasible with
 /// the planner's defaults.
 fn plans_across_the_region(urdf: &str, base: &str, tip: &str) {
-    let (model, forward, found) = found(urdf, base, tip);
+    let (_, _, found) = found(urdf, base, tip);
     let region = found.region.clone();
     assert!(
         region.validate().is_ok() && region.area() > 0.5,
@@ -126,18 +126,7 @@ fn plans_across_the_region(urdf: &str, base: &str, tip: &str) {
     let back = Region::from_json(&region.to_json().unwrap()).unwrap();
     assert_eq!(back, region);
 
-    let planner = Planner::new(
-        model.clone(),
-        forward.clone(),
-        found.source.clone(),
-        PlannerConfig {
-            region: Some(region.clone()),
-            ..PlannerConfig::default()
-        },
-    )
-    .unwrap()
-    .with_templates(found.templates.clone())
-    .unwrap();
+    let planner = vendor_planner(urdf, base, tip);
     // The templates are the source and each ray's two throws, each landing where it says.
     assert_eq!(found.templates.len(), 1 + 2 * found.reach.len());
     assert_eq!(found.templates.templates()[0].configuration, found.source);

@@ -11,8 +11,7 @@ use throw_planner::{Correction, LogEntry, ThrowLog};
 use super::candidates::{Candidate, candidate, separating_observation};
 use super::fit::{Fit, Prior, Problem, fit, profile_chi2, profile_chi2_each, profile_terms};
 use super::golden;
-use super::noise::test_excess_sigmas;
-use super::noise::{Mat2, apply, estimate, floor, moments, whitener};
+use super::noise::{Mat2, apply, estimate, floor, moments, test_excess_sigmas, whitener};
 use super::observations::{ChainGap, ObservationFit, ReleaseCheck, Releases, Traces, chain_gap};
 use super::workspace::{Features, black_box_loo, dependences};
 use super::{

@@ -323,9 +323,10 @@ pub struct Structure {
     pub chi2_vs_floor: [f64; 2],
     /// How many standard deviations `√(4n)` above `2n` it is.
     pub excess_sigmas: f64,
-    /// With a test log: the same for the best model on its `m` throws (χ² over `2m`, in units
-    /// of `√(4m)`), under the floor's noise (the noise the best model left, when the floor is
-    /// its own). `None` without a test log.
+    /// With a test log: the same for the best model on its throws, under the floor's noise (the
+    /// noise the best model left, when the floor is its own), each throw's χ² counted up to 16
+    /// and set against what noise and the fitted parameters' own error give, in standard
+    /// deviations of that. `None` without a test log.
     #[serde(default)]
     pub test_excess_sigmas: Option<f64>,
     /// Held-out χ² of the best model, and of it plus a linear model of the features.

@@ -224,13 +224,20 @@ const TEST_CHI2_CLIP: f64 = 16.0;
 /// it was fitted on).
 pub(crate) fn test_excess_sigmas(each: &[f64], params: usize, n: usize) -> f64 {
     let m = each.len() as f64;
-    let a = 0.5 * TEST_CHI2_CLIP;
-    let tail = (-a).exp();
-    let mean = 2.0 * (1.0 - tail);
-    let var = 4.0 * (2.0 - 2.0 * tail * (1.0 + a) - (1.0 - tail).powi(2));
+    let (mean, var) = clipped_chi2_moments();
     let sum: f64 = each.iter().map(|c| c.min(TEST_CHI2_CLIP)).sum();
     let expected = m * (mean + params as f64 / n.max(1) as f64);
     (sum - expected) / (m * var).sqrt()
+}
+
+/// Mean and variance of `min(X, TEST_CHI2_CLIP)` for `X ~ χ²₂` (see [`test_excess_sigmas`]).
+fn clipped_chi2_moments() -> (f64, f64) {
+    let a = 0.5 * TEST_CHI2_CLIP;
+    let tail = (-a).exp();
+    (
+        2.0 * (1.0 - tail),
+        4.0 * (2.0 - 2.0 * tail * (1.0 + a) - (1.0 - tail).powi(2)),
+    )
 }
 
 #[cfg(test)]
@@ -320,12 +327,26 @@ mod tests {
         let var = sq / runs as f64 - mean * mean;
         assert!(mean.abs() < 0.2, "{mean}");
         assert!((var - 1.0).abs() < 0.25, "{var}");
+        // The clipped moments against the χ²₂ density ½e^(−x/2) integrated numerically
+        // (midpoint rule up to the clip, the tail's mass at the clip).
+        let (mean_each, var) = clipped_chi2_moments();
+        let steps = 200_000;
+        let h = TEST_CHI2_CLIP / steps as f64;
+        let (mut m1, mut m2) = (0.0, 0.0);
+        for k in 0..steps {
+            let x = (k as f64 + 0.5) * h;
+            let p = 0.5 * (-0.5 * x).exp() * h;
+            m1 += x * p;
+            m2 += x * x * p;
+        }
+        let tail = (-0.5 * TEST_CHI2_CLIP).exp();
+        m1 += TEST_CHI2_CLIP * tail;
+        m2 += TEST_CHI2_CLIP * TEST_CHI2_CLIP * tail;
+        assert_relative_eq!(mean_each, m1, max_relative = 1e-8);
+        assert_relative_eq!(var, m2 - m1 * m1, max_relative = 1e-8);
         // One throw of χ² 1000 among 49 of exactly the clipped mean counts as the clip.
-        let a = 0.5 * TEST_CHI2_CLIP;
-        let mean_each = 2.0 * (1.0 - (-a).exp());
         let mut each = vec![mean_each; 50];
         each[7] = 1000.0;
-        let var = 4.0 * (2.0 - 2.0 * (-a).exp() * (1.0 + a) - (1.0 - (-a).exp()).powi(2));
         let want = (TEST_CHI2_CLIP - mean_each) / (50.0 * var).sqrt();
         assert_relative_eq!(test_excess_sigmas(&each, 0, 40), want, max_relative = 1e-12);
         // Fitted parameters raise what noise gives: 4 parameters on 20 throws, 0.2 per throw.
