@@ -266,6 +266,24 @@ fn a_crosswind_that_looks_like_a_camera_s_offset_on_the_training_log_is_caught_b
         text.contains("on the test log, which it was not fitted to"),
         "{text}"
     );
+    assert!(text.contains("does not carry over"), "{text}");
+}
+
+#[test]
+fn the_report_says_a_fit_does_not_carry_over_only_when_the_test_log_is_what_is_worse() {
+    // Seed 7: a swaying base leaves the best model far above noise on the training log already
+    // (and less so on the test log): the report gives the test log's figure without claiming it
+    // is what gave the verdict.
+    let (_, d) = case("base_sway", 40, 50, 7);
+    assert_eq!(d.verdict, Verdict::Unexplained, "{}", report_text(&d));
+    let test = d.structure.test_excess_sigmas.unwrap();
+    assert!(d.structure.excess_sigmas > test, "{:?}", d.structure);
+    let text = report_text(&d);
+    assert!(
+        text.contains("on the test log, which it was not fitted to"),
+        "{text}"
+    );
+    assert!(!text.contains("does not carry over"), "{text}");
 }
 
 #[test]

@@ -256,11 +256,14 @@ pub fn text(d: &Diagnosis) -> String {
                     "a linear model of the throws' features finds no further structure".to_string()
                 };
                 let test = d.structure.test_excess_sigmas.map_or(String::new(), |e| {
-                    format!(
-                        ", and on the test log, which it was not fitted to, {e:+.1} σ (an \
-                         effect that only fits where the training throws lie does not carry \
-                         over)"
-                    )
+                    // Why, only when the test log is what is worse.
+                    let why = if e > d.structure.excess_sigmas {
+                        " (an effect that only fits where the training throws lie does not \
+                         carry over)"
+                    } else {
+                        ""
+                    };
+                    format!(", and on the test log, which it was not fitted to, {e:+.1} σ{why}")
                 });
                 format!(
                     "unexplained — the best ({}) leaves χ² {:.0} where noise would leave {:.0} \
