@@ -4,8 +4,9 @@
 //! 50, over `DIAGNOSIS_SEEDS` seeds (default 20) from `DIAGNOSIS_FIRST_SEED` (default 1); prints
 //! the confusion matrix (truth × verdict) and the rates the issue asks for, as Markdown.
 //! `DIAGNOSIS_OBSERVE=1` logs the release observations and 500 Hz encoder traces too;
-//! `DIAGNOSIS_VERBOSE=1` prints each run's verdict, names, held-out RMS, flight-time span and
-//! structure checks to stderr.
+//! `DIAGNOSIS_VERBOSE=1` prints each run's verdict, names, held-out RMS, flight-time span,
+//! structure checks and jitter check to stderr. Below each table: in how many runs the
+//! diagnosis's jitter check said the configured jitter (the truth's) does not fit the log.
 //!
 //! The held-out columns compare the test-log RMS of the model with the diagnosed effect against
 //! the noise floor: per run (how often it is within 1.2 × the floor; with 50 test throws of
@@ -147,7 +148,8 @@ fn print_case(c: &StudyCase, d: &Diagnosis) {
     let s = &d.structure;
     eprintln!(
         "{} seed {}: {:?} {:?} (right: {}), held-out {:.1}/{:.1}/{:.1} cm (paper/effect/floor), \
-         flights {:.2}-{:.2} s, excess {:.1} σ (test log {:.1} σ), loo χ² {:.1} vs black box {:.1}, best {:?} then {:?}",
+         flights {:.2}-{:.2} s, excess {:.1} σ (test log {:.1} σ), loo χ² {:.1} vs black box {:.1}, \
+         jitter {:.1} ms (LR {:.1}), best {:?} then {:?}",
         c.preset,
         c.seed,
         c.verdict,
@@ -162,6 +164,14 @@ fn print_case(c: &StudyCase, d: &Diagnosis) {
         s.test_excess_sigmas.unwrap_or(f64::NAN),
         s.black_box_chi2[0],
         s.black_box_chi2[1],
+        d.gap
+            .noise_floor
+            .jitter_check
+            .map_or(f64::NAN, |j| 1e3 * j.release_jitter),
+        d.gap
+            .noise_floor
+            .jitter_check
+            .map_or(f64::NAN, |j| j.likelihood_ratio),
         d.effects.first().map(|e| (&e.effects, e.score)),
         d.effects.get(1).map(|e| (&e.effects, e.score)),
     );
@@ -217,6 +227,7 @@ fn main() {
             "|---|{}---|---|---|---|---|---|---|---|",
             "---|".repeat(COLUMNS.len())
         );
+        let mut rejected = Vec::new();
         for p in &presets {
             let mut counts = [0usize; 6];
             let (mut right, mut sized, mut named, mut held) = (0, 0, 0, 0);
@@ -237,6 +248,13 @@ fn main() {
                 seconds += clock.elapsed().as_secs_f64();
                 if verbose {
                     print_case(&c, &d);
+                }
+                if d.gap
+                    .noise_floor
+                    .jitter_check
+                    .is_some_and(|j| j.rejects_configured())
+                {
+                    rejected.push(format!("`{p}` seed {seed}"));
                 }
                 counts[column(&c)] += 1;
                 right += usize::from(c.correct);
@@ -271,5 +289,13 @@ fn main() {
                 seconds / seeds as f64
             );
         }
+        println!(
+            "\nThe configured jitter (14 ms, the truth's) rejected by what the judged model \
+             leaves (`jitter_check`) in {} of {} runs{}{}.",
+            rejected.len(),
+            seeds as usize * presets.len(),
+            if rejected.is_empty() { "" } else { ": " },
+            rejected.join(", ")
+        );
     }
 }

@@ -130,6 +130,16 @@ fn a_late_hand_is_identified_with_its_size_and_the_gap_shrinks_to_the_floor() {
         d.with_effect_held_out_rms,
         d.noise_floor
     );
+    // What the effect leaves is noise: the paper's network on top of it does worse on the test
+    // log, and the advice says to use the effect alone.
+    assert!(d.with_correction_held_out_rms > d.with_effect_held_out_rms);
+    assert!(
+        d.advice
+            .iter()
+            .any(|a| a.contains("does worse") && a.contains("Use the effect without one")),
+        "{:?}",
+        d.advice
+    );
     // The fitted effect, added to the paper's model, predicts the log as the diagnosis says.
     let config = ForwardModelConfig {
         effects: best.fitted.clone(),
@@ -304,6 +314,126 @@ fn a_lag_and_a_servo_within_the_margin_are_one_tracking_explanation() {
     assert!(d.confounded_with.contains(&"tracking_lag".to_string()));
     assert!(d.confounded_with.contains(&"release_delay".to_string()));
     assert!(c.correct);
+}
+
+#[test]
+fn a_lag_that_a_servo_fits_as_well_is_confounded_with_it_and_traces_are_named() {
+    // Seed 11, 17 throws: the lag is best and the servo (its underdamped generalisation) is
+    // within the margin, nothing else is: the log cannot tell them apart, encoder traces can.
+    let (c, d) = case("tracking_lag", 17, 50, 11);
+    assert_eq!(d.verdict, Verdict::Confounded, "{}", report_text(&d));
+    assert_eq!(d.confounded_with, ["tracking_lag", "servo"]);
+    assert!(
+        d.separating_observations[0].contains("encoder traces"),
+        "{:?}",
+        d.separating_observations
+    );
+    assert!(c.correct);
+}
+
+/// The diagnosis of a log of the paper's model whose hand's opening jitter is `jitter` \[s\],
+/// diagnosed with the configured (default) 14 ms.
+fn jitter_case(jitter: f64, throws: usize, seed: u64) -> Diagnosis {
+    let p = planner();
+    let mut truth = sim2real::Truth::default();
+    truth.noise.release_jitter = jitter;
+    let robot = VirtualRobot::new(throwbot(), ForwardModelConfig::default(), truth).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let logs = exploration_logs(
+        &p,
+        &robot,
+        (throws, 0),
+        &CampaignConfig::default(),
+        &mut rng,
+    )
+    .unwrap();
+    diagnose(
+        &logs.train,
+        None,
+        &paper_model(),
+        &DiagnosisConfig::default(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_hand_that_opens_less_precisely_than_configured_is_said_to_and_its_jitter_estimated() {
+    // 25 ms of jitter where 14 ms is configured: the scatter is more than the configured floor
+    // allows, so nothing is named (`unexplained`) — and the jitter check says what the scatter
+    // fits, so that the user measures the hand instead of hunting an effect.
+    let d = jitter_case(0.025, 40, 1);
+    let c = d
+        .gap
+        .noise_floor
+        .jitter_check
+        .expect("a configured jitter is checked");
+    assert!(c.rejects_configured(), "{c:?}");
+    assert!(
+        (c.release_jitter - 0.025).abs() < 3.0 * c.standard_error,
+        "{c:?}"
+    );
+    assert!(matches!(d.verdict, Verdict::Unexplained | Verdict::None));
+    let text = report_text(&d);
+    assert!(
+        text.contains("What is left fits a hand jitter of"),
+        "{text}"
+    );
+    assert!(
+        d.advice.iter().any(|a| a.contains("noise.release_jitter")),
+        "{:?}",
+        d.advice
+    );
+    // Told to estimate the jitter from the log, the diagnosis finds the paper's model at its
+    // floor, and has nothing to check the jitter against.
+    let mut config = DiagnosisConfig::default();
+    config.noise.release_jitter = None;
+    let p = planner();
+    let mut truth = sim2real::Truth::default();
+    truth.noise.release_jitter = 0.025;
+    let robot = VirtualRobot::new(throwbot(), ForwardModelConfig::default(), truth).unwrap();
+    let logs = exploration_logs(
+        &p,
+        &robot,
+        (40, 0),
+        &CampaignConfig::default(),
+        &mut ChaCha8Rng::seed_from_u64(1),
+    )
+    .unwrap();
+    let e = diagnose(&logs.train, None, &paper_model(), &config).unwrap();
+    assert_eq!(e.verdict, Verdict::None, "{}", report_text(&e));
+    assert!(e.gap.noise_floor.jitter_check.is_none());
+}
+
+#[test]
+fn a_hand_that_opens_more_precisely_than_configured_is_said_to() {
+    // 5 ms where 14 ms is configured: the paper's model is (rightly) `none`, but the floor said
+    // is too high, so effects below it would be missed — the check says so.
+    let d = jitter_case(0.005, 40, 2);
+    assert_eq!(d.verdict, Verdict::None, "{}", report_text(&d));
+    let c = d.gap.noise_floor.jitter_check.unwrap();
+    assert!(c.rejects_configured(), "{c:?}");
+    assert!(c.release_jitter < 0.009, "{c:?}");
+    assert!(
+        d.advice
+            .iter()
+            .any(|a| a.contains("effects smaller than the noise it assumes")),
+        "{:?}",
+        d.advice
+    );
+}
+
+#[test]
+fn the_configured_jitter_is_not_rejected_when_it_is_the_hand_s() {
+    for seed in 1..=3 {
+        let d = jitter_case(0.014, 40, seed);
+        let c = d.gap.noise_floor.jitter_check.unwrap();
+        assert!(!c.rejects_configured(), "seed {seed}: {c:?}");
+        assert!(
+            (c.release_jitter - 0.014).abs() < 3.0 * c.standard_error,
+            "{c:?}"
+        );
+        assert!(!d.advice.iter().any(|a| a.contains("noise.release_jitter")));
+    }
 }
 
 #[test]

@@ -71,8 +71,9 @@ pub use campaign::{CampaignConfig, CampaignTarget, run_campaign, throw_configura
 pub use curve::{CurveConfig, CurvePoint, LearningCurve, learning_curve};
 pub use diagnosis::{
     BallConfig, CandidateResult, ChainGap, Diagnosis, DiagnosisConfig, FeatureDependence, Gap,
-    MIN_THROWS, NoiseFloor, NoiseParameters, NoisePrior, NoiseSource, ReleaseGap, ResidualPoint,
-    Structure, TrackingGap, Verdict, diagnose, refit_effects, report_text,
+    JITTER_FACTOR, JITTER_REJECTED, JitterCheck, MIN_THROWS, NoiseFloor, NoiseParameters,
+    NoisePrior, NoiseSource, ReleaseGap, ResidualPoint, Structure, TrackingGap, Verdict, diagnose,
+    refit_effects, report_text,
 };
 pub use error::Error;
 pub use experiment::{

@@ -11,7 +11,9 @@ use throw_planner::{Correction, LogEntry, ThrowLog};
 use super::candidates::{Candidate, candidate, separating_observation};
 use super::fit::{Fit, Prior, Problem, fit, profile_chi2, profile_chi2_each, profile_terms};
 use super::golden;
-use super::noise::{Mat2, apply, estimate, floor, moments, test_excess_sigmas, whitener};
+use super::noise::{
+    Mat2, apply, check_jitter, estimate, floor, moments, test_excess_sigmas, whitener,
+};
 use super::observations::{ChainGap, ObservationFit, ReleaseCheck, Releases, Traces, chain_gap};
 use super::workspace::{Features, black_box_loo, dependences};
 use super::{
@@ -783,17 +785,40 @@ fn nested(a: &Model, b: &Model) -> bool {
 /// The candidates that explain the log as well as the best (within `confounded_margin`) and are
 /// other explanations: not the best's parts or extensions, not a single that a better rival
 /// already gives (the servo after the lag, or the lag after the servo), and not pairs whose
-/// parts are already rivals (a pair of two equal explanations adds none).
+/// parts are already rivals (a pair of two equal explanations adds none). When the best is a
+/// tracking model and nothing else is close, the other tracking model within the margin is the
+/// rival: the log cannot tell a lag from a servo then, and encoder traces can.
 fn rivals<'s>(scored: &'s [Scored], config: &DiagnosisConfig) -> Vec<&'s Scored> {
     let Some(best) = scored.first() else {
         return Vec::new();
     };
-    let mut out: Vec<&Scored> = Vec::new();
-    let close = scored
+    let within = |s: &&Scored| s.score <= best.score + config.confounded_margin;
+    let others = distinct_rivals(best, scored.iter().skip(1).filter(within));
+    if !others.is_empty() || best.model.parts.len() != 1 {
+        return others;
+    }
+    let tracking = |s: &&Scored| {
+        s.model.parts.len() == 1
+            && s.model.parts[0].stage == Stage::Tracking
+            && best.model.parts[0].stage == Stage::Tracking
+            && s.model.parts[0].name != best.model.parts[0].name
+    };
+    scored
         .iter()
         .skip(1)
-        .filter(|s| s.score <= best.score + config.confounded_margin)
-        .filter(|s| !nested(&best.model, &s.model));
+        .filter(within)
+        .find(tracking)
+        .into_iter()
+        .collect()
+}
+
+/// [`rivals`] among `close`, the candidates within the margin of `best` (best first).
+fn distinct_rivals<'s>(
+    best: &'s Scored,
+    close: impl Iterator<Item = &'s Scored>,
+) -> Vec<&'s Scored> {
+    let mut out: Vec<&Scored> = Vec::new();
+    let close = close.filter(|s| !nested(&best.model, &s.model));
     // Singles first, so that a pair of rivals is recognised.
     let (singles, pairs): (Vec<&Scored>, Vec<&Scored>) =
         close.partition(|s| s.model.parts.len() == 1);
@@ -885,6 +910,25 @@ fn decide(
     let (bb_chi2, bb_params) = black_box_loo(&features, &j_residuals, &w);
     let bb_score = bb_chi2 + penalty * (j_params + bb_params) as f64;
     let structure_found = model_chi2 - bb_score > config.structure_margin;
+    // Does the configured jitter fit what the judged model leaves? (A hand that opens less
+    // precisely than configured looks like an effect outside the catalogue; one that opens more
+    // precisely hides small effects below a floor set too high.)
+    let jitter_check = (noise.source == NoiseSource::Configured).then(|| {
+        check_jitter(
+            noise.fitted.release_jitter,
+            config.noise.measurement_noise,
+            j_params,
+            |sigma| {
+                let (mean, jitter, _) = jitter_moments(model, train, &judged_effects, sigma);
+                mean.iter()
+                    .zip(&jitter)
+                    .zip(&train.measured)
+                    .filter(|((p, _), _)| p[0].is_finite() && p[1].is_finite())
+                    .map(|((p, j), m)| ([m[0] - p[0], m[1] - p[1]], *j))
+                    .unzip()
+            },
+        )
+    });
     let verdict = if excess_found || structure_found {
         Verdict::Unexplained
     } else if !improves {
@@ -944,6 +988,7 @@ fn decide(
             parameters: noise.floor,
             source: noise.source,
             best_model_isotropic: noise.best_model_isotropic,
+            jitter_check,
         },
     );
     if let Some(c) = chosen {
@@ -1115,10 +1160,7 @@ fn correction_rms(
             .and_then(|r| r.leave_one_out_rms)
             .unwrap_or(f64::NAN));
     };
-    let sigma = chosen.map_or(
-        config.noise.release_jitter.unwrap_or(DEFAULT_JITTER),
-        |_| config.noise.release_jitter.unwrap_or(DEFAULT_JITTER),
-    );
+    let sigma = config.noise.release_jitter.unwrap_or(DEFAULT_JITTER);
     let (mean, _, _) = jitter_moments(model, t, &effects, sigma);
     let mut e = Vec::with_capacity(t.prepared.len());
     for (g, m) in mean.iter().zip(&t.measured) {

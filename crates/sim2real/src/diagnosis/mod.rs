@@ -33,7 +33,7 @@ use throw_planner::CorrectionConfig;
 
 use crate::error::Error;
 pub use engine::diagnose;
-pub use noise::NoiseParameters;
+pub use noise::{JITTER_FACTOR, JITTER_REJECTED, JitterCheck, NoiseParameters};
 pub use observations::{ChainGap, ReleaseGap, TrackingGap};
 pub use refit::refit_effects;
 pub(crate) use refit::{check_noise, refit_warm};
@@ -232,6 +232,12 @@ pub struct NoiseFloor {
     pub source: NoiseSource,
     /// The isotropic noise the best model leaves, estimated from its residuals \[m\].
     pub best_model_isotropic: f64,
+    /// With a configured jitter: the jitter that what the judged model (the verdict's, or the
+    /// user's for `none`) leaves fits best, and whether the configured one fits at all. A hand
+    /// that opens less (or more) precisely than configured shows here; `None` when the floor
+    /// comes from repeats or the jitter is estimated anyway.
+    #[serde(default)]
+    pub jitter_check: Option<JitterCheck>,
 }
 
 /// The gap between the user's model and the log.

@@ -211,6 +211,93 @@ pub(crate) fn estimate(
     (p, [se_t, se_m])
 }
 
+/// `−log likelihood` (up to a constant) of residuals `e` under the noise `p`, their jitter
+/// covariances `jitter` computed at the jitter `at` (scaled by `(σ_t/at)²`).
+pub(crate) fn neg_log_likelihood(
+    p: NoiseParameters,
+    at: f64,
+    e: &[[f64; 2]],
+    jitter: &[Mat2],
+    factors: &[f64],
+) -> f64 {
+    nll(p.release_jitter / at, p.isotropic, e, jitter, factors)
+}
+
+/// What residuals say of the hand's jitter beside a configured one.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JitterCheck {
+    /// The configured jitter \[s\].
+    pub configured: f64,
+    /// The opening-time jitter that fits them best (maximum likelihood, the isotropic part free
+    /// too) \[s\].
+    pub release_jitter: f64,
+    /// Its standard error \[s\].
+    pub standard_error: f64,
+    /// `2 Δ log L` of that jitter over the configured one, each with its own best isotropic
+    /// part.
+    pub likelihood_ratio: f64,
+}
+
+/// A configured jitter is said not to fit the log when the best jitter's `2 Δ log L` over it
+/// exceeds this (one parameter: about 3σ)...
+pub const JITTER_REJECTED: f64 = 9.0;
+/// ...and the best is more than this factor off it. The likelihood ratio alone rejects the
+/// right jitter too often: a landing's scatter under the jitter is heavier-tailed than the
+/// Gaussian it is judged with (under the right jitter the ratio averages about 3.5, not 1; 2 of
+/// 20 logs of 40 throws exceed 9), while the best jitter stays within ±35 % of the truth there.
+pub const JITTER_FACTOR: f64 = 1.5;
+
+impl JitterCheck {
+    /// Whether the configured jitter does not fit the log: rejected by the likelihood ratio and
+    /// more than [`JITTER_FACTOR`] off the best.
+    pub fn rejects_configured(&self) -> bool {
+        let ratio = self.release_jitter / self.configured;
+        self.likelihood_ratio > JITTER_REJECTED
+            && !(1.0 / JITTER_FACTOR..=JITTER_FACTOR).contains(&ratio)
+    }
+}
+
+/// The jitter a model's residuals fit best, against `configured`, the isotropic part at least
+/// `floor` and `params` the model's fitted parameters; `at(σ_t)` gives the residuals from the
+/// expected landings and their jitter covariances at the jitter `σ_t`. The covariances are
+/// recomputed at each new estimate (a landing is not linear in the opening time over ±3σ_t, so
+/// scaling those at the configured jitter would misjudge another).
+pub(crate) fn check_jitter(
+    configured: f64,
+    floor: f64,
+    params: usize,
+    mut at: impl FnMut(f64) -> (Vec<[f64; 2]>, Vec<Mat2>),
+) -> JitterCheck {
+    let (e, j) = at(configured);
+    // A model fitted to the residuals leaves them a little smaller than the noise: by
+    // `1 − p/2n` in variance.
+    let n = e.len().max(1) as f64;
+    let factors = vec![(1.0 - params as f64 / (2.0 * n)).max(0.1); e.len()];
+    let (known, _) = estimate(&e, &j, configured, &factors, true, floor);
+    let nll_known = neg_log_likelihood(known, configured, &e, &j, &factors);
+    let (mut sigma, mut se, mut nll_free) = (configured, 0.0, nll_known);
+    for _ in 0..4 {
+        let (e, j) = at(sigma);
+        let (p, s) = estimate(&e, &j, sigma, &factors, false, floor);
+        nll_free = neg_log_likelihood(p, sigma, &e, &j, &factors);
+        let step = (p.release_jitter - sigma).abs();
+        (sigma, se) = (p.release_jitter.max(MIN_JITTER), s[0]);
+        if step < 0.01 * sigma {
+            break;
+        }
+    }
+    JitterCheck {
+        configured,
+        release_jitter: sigma,
+        standard_error: se,
+        likelihood_ratio: (2.0 * (nll_known - nll_free)).max(0.0),
+    }
+}
+
+/// The least jitter [`check_jitter`] recomputes the covariances at \[s\] (0.5 ms: below it the
+/// jitter moves no landing measurably).
+const MIN_JITTER: f64 = 5e-4;
+
 /// A test throw's χ² counts at most this much in [`test_excess_sigmas`]: noise alone exceeds it
 /// once in 3000 throws (`e⁻⁸`, two degrees of freedom), a landing's nonlinear response to the
 /// opening time more often, and one such throw must not decide the verdict.
@@ -298,6 +385,60 @@ mod tests {
         let (q, _) = estimate(&e, &j, 0.014, &ones, true, 0.05);
         assert_eq!(q.release_jitter, 0.014);
         assert!(q.isotropic >= 0.05 && q.isotropic - 0.05 < 1e-9, "{q:?}");
+    }
+
+    /// Landings of 200 throws curved in the opening error δ, `L = g δ + h δ²` (g varying
+    /// tenfold between throws), under the jitter `truth` and 1 cm of isotropic noise, checked
+    /// against the configured 14 ms.
+    fn jitter_check_of(truth: f64, seed: u64) -> JitterCheck {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let (mut measured, mut curves) = (Vec::new(), Vec::new());
+        for k in 0..200 {
+            let a = 0.4 * (k % 10 + 1) as f64;
+            let (g, h) = ([a, 0.3 * a], [-40.0 * a, 8.0 * a]);
+            let z: [f64; 3] = std::array::from_fn(|_| StandardNormal.sample(&mut rng));
+            let d = truth * z[2];
+            measured.push([
+                g[0] * d + h[0] * d * d + 0.01 * z[0],
+                g[1] * d + h[1] * d * d + 0.01 * z[1],
+            ]);
+            curves.push((g, h));
+        }
+        // The moments at σ: mean h σ², covariance g gᵀ σ² + 2 h hᵀ σ⁴ (δ symmetric).
+        check_jitter(0.014, 0.01, 0, |sigma| {
+            let s2 = sigma * sigma;
+            measured
+                .iter()
+                .zip(&curves)
+                .map(|(m, (g, h))| {
+                    let e = [m[0] - h[0] * s2, m[1] - h[1] * s2];
+                    let c = |i: usize, j: usize| g[i] * g[j] * s2 + 2.0 * h[i] * h[j] * s2 * s2;
+                    (e, [[c(0, 0), c(0, 1)], [c(1, 0), c(1, 1)]])
+                })
+                .unzip()
+        })
+    }
+
+    #[test]
+    fn the_jitter_check_finds_a_hand_s_jitter_and_rejects_a_wrong_configured_one() {
+        for (truth, rejected) in [(0.025, true), (0.006, true), (0.014, false)] {
+            let c = jitter_check_of(truth, 5);
+            assert_eq!(c.configured, 0.014);
+            assert!(
+                (c.release_jitter - truth).abs() < 3.0 * c.standard_error,
+                "{truth}: {c:?}"
+            );
+            assert!(c.standard_error < 0.15 * truth, "{c:?}");
+            assert_eq!(c.rejects_configured(), rejected, "{truth}: {c:?}");
+        }
+        // The likelihood ratio alone is not enough: a jitter within the factor is not rejected.
+        let c = JitterCheck {
+            configured: 0.014,
+            release_jitter: 0.018,
+            standard_error: 0.001,
+            likelihood_ratio: 30.0,
+        };
+        assert!(!c.rejects_configured());
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! The diagnosis in words: advice, and the text report for people.
 
-use super::{Diagnosis, NoiseSource, Verdict};
+use super::{Diagnosis, JitterCheck, NoiseSource, Verdict};
 
 /// What to do next.
 pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
@@ -67,6 +67,12 @@ pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
                 .to_string(),
         );
     }
+    if let Some(a) = correction_advice(d) {
+        out.push(a);
+    }
+    if let Some(a) = jitter_advice(d) {
+        out.push(a);
+    }
     if let Some(a) = narrow_flights(d) {
         out.push(a);
     }
@@ -88,6 +94,69 @@ pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
         ));
     }
     out
+}
+
+/// Whether the residual correction on top of the model helps on held-out throws, and so
+/// whether to use one.
+fn correction_advice(d: &Diagnosis) -> Option<String> {
+    let (with, without) = (d.with_correction_held_out_rms, d.with_effect_held_out_rms);
+    if !(with.is_finite() && without.is_finite()) || d.verdict == Verdict::None {
+        return None;
+    }
+    let model = match d.verdict {
+        Verdict::Unexplained => "the model",
+        _ => "the effect",
+    };
+    Some(if with >= without {
+        format!(
+            "A residual correction (the paper's network) on top of {model} does worse on \
+             held-out throws ({with:.3} m against {without:.3} m): what is left is not a \
+             pattern {} throws can teach it. Use {model} without one.",
+            d.gap.throws
+        )
+    } else {
+        format!(
+            "A residual correction (the paper's network) on top of {model} brings the held-out \
+             error from {without:.3} m to {with:.3} m{}.",
+            if d.verdict == Verdict::Unexplained {
+                ": it absorbs part of what the catalogue does not explain, without explaining it"
+            } else {
+                ""
+            }
+        )
+    })
+}
+
+/// When what the judged model leaves does not fit the configured jitter: what it fits, and
+/// what that means for the verdict.
+fn jitter_advice(d: &Diagnosis) -> Option<String> {
+    let nf = &d.gap.noise_floor;
+    let c = nf.jitter_check.filter(JitterCheck::rejects_configured)?;
+    let (found, configured) = (1e3 * c.release_jitter, 1e3 * c.configured);
+    let consequence = if found > configured {
+        match d.verdict {
+            Verdict::Unexplained => {
+                " If the hand's jitter is that large, what is left is its scatter, not an effect \
+                 outside the catalogue"
+            }
+            _ => " If the hand's jitter is that large, the floor is higher than said above",
+        }
+    } else {
+        " With a floor set that high, effects smaller than the noise it assumes are not seen"
+    };
+    Some(format!(
+        "What the {} leaves scatters along each throw's own release-time direction as an \
+         opening jitter of {found:.1} ± {:.1} ms would, not the configured {configured:.1} ms \
+         (likelihood ratio {:.0}).{consequence}: measure the hand's opening time (the paper \
+         timed 50 openings) and set `noise.release_jitter` to it, or to null to have it \
+         estimated from the log, and diagnose again.",
+        match d.verdict {
+            Verdict::None => "user's model",
+            _ => "best model",
+        },
+        1e3 * c.standard_error,
+        c.likelihood_ratio,
+    ))
 }
 
 /// Flight times spanning less than this share of their mean (max − min over mean) are too alike
@@ -152,6 +221,16 @@ pub fn text(d: &Diagnosis) -> String {
         1e3 * nf.parameters.release_jitter,
         1e2 * nf.parameters.isotropic,
     );
+    if let Some(c) = nf.jitter_check.filter(JitterCheck::rejects_configured) {
+        s += &format!(
+            "  What is left fits a hand jitter of {:.1} ± {:.1} ms, not the configured {:.1} ms \
+             (likelihood ratio {:.0}; see WHAT TO DO NEXT).\n",
+            1e3 * c.release_jitter,
+            1e3 * c.standard_error,
+            1e3 * c.configured,
+            c.likelihood_ratio
+        );
+    }
     s += "\nWHERE IN THE WORKSPACE (slope of the residual per unit of each feature, correlation)\n";
     for w in &g.workspace {
         s += &format!(
