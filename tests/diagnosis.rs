@@ -130,15 +130,37 @@ fn a_late_hand_is_identified_with_its_size_and_the_gap_shrinks_to_the_floor() {
         d.with_effect_held_out_rms,
         d.noise_floor
     );
-    // What the effect leaves is noise: the paper's network on top of it does worse on the test
-    // log, and the advice says to use the effect alone.
-    assert!(d.with_correction_held_out_rms > d.with_effect_held_out_rms);
+    // What the effect leaves is noise: the residual correction on top chooses none by
+    // leave-one-out, so the last figure is the effect's, and the advice says why.
+    assert_eq!(d.correction_form, "none");
+    assert_eq!(d.with_correction_held_out_rms, d.with_effect_held_out_rms);
     assert!(
+        d.advice.iter().any(|a| a.contains("chooses none")),
+        "{:?}",
         d.advice
+    );
+    // The paper's network, asked for instead, fits the noise: worse on the test log, and the
+    // advice says to use the effect without it.
+    let config = DiagnosisConfig {
+        correction_method: sim2real::DiagnosisCorrection::Network,
+        ..DiagnosisConfig::default()
+    };
+    let setup = StudySetup {
+        throws: 40,
+        test_throws: 50,
+        seed: 2,
+        observe: false,
+    };
+    let (_, n) = study_case(&planner(), "release_delay", &setup, &config).unwrap();
+    assert_eq!(n.correction_form, "network");
+    assert_eq!(n.with_effect_held_out_rms, d.with_effect_held_out_rms);
+    assert!(n.with_correction_held_out_rms > n.with_effect_held_out_rms);
+    assert!(
+        n.advice
             .iter()
             .any(|a| a.contains("does worse") && a.contains("Use the effect without one")),
         "{:?}",
-        d.advice
+        n.advice
     );
     // The fitted effect, added to the paper's model, predicts the log as the diagnosis says.
     let config = ForwardModelConfig {
@@ -226,6 +248,10 @@ fn a_crosswind_is_not_given_a_catalogue_name() {
     assert!(text.contains("VERDICT: unexplained"), "{text}");
     // Throws across the workspace: no warning that the flights are too alike.
     assert!(!text.contains("flight times span only"), "{text}");
+    // What the best model leaves here has no pattern left that 40 throws show: the residual
+    // correction chooses none, and the last figure is the best model's.
+    assert_eq!(d.correction_form, "none", "{text}");
+    assert_eq!(d.with_correction_held_out_rms, d.with_effect_held_out_rms);
 }
 
 #[test]

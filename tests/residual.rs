@@ -247,3 +247,36 @@ fn bad_settings_and_too_few_throws_are_typed_errors() {
         );
     }
 }
+
+#[test]
+fn a_correction_of_throws_already_predicted_is_the_same_and_checks_its_input() {
+    // fit_predicted on the model's own predictions is fit; with the landings shifted (another
+    // prediction of them, e.g. the expected landing under jitter) it corrects from those.
+    let plain = planner();
+    let plans = plans(&plain);
+    let log = log_of(&plans, &mut truth);
+    let config = ResidualConfig::default();
+    let predicted: Vec<ballistic_fwd::Prediction> = plans.iter().map(|(_, p)| *p).collect();
+    let measured: Vec<[f64; 2]> = log.entries().iter().map(|e| e.measured_landing).collect();
+    let a = fit(&log, &plain);
+    let b = ResidualCorrection::fit_predicted(&predicted, &measured, &config).unwrap();
+    assert_eq!(a, b);
+    let shifted: Vec<ballistic_fwd::Prediction> = predicted
+        .iter()
+        .map(|p| ballistic_fwd::Prediction {
+            landing: [p.landing[0] - 0.1, p.landing[1]],
+            ..*p
+        })
+        .collect();
+    let c = ResidualCorrection::fit_predicted(&shifted, &measured, &config).unwrap();
+    for (p, m) in shifted.iter().zip(&measured) {
+        // The shift is a constant, so the correction learns it too: it lands as close.
+        let got = c.apply(p);
+        assert!(distance(got, *m) < 0.02, "{got:?} vs {m:?}");
+    }
+    // One prediction short, or a non-finite one: typed errors.
+    assert!(ResidualCorrection::fit_predicted(&predicted[1..], &measured, &config).is_err());
+    let mut bad = predicted.clone();
+    bad[3].landing[1] = f64::NAN;
+    assert!(ResidualCorrection::fit_predicted(&bad, &measured, &config).is_err());
+}

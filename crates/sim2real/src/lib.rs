@@ -70,10 +70,10 @@ mod study;
 pub use campaign::{CampaignConfig, CampaignTarget, run_campaign, throw_configurations};
 pub use curve::{CurveConfig, CurvePoint, LearningCurve, learning_curve};
 pub use diagnosis::{
-    BallConfig, CandidateResult, ChainGap, Diagnosis, DiagnosisConfig, FeatureDependence, Gap,
-    JITTER_FACTOR, JITTER_REJECTED, JitterCheck, MIN_THROWS, NoiseFloor, NoiseParameters,
-    NoisePrior, NoiseSource, ReleaseGap, ResidualPoint, Structure, TrackingGap, Verdict, diagnose,
-    refit_effects, report_text,
+    BallConfig, CandidateResult, ChainGap, Diagnosis, DiagnosisConfig, DiagnosisCorrection,
+    FeatureDependence, Gap, JITTER_FACTOR, JITTER_REJECTED, JitterCheck, MIN_THROWS, NoiseFloor,
+    NoiseParameters, NoisePrior, NoiseSource, ReleaseGap, ResidualPoint, Structure, TrackingGap,
+    Verdict, diagnose, refit_effects, report_text,
 };
 pub use error::Error;
 pub use experiment::{

@@ -201,6 +201,24 @@ impl ResidualCorrection {
         forward: &ForwardModel,
         config: &ResidualConfig,
     ) -> Result<ResidualCorrection, DataError> {
+        let mut data = forward.make_data();
+        let predicted: Vec<Prediction> = entries
+            .iter()
+            .map(|e| forward.predict_with(&mut data, &e.configuration))
+            .collect::<Result<_, _>>()?;
+        let measured: Vec<[f64; 2]> = entries.iter().map(|e| e.measured_landing).collect();
+        ResidualCorrection::fit_predicted(&predicted, &measured, config)
+    }
+
+    /// [`fit`](Self::fit) on throws already predicted: `predicted[i]` is the model's prediction
+    /// of the throw that landed at `measured[i]` (its `landing` may be any prediction of the
+    /// landing the correction is to be added to, e.g. the expected landing under the hand's
+    /// jitter). Needs 3 throws, as many predictions as landings, all finite.
+    pub fn fit_predicted(
+        predicted: &[Prediction],
+        measured: &[[f64; 2]],
+        config: &ResidualConfig,
+    ) -> Result<ResidualCorrection, DataError> {
         if !(config.margin.is_finite() && (0.0..1.0).contains(&config.margin)) {
             return Err(DataError::InvalidConfig {
                 what: "margin",
@@ -223,18 +241,28 @@ impl ResidualCorrection {
                 reason: "must be finite and > 0",
             });
         }
-        let n = entries.len();
+        if predicted.len() != measured.len() {
+            return Err(DataError::InvalidConfig {
+                what: "predicted",
+                reason: "must hold one prediction per measured landing",
+            });
+        }
+        let n = measured.len();
         if n < 3 {
             return Err(DataError::NotEnoughData { got: n, need: 3 });
         }
-        let mut phi = Vec::with_capacity(n);
-        let mut y = Vec::with_capacity(n);
-        let mut data = forward.make_data();
-        for e in entries {
-            let p = forward.predict_with(&mut data, &e.configuration)?;
-            phi.push(features(&p));
-            let m = e.measured_landing;
-            y.push([m[0] - p.landing[0], m[1] - p.landing[1]]);
+        let phi: Vec<[f64; FEATURES]> = predicted.iter().map(features).collect();
+        let y: Vec<[f64; 2]> = measured
+            .iter()
+            .zip(predicted)
+            .map(|(m, p)| [m[0] - p.landing[0], m[1] - p.landing[1]])
+            .collect();
+        let finite = phi.iter().flatten().chain(y.iter().flatten());
+        if !finite.into_iter().all(|v| v.is_finite()) {
+            return Err(DataError::InvalidConfig {
+                what: "predicted",
+                reason: "every feature and residual must be finite",
+            });
         }
         let (mean, scale) = standardisation(&phi);
         let range = std::array::from_fn(|k| {

@@ -3,10 +3,10 @@
 
 use std::collections::BTreeMap;
 
-use ballistic_fwd::{Effects, ForwardModel, JointRole, PreparedThrow, Stage};
+use ballistic_fwd::{Effects, ForwardModel, JointRole, Prediction, PreparedThrow, Stage};
 use kinematics::nalgebra::DVector;
 use rand::SeedableRng;
-use throw_planner::{Correction, LogEntry, ThrowLog};
+use throw_planner::{Correction, LogEntry, ResidualCorrection, ThrowLog};
 
 use super::candidates::{Candidate, candidate, separating_observation};
 use super::fit::{Fit, Prior, Problem, fit, profile_chi2, profile_chi2_each, profile_terms};
@@ -17,8 +17,8 @@ use super::noise::{
 use super::observations::{ChainGap, ObservationFit, ReleaseCheck, Releases, Traces, chain_gap};
 use super::workspace::{Features, black_box_loo, dependences};
 use super::{
-    CandidateResult, Diagnosis, DiagnosisConfig, Gap, MIN_THROWS, NoiseFloor, NoiseParameters,
-    NoiseSource, ResidualPoint, Structure, Verdict, report,
+    CandidateResult, Diagnosis, DiagnosisConfig, DiagnosisCorrection, Gap, MIN_THROWS, NoiseFloor,
+    NoiseParameters, NoiseSource, ResidualPoint, Structure, Verdict, report,
 };
 use crate::error::Error;
 
@@ -962,7 +962,11 @@ fn decide(
     };
     let baseline_held_out_rms = rms(&baseline.held_out);
     let with_effect_held_out_rms = chosen.map_or(baseline_held_out_rms, |c| rms(&c.held_out));
-    let with_correction_held_out_rms = correction_rms(ctx, chosen, log)?;
+    let (mut with_correction_held_out_rms, correction_form) = correction_rms(ctx, chosen, log)?;
+    if correction_form == "none" {
+        // No correction: the figure is the model's (its leave-one-out refits the effect too).
+        with_correction_held_out_rms = with_effect_held_out_rms;
+    }
 
     let results: Vec<CandidateResult> = scored
         .iter()
@@ -1025,6 +1029,7 @@ fn decide(
         baseline_held_out_rms,
         with_effect_held_out_rms,
         with_correction_held_out_rms,
+        correction_form,
         tested_on_separate_log: ctx.test.is_some(),
         gap,
         chain,
@@ -1127,8 +1132,71 @@ fn result(model: &ForwardModel, train: &Throws, s: &Scored) -> Result<CandidateR
     })
 }
 
-/// Held-out RMS with the chosen effect and a residual correction trained on its residuals.
+/// Held-out RMS with the chosen effect and a residual correction trained on its residuals, and
+/// the correction's form.
 fn correction_rms(
+    ctx: &Context<'_>,
+    chosen: Option<&Scored>,
+    log: &ThrowLog,
+) -> Result<(f64, String), Error> {
+    match ctx.config.correction_method {
+        DiagnosisCorrection::Residual => residual_correction_rms(ctx, chosen),
+        DiagnosisCorrection::Network => {
+            network_correction_rms(ctx, chosen, log).map(|r| (r, "network".to_string()))
+        }
+    }
+}
+
+/// [`correction_rms`] with `throw_planner::ResidualCorrection`: fitted on the training throws'
+/// features with each landing the chosen model's expected one (under the hand's jitter, as the
+/// held-out figures are), and applied the same way to the test throws; without a test log, its
+/// exact leave-one-out RMS.
+fn residual_correction_rms(
+    ctx: &Context<'_>,
+    chosen: Option<&Scored>,
+) -> Result<(f64, String), Error> {
+    let (model, train, config) = (ctx.model, ctx.train, ctx.config);
+    let effects = match chosen {
+        Some(c) => c.fitted_effects()?,
+        None => model.effects().clone(),
+    };
+    let expected = chosen.map_or(&train.predicted, |c| &c.expected);
+    let mut data = model.make_data();
+    let (mut predicted, mut measured) = (Vec::new(), Vec::new());
+    for ((throw, g), m) in train.prepared.iter().zip(expected).zip(&train.measured) {
+        if let (Ok(p), true) = (
+            model.predict_prepared(&mut data, throw, &effects),
+            g[0].is_finite() && g[1].is_finite(),
+        ) {
+            predicted.push(Prediction { landing: *g, ..p });
+            measured.push(*m);
+        }
+    }
+    let c = ResidualCorrection::fit_predicted(&predicted, &measured, &config.residual)?;
+    let form = c.form().name().to_string();
+    let Some(t) = ctx.test else {
+        let loo = c
+            .report()
+            .map_or(f64::NAN, |r| r.chosen().leave_one_out_rms);
+        return Ok((loo, form));
+    };
+    let sigma = config.noise.release_jitter.unwrap_or(DEFAULT_JITTER);
+    let (mean, _, _) = jitter_moments(model, t, &effects, sigma);
+    let mut e = Vec::with_capacity(t.prepared.len());
+    for ((throw, g), m) in t.prepared.iter().zip(&mean).zip(&t.measured) {
+        let corrected = match model.predict_prepared(&mut data, throw, &effects) {
+            Ok(p) if g[0].is_finite() && g[1].is_finite() => {
+                c.apply(&Prediction { landing: *g, ..p })
+            }
+            _ => [f64::INFINITY; 2],
+        };
+        e.push([m[0] - corrected[0], m[1] - corrected[1]]);
+    }
+    Ok((rms(&e), form))
+}
+
+/// [`correction_rms`] with the paper's network (`throw_planner::Correction`).
+fn network_correction_rms(
     ctx: &Context<'_>,
     chosen: Option<&Scored>,
     log: &ThrowLog,

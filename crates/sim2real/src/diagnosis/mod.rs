@@ -29,7 +29,7 @@ use std::collections::BTreeMap;
 
 use ballistic_fwd::{Effect, Stage};
 use serde::{Deserialize, Serialize};
-use throw_planner::CorrectionConfig;
+use throw_planner::{CorrectionConfig, ResidualConfig};
 
 use crate::error::Error;
 pub use engine::diagnose;
@@ -124,7 +124,13 @@ pub struct DiagnosisConfig {
     /// A structure is left when a linear model of the features lowers the best model's
     /// penalised held-out χ² by more than this. Default: 12.
     pub structure_margin: f64,
-    /// The residual correction trained on top of the identified effect. Default:
+    /// Which residual correction is trained on top of the identified effect (HOW FAR IT
+    /// SHRINKS). Default: [`DiagnosisCorrection::Residual`].
+    pub correction_method: DiagnosisCorrection,
+    /// The residual correction's settings, with [`DiagnosisCorrection::Residual`]. Default:
+    /// `ResidualConfig::default()`.
+    pub residual: ResidualConfig,
+    /// The network's settings, with [`DiagnosisCorrection::Network`]. Default:
     /// `CorrectionConfig::default()` (a residual 2-5-2 network).
     pub correction: CorrectionConfig,
     /// Seed of the correction's initial weights.
@@ -147,6 +153,8 @@ impl Default for DiagnosisConfig {
             pair_margin: 6.0,
             excess_sigmas: 4.0,
             structure_margin: 12.0,
+            correction_method: DiagnosisCorrection::default(),
+            residual: ResidualConfig::default(),
             correction: CorrectionConfig::default(),
             seed: 0,
         }
@@ -205,6 +213,20 @@ impl DiagnosisConfig {
         }
         Ok(())
     }
+}
+
+/// The correction trained on what the identified effect leaves, for the last held-out figure.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DiagnosisCorrection {
+    /// `throw_planner::ResidualCorrection`: no correction, an offset, or a ridge fit on the
+    /// throw's features, whichever predicts left-out throws best (never worse than none on the
+    /// log it is fitted on).
+    #[default]
+    Residual,
+    /// The paper's network (`throw_planner::Correction`, [`DiagnosisConfig::correction`]): on
+    /// 17-40 noisy throws it usually does worse on held-out throws than no correction.
+    Network,
 }
 
 /// Where the noise floor comes from.
@@ -360,6 +382,10 @@ pub struct Diagnosis {
     pub with_effect_held_out_rms: f64,
     /// Held-out RMS with it and a residual correction trained on its residuals \[m\].
     pub with_correction_held_out_rms: f64,
+    /// That correction's form: `none`, `offset` or `linear` (what the residual correction chose
+    /// by leave-one-out), or `network`.
+    #[serde(default)]
+    pub correction_form: String,
     /// Whether the held-out figures come from a separate test log (else leave-one-out).
     pub tested_on_separate_log: bool,
     /// The gap.

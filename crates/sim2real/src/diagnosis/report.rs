@@ -96,6 +96,15 @@ pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
     out
 }
 
+/// The correction's form, for the report: ` (chosen: offset)`, ` (the paper's network)`.
+fn correction_name(d: &Diagnosis) -> String {
+    match d.correction_form.as_str() {
+        "" => String::new(),
+        "network" => " (the paper's network)".to_string(),
+        form => format!(" (chosen by leave-one-out: {form})"),
+    }
+}
+
 /// Whether the residual correction on top of the model helps on held-out throws, and so
 /// whether to use one.
 fn correction_advice(d: &Diagnosis) -> Option<String> {
@@ -107,17 +116,30 @@ fn correction_advice(d: &Diagnosis) -> Option<String> {
         Verdict::Unexplained => "the model",
         _ => "the effect",
     };
+    let which = match d.correction_form.as_str() {
+        "network" => "the paper's network",
+        _ => "a residual correction (throw_planner::ResidualCorrection)",
+    };
+    if d.correction_form == "none" {
+        return Some(format!(
+            "A residual correction on top of {model} chooses none (by leave-one-out): what is \
+             left has no pattern in the throws' features that {} throws show.",
+            d.gap.throws
+        ));
+    }
     Some(if with >= without {
         format!(
-            "A residual correction (the paper's network) on top of {model} does worse on \
-             held-out throws ({with:.3} m against {without:.3} m): what is left is not a \
-             pattern {} throws can teach it. Use {model} without one.",
+            "{} on top of {model} does worse on held-out throws ({with:.3} m against \
+             {without:.3} m): what is left is not a pattern {} throws can teach it. Use {model} \
+             without one.",
+            capitalise(which),
             d.gap.throws
         )
     } else {
         format!(
-            "A residual correction (the paper's network) on top of {model} brings the held-out \
-             error from {without:.3} m to {with:.3} m{}.",
+            "{} on top of {model} brings the held-out error from {without:.3} m to {with:.3} \
+             m{}.",
+            capitalise(which),
             if d.verdict == Verdict::Unexplained {
                 ": it absorbs part of what the catalogue does not explain, without explaining it"
             } else {
@@ -125,6 +147,12 @@ fn correction_advice(d: &Diagnosis) -> Option<String> {
             }
         )
     })
+}
+
+fn capitalise(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map_or(String::new(), |f| f.to_uppercase().chain(c).collect())
 }
 
 /// When what the judged model leaves does not fit the configured jitter: what it fits, and
@@ -357,7 +385,7 @@ pub fn text(d: &Diagnosis) -> String {
     );
     s += &format!(
         "\nHOW FAR IT SHRINKS ({}): the model {:.3} m → with the effect {:.3} m → plus a residual \
-         correction {:.3} m (noise floor {:.3} m)\n",
+         correction{} {:.3} m (noise floor {:.3} m)\n",
         if d.tested_on_separate_log {
             "on the test log"
         } else {
@@ -365,6 +393,7 @@ pub fn text(d: &Diagnosis) -> String {
         },
         d.baseline_held_out_rms,
         d.with_effect_held_out_rms,
+        correction_name(d),
         d.with_correction_held_out_rms,
         d.noise_floor
     );
