@@ -213,13 +213,14 @@ impl ServoKernel {
         let (es, ec) = if self.mu >= 0.0 {
             let wd = self.mu.sqrt();
             let x = wd * t;
+            let (sin, cos) = kinematics::sin_cos(x);
             let sinc = if x.abs() < 1e-4 {
                 1.0 - x * x / 6.0
             } else {
-                x.sin() / x
+                sin / x
             };
             let e = (-sigma * t).exp();
-            (e * t * sinc, e * x.cos())
+            (e * t * sinc, e * cos)
         } else {
             let delta = (-self.mu).sqrt();
             let x = delta * t;

@@ -66,6 +66,7 @@ pub use model::{
 };
 pub use pose::Pose;
 pub use scan::{MAX_URDF_BYTES, MAX_URDF_DEPTH};
+pub use sincos::sin_cos;
 pub use urdf::Urdf;
 /// The URDF parser whose `Robot` [`Urdf::robot`] exposes, re-exported so that users need no
 /// matching version of it.

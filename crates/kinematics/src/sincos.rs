@@ -47,9 +47,11 @@ const C: [f64; 7] = [
     1.0 / fact(16),
 ];
 
-/// `(sin x, cos x)`.
+/// `(sin x, cos x)`, within a few ulps of libm's (absolute difference ≤ 2.3e-16 on the tested
+/// sweep) at about the cost of one of the two: the FK kernel's, and the servo response's in
+/// `ballistic_fwd`. Non-finite arguments and `|x| ≥ 1e5` fall back to [`f64::sin_cos`].
 #[inline]
-pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.is_nan() || x.abs() >= 1e5 {
         return x.sin_cos();
     }
