@@ -30,13 +30,18 @@
 //!
 //! `DIAGNOSIS_ROBOT` (`throwbot`, the default; `panda`; `ur5`) checks the diagnosis on a vendor's
 //! arm it was not tuned on: mounted on a table, its source throw and region from `first_throw`.
+//! `DIAGNOSIS_TRUTHS=FILE` (a JSON object of named `sim2real::Truth`s, the path from the
+//! workspace root) runs those truths instead of the presets, e.g.
+//! `testdata/diagnosis/off_preset_truths.json`: effects at sizes and in forms the presets do not
+//! have, and another hand's jitter.
 
 #![allow(clippy::expect_used)] // bench setup on shipped files: a failure should stop the bench
 
 use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
 use kinematics::{Pose, Urdf};
 use sim2real::{
-    Diagnosis, DiagnosisConfig, PRESET_NAMES, StudyCase, StudySetup, Verdict, study_case,
+    Diagnosis, DiagnosisConfig, PRESET_NAMES, Preset, StudyCase, StudySetup, Truth, Verdict,
+    study_truth,
 };
 use throw_planner::{FirstThrowConfig, Planner, PlannerConfig, first_throw};
 
@@ -203,12 +208,32 @@ fn main() {
     let only: Option<Vec<String>> = std::env::var("DIAGNOSIS_PRESETS")
         .ok()
         .map(|v| v.split(',').map(str::to_string).collect());
-    let presets: Vec<&str> = PRESET_NAMES
-        .iter()
-        .copied()
-        .filter(|p| *p != "ideal" && *p != "paper_like")
-        .filter(|p| only.as_ref().is_none_or(|o| o.iter().any(|x| x == p)))
-        .collect();
+    // The rows: the presets, or the truths of DIAGNOSIS_TRUTHS (a JSON object of named truths).
+    let rows: Vec<(String, Truth)> = match std::env::var("DIAGNOSIS_TRUTHS") {
+        Ok(path) => {
+            let text = std::fs::read_to_string(root(&path)).expect("DIAGNOSIS_TRUTHS: a file");
+            let named: serde_json::Map<String, serde_json::Value> =
+                serde_json::from_str(&text).expect("DIAGNOSIS_TRUTHS: a JSON object");
+            named
+                .into_iter()
+                .map(|(k, v)| {
+                    let t = Truth::from_json(&v.to_string()).expect("DIAGNOSIS_TRUTHS: truths");
+                    (k, t)
+                })
+                .filter(|(k, _)| only.as_ref().is_none_or(|o| o.contains(k)))
+                .collect()
+        }
+        Err(_) => PRESET_NAMES
+            .iter()
+            .copied()
+            .filter(|p| *p != "ideal" && *p != "paper_like")
+            .filter(|p| only.as_ref().is_none_or(|o| o.iter().any(|x| x == p)))
+            .map(|p| {
+                let truth = Preset::named(p, planner.source()).expect("a preset").truth;
+                (p.to_string(), truth)
+            })
+            .collect(),
+    };
     for &n in &sizes {
         println!(
             "\n### {robot}: {n} training throws{}, 50 test throws, seeds {first}-{}\n",
@@ -228,7 +253,7 @@ fn main() {
             "---|".repeat(COLUMNS.len())
         );
         let mut rejected = Vec::new();
-        for p in &presets {
+        for (p, truth) in &rows {
             let mut counts = [0usize; 6];
             let (mut right, mut sized, mut named, mut held) = (0, 0, 0, 0);
             let (mut covered, mut intervals) = (0, 0);
@@ -243,8 +268,8 @@ fn main() {
                     seed,
                     observe,
                 };
-                let (c, d) = study_case(&planner, p, &setup, &config)
-                    .expect("a study case of a shipped preset");
+                let (c, d) =
+                    study_truth(&planner, p, truth, &setup, &config).expect("a study case");
                 seconds += clock.elapsed().as_secs_f64();
                 if verbose {
                     print_case(&c, &d);
@@ -290,10 +315,10 @@ fn main() {
             );
         }
         println!(
-            "\nThe configured jitter (14 ms, the truth's) rejected by what the judged model \
-             leaves (`jitter_check`) in {} of {} runs{}{}.",
+            "\nThe configured jitter (14 ms) said not to fit what the judged model leaves \
+             (`jitter_check`) in {} of {} runs{}{}.",
             rejected.len(),
-            seeds as usize * presets.len(),
+            seeds as usize * rows.len(),
             if rejected.is_empty() { "" } else { ": " },
             rejected.join(", ")
         );

@@ -357,6 +357,157 @@ fn a_lag_that_a_servo_fits_as_well_is_confounded_with_it_and_traces_are_named() 
     assert!(c.correct);
 }
 
+/// The diagnosis of `throws` exploration throws (and 50 test throws) of a robot whose truth is
+/// `effects` with the paper's noise.
+fn truth_case(effects: Vec<ballistic_fwd::Effect>, throws: usize, seed: u64) -> Diagnosis {
+    let truth = sim2real::Truth {
+        effects,
+        ..sim2real::Truth::default()
+    };
+    let robot = VirtualRobot::new(throwbot(), ForwardModelConfig::default(), truth).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let logs = exploration_logs(
+        &planner(),
+        &robot,
+        (throws, 50),
+        &CampaignConfig::default(),
+        &mut rng,
+    )
+    .unwrap();
+    diagnose(
+        &logs.train,
+        logs.test.as_ref(),
+        &paper_model(),
+        &DiagnosisConfig::default(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn one_joint_s_offset_is_named_with_one_parameter() {
+    // The elbow's encoder 0.08 rad off, the other joints right (seed 2, 17 throws): fitted over
+    // all six moving joints it paid six parameters' penalty and a finger slip (three) won; the
+    // elbow's offset alone is a candidate of its own now.
+    let elbow = ballistic_fwd::Effect::JointOffset(ballistic_fwd::JointOffset {
+        offsets: [("r_elbow".to_string(), 0.08)].into(),
+    });
+    let d = truth_case(vec![elbow], 17, 2);
+    // Named: alone, or beside the finger slip, which moves this log's releases alike.
+    let named = match d.verdict {
+        Verdict::Identified => d.effects[0].effects.clone(),
+        Verdict::Confounded => d.confounded_with.clone(),
+        _ => Vec::new(),
+    };
+    assert!(
+        named.len() <= 2 && named.contains(&"joint_offset".to_string()),
+        "{}",
+        report_text(&d)
+    );
+    let best = d.effects.iter().find(|e| e.name == "joint_offset").unwrap();
+    assert_eq!(best.parameters.len(), 1, "{:?}", best.parameters);
+    let offset = best.parameters["joint_offset.offset[r_elbow]"];
+    let [lo, hi] = best.interval["joint_offset.offset[r_elbow]"];
+    assert!(lo < 0.08 && 0.08 < hi, "{offset} in [{lo}, {hi}]");
+    // The six-joint form is in the list too, ranked below: one explanation, not a rival.
+    let all = d
+        .effects
+        .iter()
+        .find(|e| e.name == "joint_offset" && e.parameters.len() == 6)
+        .unwrap();
+    assert!(all.score > best.score);
+    let times = d
+        .confounded_with
+        .iter()
+        .filter(|n| *n == "joint_offset")
+        .count();
+    assert!(times <= 1, "{:?}", d.confounded_with);
+}
+
+#[test]
+fn a_ball_lighter_than_configured_is_named_drag_with_an_effective_coefficient() {
+    // A 20 g ball with C_d 1 where the diagnosis assumes a tennis ball (57 g): its drag is that
+    // of a tennis ball with C_d 3.1. With C_d searched only up to 2 (a real sphere's range)
+    // drag could not explain it and a slower release with a ball offset was named instead.
+    let light = ballistic_fwd::Effect::Drag(ballistic_fwd::Drag {
+        diameter: 0.07,
+        mass: 0.02,
+        drag_coefficient: 1.0,
+        air_density: 1.2,
+        magnus_coefficient: 0.0,
+    });
+    let d = truth_case(vec![light], 40, 1);
+    assert_eq!(d.verdict, Verdict::Identified, "{}", report_text(&d));
+    let best = &d.effects[0];
+    assert_eq!(best.name, "drag");
+    // ρ C_d A / 2m of the truth over the tennis ball's A / 2m.
+    let area = |dia: f64| std::f64::consts::PI * dia * dia / 4.0;
+    let effective = 1.0 * area(0.07) / 0.02 / (area(0.067) / 0.057);
+    let cd = best.parameters["drag.drag_coefficient"];
+    assert!(
+        (cd - effective).abs() < 0.1 * effective,
+        "{cd} vs {effective}"
+    );
+    assert!(best.at_bound.is_empty());
+}
+
+#[test]
+fn a_fit_at_the_edge_of_its_range_is_said_to_be() {
+    // Joints lagging by different time constants (60 ms at the torso, 10 at the wrist, 30 ms
+    // the others): one lag cannot follow them, and the servo fits best at its highest damping
+    // (seed 2, 17 throws). The report marks the damping and says what that may mean.
+    let joints: Vec<String> = source()
+        .joints()
+        .iter()
+        .filter(|j| !matches!(j.role, ballistic_fwd::JointRole::Fixed(_)))
+        .map(|j| j.name.clone())
+        .collect();
+    let lag = ballistic_fwd::Effect::TrackingLag(ballistic_fwd::TrackingLag {
+        tau: 0.03,
+        joints: [
+            (joints[0].clone(), 0.06),
+            (joints[joints.len() - 1].clone(), 0.01),
+        ]
+        .into(),
+        delay: 0.0,
+    });
+    let d = truth_case(vec![lag], 17, 2);
+    let best = &d.effects[0];
+    assert_eq!(best.name, "servo", "{}", report_text(&d));
+    assert_eq!(best.at_bound, ["servo.zeta"], "{}", report_text(&d));
+    let text = report_text(&d);
+    assert!(
+        text.contains("(at the edge of the range searched)"),
+        "{text}"
+    );
+    assert!(
+        d.advice
+            .iter()
+            .any(|a| a.contains("servo.zeta sits at the edge") && a.contains("first-order lag")),
+        "{:?}",
+        d.advice
+    );
+    // A fit inside its range (the late hand's), and one at a value meaning "no effect" (a lag
+    // of 0 beside a late hand), are not marked.
+    let (_, late) = case("release_delay", 40, 0, 2);
+    for e in late
+        .effects
+        .iter()
+        .filter(|e| e.name == "release_delay" || e.name == "tracking_lag")
+    {
+        assert!(e.at_bound.is_empty(), "{}: {:?}", e.name, e.parameters);
+    }
+    let lag = late
+        .effects
+        .iter()
+        .find(|e| e.name == "tracking_lag")
+        .unwrap();
+    assert!(
+        lag.parameters["tracking_lag.tau"] < 1e-6,
+        "{:?}",
+        lag.parameters
+    );
+}
+
 /// The diagnosis of a log of the paper's model whose hand's opening jitter is `jitter` \[s\],
 /// diagnosed with the configured (default) 14 ms.
 fn jitter_case(jitter: f64, throws: usize, seed: u64) -> Diagnosis {

@@ -154,7 +154,8 @@ pub struct Drag {
     pub diameter: f64,
     /// Ball mass `m` \[kg\], in `(0, 10]`.
     pub mass: f64,
-    /// Drag coefficient `C_d` \[-\], in `[0, 2]` (a smooth sphere: about 0.47).
+    /// Drag coefficient `C_d` \[-\], in `[0, 10]` (a smooth sphere: about 0.47; above 2 only
+    /// as an effective coefficient of a ball lighter or larger than the one given).
     pub drag_coefficient: f64,
     /// Air density `ρ` \[kg/m³\], in `(0, 2]`. Default: 1.2 (sea level, 20 °C).
     #[serde(default = "air_density")]
@@ -461,7 +462,10 @@ const SPIN: [Spec; 3] = [
     spec("spin_y", "rad/s", (-300.0, 300.0), 10.0),
     spec("spin_z", "rad/s", (-300.0, 300.0), 10.0),
 ];
-const DRAG_COEFFICIENT: Spec = spec("drag_coefficient", "-", (0.0, 2.0), 0.5);
+/// Up to 10: only `ρ C_d A / 2m` moves a flight, so a coefficient fitted with the wrong ball (a
+/// foam ball's drag with a tennis ball's mass and size) is an effective one, beyond a real
+/// sphere's ~0.5 (a 20 g ball with C_d 1 flies as a 57 g tennis ball with C_d 3.1).
+const DRAG_COEFFICIENT: Spec = spec("drag_coefficient", "-", (0.0, 10.0), 0.5);
 const MAGNUS_COEFFICIENT: Spec = spec("magnus_coefficient", "-", (-2.0, 2.0), 1.0);
 const VISION_OFFSET: [Spec; 2] = [
     spec("offset_x", "m", (-0.5, 0.5), 0.02),

@@ -86,7 +86,7 @@ pub use noise::NoiseModel;
 pub use online::{OnlineConfig, OnlineLearner, OnlineUpdate};
 pub use preset::{PRESET_NAMES, Preset};
 pub use robot::{Truth, VirtualRobot, VirtualThrow};
-pub use study::{StudyCase, StudySetup, study_case};
+pub use study::{StudyCase, StudySetup, study_case, study_truth};
 pub use throw_planner::{EncoderTrace, ReleaseObservation};
 /// The crates whose types this one's API exposes, re-exported so that users name them at
 /// matching versions: `sim2real::throw_planner::ThrowLog`.

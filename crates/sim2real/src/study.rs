@@ -13,7 +13,7 @@ use crate::diagnosis::{Diagnosis, DiagnosisConfig, Verdict, diagnose};
 use crate::error::Error;
 use crate::explore::exploration_logs;
 use crate::preset::Preset;
-use crate::robot::VirtualRobot;
+use crate::robot::{Truth, VirtualRobot};
 
 /// One diagnosis of one virtual robot's logs, scored against its truth.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -91,13 +91,23 @@ pub fn study_case(
     setup: &StudySetup,
     config: &DiagnosisConfig,
 ) -> Result<(StudyCase, Diagnosis), Error> {
-    let paper = planner.forward_model();
     let p = Preset::named(preset, planner.source())?;
-    let mut robot = VirtualRobot::new(
-        paper.model().clone(),
-        paper.config().clone(),
-        p.truth.clone(),
-    )?;
+    study_truth(planner, preset, &p.truth, setup, config)
+}
+
+/// [`study_case`] of any truth (`name` labels the case): effects at other sizes than the
+/// presets', other noise, effects outside the catalogue. A catalogue effect counts as named
+/// when the verdict gives its name (a truth of two effects: both, identified together).
+pub fn study_truth(
+    planner: &Planner,
+    name: &str,
+    truth: &Truth,
+    setup: &StudySetup,
+    config: &DiagnosisConfig,
+) -> Result<(StudyCase, Diagnosis), Error> {
+    let paper = planner.forward_model();
+    let mut robot =
+        VirtualRobot::new(paper.model().clone(), paper.config().clone(), truth.clone())?;
     if setup.observe {
         robot = robot.with_encoder_trace(500.0)?;
     }
@@ -116,13 +126,8 @@ pub fn study_case(
     )?;
     let (train, test, train_c) = (logs.train, logs.test, logs.configurations);
     let d = diagnose(&train, test.as_ref(), paper, config)?;
-    let truth: Vec<String> = p
-        .truth
-        .effects
-        .iter()
-        .map(|e| e.name().to_string())
-        .collect();
-    let hidden = !p.truth.hidden.is_empty();
+    let hidden = !truth.hidden.is_empty();
+    let truth: Vec<String> = truth.effects.iter().map(|e| e.name().to_string()).collect();
     let named: Vec<String> = match d.verdict {
         Verdict::Identified => d
             .effects
@@ -138,7 +143,9 @@ pub fn study_case(
         d.verdict == Verdict::None
     } else {
         match d.verdict {
-            Verdict::Identified => named == truth,
+            Verdict::Identified => {
+                named.len() == truth.len() && truth.iter().all(|t| named.contains(t))
+            }
             Verdict::Confounded => {
                 named.len() <= 2 && truth.len() == 1 && named.contains(&truth[0])
             }
@@ -147,7 +154,9 @@ pub fn study_case(
     };
     let want = true_shift(robot.forward_model(), paper, &train_c)?;
     let (size_ratio, size_interval) = if correct && !truth.is_empty() {
-        let named = d.effects.iter().find(|e| e.effects == truth);
+        let named = d.effects.iter().find(|e| {
+            e.effects.len() == truth.len() && truth.iter().all(|t| e.effects.contains(t))
+        });
         (
             named.map(|e| e.landing_shift_rms / want),
             named
@@ -158,7 +167,7 @@ pub fn study_case(
         (None, None)
     };
     let case = StudyCase {
-        preset: preset.to_string(),
+        preset: name.to_string(),
         truth,
         hidden,
         throws: setup.throws,

@@ -24,6 +24,9 @@ pub(crate) struct Candidate {
     /// Bounds of the fit for each free parameter, within the catalogue's (`None`: the
     /// catalogue's).
     pub(crate) bounds: Vec<Option<(f64, f64)>>,
+    /// Added to the score for being the best of several alike forms (`2 ln m` for one of `m`
+    /// joints' offsets: each has prior odds `1/m` of the one-joint hypothesis), 0 otherwise.
+    pub(crate) selection: f64,
 }
 
 /// The candidate for the effect `name`, fitting offsets of `moving` joints, with `ball` for drag.
@@ -36,6 +39,7 @@ pub(crate) fn candidate(name: &str, moving: &[String], ball: &BallConfig) -> Opt
         free: free.iter().map(|f| format!("{name}.{f}")).collect(),
         starts,
         bounds: vec![None; free.len()],
+        selection: 0.0,
     };
     Some(match name {
         // τ alone: a pure delay looks exactly like an early release (docs/effects.md), and
@@ -126,6 +130,34 @@ pub(crate) fn candidate(name: &str, moving: &[String], ball: &BallConfig) -> Opt
         ),
         _ => return None,
     })
+}
+
+/// One joint's zero offset alone, for each of `moving` (two or more): a single miscalibrated
+/// encoder is the common case, and fitting all the moving joints' offsets for it pays the
+/// parameter penalty of all of them, so that a slip at the fingers (three parameters) moving
+/// the release alike won (a 0.08 rad elbow offset: `finger_slip` in 3 of 5 logs of 17 throws).
+/// Each is the `joint_offset` explanation too, and pays for being the best of `m` joints
+/// (`selection`: without it, one joint's offset, a parameter that moves every landing a little,
+/// joined the weak servo's confounded sets as a third and the servo was named in 16 of 20 logs
+/// of 40 throws instead of 19).
+pub(crate) fn single_joint_offsets(moving: &[String]) -> Vec<Candidate> {
+    if moving.len() < 2 {
+        return Vec::new();
+    }
+    moving
+        .iter()
+        .map(|j| Candidate {
+            name: "joint_offset",
+            stage: Stage::Kinematics,
+            effect: Effect::JointOffset(JointOffset {
+                offsets: [(j.clone(), 0.0)].into(),
+            }),
+            free: vec![format!("joint_offset.offset[{j}]")],
+            starts: vec![vec![0.0]],
+            bounds: vec![None],
+            selection: 2.0 * (moving.len() as f64).ln(),
+        })
+        .collect()
 }
 
 /// What would tell two confounded effects apart, for the report.

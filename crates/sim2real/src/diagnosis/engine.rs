@@ -8,7 +8,7 @@ use kinematics::nalgebra::DVector;
 use rand::SeedableRng;
 use throw_planner::{Correction, LogEntry, ResidualCorrection, ThrowLog};
 
-use super::candidates::{Candidate, candidate, separating_observation};
+use super::candidates::{Candidate, candidate, separating_observation, single_joint_offsets};
 use super::fit::{Fit, Prior, Problem, fit, profile_chi2, profile_chi2_each, profile_terms};
 use super::golden;
 use super::noise::{
@@ -207,10 +207,6 @@ impl Model {
             .join("+")
     }
 
-    fn contains(&self, name: &str) -> bool {
-        self.parts.iter().any(|c| c.name == name)
-    }
-
     /// Whether one of the parts gives the explanation `c` gives: `c` itself, or for a tracking
     /// model the other one (a joint follows one response, and a lag is a servo's overdamped
     /// limit: when both fit, they are one explanation at two resolutions).
@@ -378,7 +374,10 @@ impl Context<'_> {
                 fit.loo_chi2,
             ),
         };
-        let score = held_out_chi2 + self.config.penalty(train.prepared.len()) * m.free.len() as f64;
+        let selection: f64 = m.parts.iter().map(|c| c.selection).sum();
+        let score = held_out_chi2
+            + self.config.penalty(train.prepared.len()) * m.free.len() as f64
+            + selection;
         Ok(Scored {
             model: m,
             fit,
@@ -563,13 +562,16 @@ pub fn diagnose(
         .effects()
         .iter()
         .any(|e| e.stage() == Stage::Tracking);
-    let singles: Vec<Candidate> = config
+    let mut singles: Vec<Candidate> = config
         .candidates
         .iter()
         .filter(|c| !present.contains(&c.as_str()))
         .filter_map(|c| candidate(c, &moving, &config.ball))
         .filter(|c| !(tracked && c.stage == Stage::Tracking))
         .collect();
+    if singles.iter().any(|c| c.name == "joint_offset") {
+        singles.extend(single_joint_offsets(&moving));
+    }
 
     // Pass 1 under the floor's noise: which effect fits best? (Not the servo: its response costs
     // ten times a lag's, and the lag stands in for it here.)
@@ -615,10 +617,15 @@ pub fn diagnose(
     let baseline = scored.remove(0);
     scored.sort_by(|a, b| a.score.total_cmp(&b.score));
     // The servo pairs with nothing: it is the costliest fit and as flexible as a pair already.
-    let top: Vec<usize> = (0..scored.len())
-        .filter(|&k| !scored[k].model.contains("servo"))
-        .take(config.pairs_of_best)
-        .collect();
+    // One form of each effect pairs (the best-scoring: the joints' offsets, or one joint's).
+    let mut top: Vec<usize> = Vec::new();
+    for k in 0..scored.len() {
+        let name = scored[k].model.parts[0].name;
+        let taken = top.iter().any(|&t| scored[t].model.parts[0].name == name);
+        if top.len() < config.pairs_of_best && name != "servo" && !taken {
+            top.push(k);
+        }
+    }
     let mut pairs = Vec::new();
     for (i, &a) in top.iter().enumerate() {
         for &b in &top[i + 1..] {
@@ -1065,11 +1072,20 @@ fn result(model: &ForwardModel, train: &Throws, s: &Scored) -> Result<CandidateR
     let inflate = (s.fit.quadratic / dof).max(1.0);
     let (mut parameters, mut interval, mut units) =
         (BTreeMap::new(), BTreeMap::new(), BTreeMap::new());
-    let mut undetermined = Vec::new();
+    let (mut undetermined, mut at_bound) = (Vec::new(), Vec::new());
     for (k, &i) in s.fit.free.iter().enumerate() {
         let p = &effects.parameters()[i];
         let v = s.fit.values[i];
         parameters.insert(p.name.clone(), v);
+        // At an end of the range searched that is not "no effect" (a lag of 0, no drag): the
+        // log asks for more than this form allows.
+        if let Some(&(lo, hi)) = s.model.bounds.get(k) {
+            let edge = 1e-6 * (hi - lo);
+            let at = |b: f64| (v - b).abs() <= edge && p.neutral != Some(b);
+            if at(lo) || at(hi) {
+                at_bound.push(p.name.clone());
+            }
+        }
         // A parameter the log does not determine could be anywhere in its range.
         let range = if s.fit.identifiable[k] {
             let sd = (s.fit.covariance[(k, k)] * inflate).sqrt();
@@ -1119,6 +1135,7 @@ fn result(model: &ForwardModel, train: &Throws, s: &Scored) -> Result<CandidateR
         interval,
         units,
         undetermined,
+        at_bound,
         held_out_rms: rms(&s.held_out),
         effects: s.model.parts.iter().map(|c| c.name.to_string()).collect(),
         stages,

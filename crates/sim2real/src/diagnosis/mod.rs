@@ -302,6 +302,12 @@ pub struct CandidateResult {
     /// about its own axis); their values are where the fit left them, not measurements.
     #[serde(default)]
     pub undetermined: Vec<String>,
+    /// The parameters whose fit sits at an end of the range searched (not at a value meaning
+    /// "no effect", such as a lag of 0): the log asks for more than this form of the effect
+    /// allows — another effect of the stage, or this one beyond the range (a servo at its
+    /// highest damping, for one, is nearly a first-order lag).
+    #[serde(default)]
+    pub at_bound: Vec<String>,
     /// Held-out RMS of `|measured − predicted|` \[m\] (leave-one-out, or on the test log; the
     /// prediction is the expected landing under the hand's jitter).
     pub held_out_rms: f64,

@@ -1,6 +1,6 @@
 //! The diagnosis in words: advice, and the text report for people.
 
-use super::{Diagnosis, JitterCheck, NoiseSource, Verdict};
+use super::{CandidateResult, Diagnosis, JitterCheck, NoiseSource, Verdict};
 
 /// What to do next.
 pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
@@ -14,6 +14,9 @@ pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
                      held-out error {:.3} m instead of {:.3} m.",
                     e.name, e.held_out_rms, d.baseline_held_out_rms
                 ));
+                if let Some(a) = bound_advice(e) {
+                    out.push(a);
+                }
                 // The size's precision: a landing log of this length cannot say more.
                 if let Some([lo, hi]) = e.landing_shift_interval {
                     let half = 0.5 * (hi - lo) / e.landing_shift_rms.max(1e-12);
@@ -32,6 +35,9 @@ pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
             }
         }
         Verdict::Confounded => {
+            if let Some(a) = d.effects.first().and_then(bound_advice) {
+                out.push(a);
+            }
             let observed = d.chain.tracking.is_some() || d.chain.release.is_some();
             out.push(format!(
                 "{} explain the log equally well. Either will predict throws like these; to know \
@@ -96,7 +102,31 @@ pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
     out
 }
 
-/// The correction's form, for the report: ` (chosen: offset)`, ` (the paper's network)`.
+/// When the named effect's fit sits at an end of the range searched.
+fn bound_advice(e: &CandidateResult) -> Option<String> {
+    if e.at_bound.is_empty() {
+        return None;
+    }
+    let servo_damped = e.at_bound.iter().any(|n| n == "servo.zeta")
+        && e.parameters.get("servo.zeta").is_some_and(|&z| z > 1.0);
+    Some(format!(
+        "{} {} at the edge of the range searched: the log asks for more than {} allows. It may \
+         be another effect of the same stage{}, or this one beyond the range (docs/effects.md); \
+         observations of the stage (encoder traces, release observations) would tell.",
+        e.at_bound.join(", "),
+        if e.at_bound.len() == 1 { "sits" } else { "sit" },
+        e.name,
+        if servo_damped {
+            " (a servo at its highest damping is nearly a first-order lag: joints that lag \
+             by different time constants, for one)"
+        } else {
+            ""
+        }
+    ))
+}
+
+/// The correction's form, for the report: ` (chosen by leave-one-out: offset)`, ` (the paper's
+/// network)`.
 fn correction_name(d: &Diagnosis) -> String {
     match d.correction_form.as_str() {
         "" => String::new(),
@@ -149,6 +179,7 @@ fn correction_advice(d: &Diagnosis) -> Option<String> {
     })
 }
 
+/// `s` with its first letter upper-case.
 fn capitalise(s: &str) -> String {
     let mut c = s.chars();
     c.next()
@@ -320,6 +351,8 @@ pub fn text(d: &Diagnosis) -> String {
                 let unit = e.units.get(name).map_or("", String::as_str);
                 if e.undetermined.contains(name) {
                     format!("{name} = {v:.4} {unit} (not determined by this log)")
+                } else if e.at_bound.contains(name) {
+                    format!("{name} = {v:.4} {unit} (at the edge of the range searched)")
                 } else {
                     format!("{name} = {v:.4} {unit} [{:.4}, {:.4}]", i[0], i[1])
                 }
