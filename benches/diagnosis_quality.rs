@@ -6,7 +6,7 @@
 //! `DIAGNOSIS_OBSERVE=1` logs the release observations and 500 Hz encoder traces too;
 //! `DIAGNOSIS_VERBOSE=1` prints each run's verdict, names, held-out RMS, flight-time span,
 //! structure checks and jitter check to stderr. Below each table: in how many runs the
-//! diagnosis's jitter check said the configured jitter (the truth's) does not fit the log.
+//! diagnosis's jitter check said the configured jitter (14 ms) does not fit the log.
 //!
 //! The held-out columns compare the test-log RMS of the model with the diagnosed effect against
 //! the noise floor: per run (how often it is within 1.2 × the floor; with 50 test throws of
@@ -212,14 +212,10 @@ fn main() {
     let rows: Vec<(String, Truth)> = match std::env::var("DIAGNOSIS_TRUTHS") {
         Ok(path) => {
             let text = std::fs::read_to_string(root(&path)).expect("DIAGNOSIS_TRUTHS: a file");
-            let named: serde_json::Map<String, serde_json::Value> =
-                serde_json::from_str(&text).expect("DIAGNOSIS_TRUTHS: a JSON object");
+            let named: std::collections::BTreeMap<String, Truth> = serde_json::from_str(&text)
+                .expect("DIAGNOSIS_TRUTHS: a JSON object of named truths");
             named
                 .into_iter()
-                .map(|(k, v)| {
-                    let t = Truth::from_json(&v.to_string()).expect("DIAGNOSIS_TRUTHS: truths");
-                    (k, t)
-                })
                 .filter(|(k, _)| only.as_ref().is_none_or(|o| o.contains(k)))
                 .collect()
         }

@@ -26,13 +26,30 @@ fn log(preset: &str, n: usize, seed: u64) -> ThrowLog {
 }
 
 fn case(preset: &str, throws: usize, test_throws: usize, seed: u64) -> (StudyCase, Diagnosis) {
+    case_with(
+        preset,
+        throws,
+        test_throws,
+        seed,
+        &DiagnosisConfig::default(),
+    )
+}
+
+/// [`case`] diagnosed with `config`.
+fn case_with(
+    preset: &str,
+    throws: usize,
+    test_throws: usize,
+    seed: u64,
+    config: &DiagnosisConfig,
+) -> (StudyCase, Diagnosis) {
     let setup = StudySetup {
         throws,
         test_throws,
         seed,
         observe: false,
     };
-    study_case(&planner(), preset, &setup, &DiagnosisConfig::default()).unwrap()
+    study_case(&planner(), preset, &setup, config).unwrap()
 }
 
 /// [`case`] with release observations and encoder traces in the training log, validated by
@@ -145,13 +162,7 @@ fn a_late_hand_is_identified_with_its_size_and_the_gap_shrinks_to_the_floor() {
         correction_method: sim2real::DiagnosisCorrection::Network,
         ..DiagnosisConfig::default()
     };
-    let setup = StudySetup {
-        throws: 40,
-        test_throws: 50,
-        seed: 2,
-        observe: false,
-    };
-    let (_, n) = study_case(&planner(), "release_delay", &setup, &config).unwrap();
+    let (_, n) = case_with("release_delay", 40, 50, 2, &config);
     assert_eq!(n.correction_form, "network");
     assert_eq!(n.with_effect_held_out_rms, d.with_effect_held_out_rms);
     assert!(n.with_correction_held_out_rms > n.with_effect_held_out_rms);
@@ -357,6 +368,27 @@ fn a_lag_that_a_servo_fits_as_well_is_confounded_with_it_and_traces_are_named() 
     assert!(c.correct);
 }
 
+/// The diagnosis under `config` of `throws` exploration throws and `test_throws` test throws of
+/// a robot whose truth is `truth`.
+fn diagnose_truth(
+    truth: sim2real::Truth,
+    (throws, test_throws): (usize, usize),
+    seed: u64,
+    config: &DiagnosisConfig,
+) -> Diagnosis {
+    let robot = VirtualRobot::new(throwbot(), ForwardModelConfig::default(), truth).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let logs = exploration_logs(
+        &planner(),
+        &robot,
+        (throws, test_throws),
+        &CampaignConfig::default(),
+        &mut rng,
+    )
+    .unwrap();
+    diagnose(&logs.train, logs.test.as_ref(), &paper_model(), config).unwrap()
+}
+
 /// The diagnosis of `throws` exploration throws (and 50 test throws) of a robot whose truth is
 /// `effects` with the paper's noise.
 fn truth_case(effects: Vec<ballistic_fwd::Effect>, throws: usize, seed: u64) -> Diagnosis {
@@ -364,23 +396,7 @@ fn truth_case(effects: Vec<ballistic_fwd::Effect>, throws: usize, seed: u64) -> 
         effects,
         ..sim2real::Truth::default()
     };
-    let robot = VirtualRobot::new(throwbot(), ForwardModelConfig::default(), truth).unwrap();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let logs = exploration_logs(
-        &planner(),
-        &robot,
-        (throws, 50),
-        &CampaignConfig::default(),
-        &mut rng,
-    )
-    .unwrap();
-    diagnose(
-        &logs.train,
-        logs.test.as_ref(),
-        &paper_model(),
-        &DiagnosisConfig::default(),
-    )
-    .unwrap()
+    diagnose_truth(truth, (throws, 50), seed, &DiagnosisConfig::default())
 }
 
 #[test]
@@ -511,26 +527,19 @@ fn a_fit_at_the_edge_of_its_range_is_said_to_be() {
 /// The diagnosis of a log of the paper's model whose hand's opening jitter is `jitter` \[s\],
 /// diagnosed with the configured (default) 14 ms.
 fn jitter_case(jitter: f64, throws: usize, seed: u64) -> Diagnosis {
-    let p = planner();
-    let mut truth = sim2real::Truth::default();
-    truth.noise.release_jitter = jitter;
-    let robot = VirtualRobot::new(throwbot(), ForwardModelConfig::default(), truth).unwrap();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let logs = exploration_logs(
-        &p,
-        &robot,
+    diagnose_truth(
+        hand_jitter(jitter),
         (throws, 0),
-        &CampaignConfig::default(),
-        &mut rng,
-    )
-    .unwrap();
-    diagnose(
-        &logs.train,
-        None,
-        &paper_model(),
+        seed,
         &DiagnosisConfig::default(),
     )
-    .unwrap()
+}
+
+/// The paper's model with its noise but the hand's opening jitter `jitter` \[s\].
+fn hand_jitter(jitter: f64) -> sim2real::Truth {
+    let mut truth = sim2real::Truth::default();
+    truth.noise.release_jitter = jitter;
+    truth
 }
 
 #[test]
@@ -564,19 +573,7 @@ fn a_hand_that_opens_less_precisely_than_configured_is_said_to_and_its_jitter_es
     // floor, and has nothing to check the jitter against.
     let mut config = DiagnosisConfig::default();
     config.noise.release_jitter = None;
-    let p = planner();
-    let mut truth = sim2real::Truth::default();
-    truth.noise.release_jitter = 0.025;
-    let robot = VirtualRobot::new(throwbot(), ForwardModelConfig::default(), truth).unwrap();
-    let logs = exploration_logs(
-        &p,
-        &robot,
-        (40, 0),
-        &CampaignConfig::default(),
-        &mut ChaCha8Rng::seed_from_u64(1),
-    )
-    .unwrap();
-    let e = diagnose(&logs.train, None, &paper_model(), &config).unwrap();
+    let e = diagnose_truth(hand_jitter(0.025), (40, 0), 1, &config);
     assert_eq!(e.verdict, Verdict::None, "{}", report_text(&e));
     assert!(e.gap.noise_floor.jitter_check.is_none());
 }

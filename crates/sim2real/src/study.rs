@@ -68,6 +68,11 @@ fn true_shift(
     Ok((sum / configs.len() as f64).sqrt())
 }
 
+/// Whether `a` and `b` name the same effects, in any order.
+fn same_names(a: &[String], b: &[String]) -> bool {
+    a.len() == b.len() && b.iter().all(|n| a.contains(n))
+}
+
 /// The logs of a study case.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct StudySetup {
@@ -143,9 +148,7 @@ pub fn study_truth(
         d.verdict == Verdict::None
     } else {
         match d.verdict {
-            Verdict::Identified => {
-                named.len() == truth.len() && truth.iter().all(|t| named.contains(t))
-            }
+            Verdict::Identified => same_names(&named, &truth),
             Verdict::Confounded => {
                 named.len() <= 2 && truth.len() == 1 && named.contains(&truth[0])
             }
@@ -154,9 +157,7 @@ pub fn study_truth(
     };
     let want = true_shift(robot.forward_model(), paper, &train_c)?;
     let (size_ratio, size_interval) = if correct && !truth.is_empty() {
-        let named = d.effects.iter().find(|e| {
-            e.effects.len() == truth.len() && truth.iter().all(|t| e.effects.contains(t))
-        });
+        let named = d.effects.iter().find(|e| same_names(&e.effects, &truth));
         (
             named.map(|e| e.landing_shift_rms / want),
             named

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use ballistic_fwd::{Effects, ForwardModel, JointRole, Prediction, PreparedThrow, Stage};
 use kinematics::nalgebra::DVector;
 use rand::SeedableRng;
-use throw_planner::{Correction, LogEntry, ResidualCorrection, ThrowLog};
+use throw_planner::{Correction, LogEntry, ResidualCorrection, ResidualForm, ThrowLog};
 
 use super::candidates::{Candidate, candidate, separating_observation, single_joint_offsets};
 use super::fit::{Fit, Prior, Problem, fit, profile_chi2, profile_chi2_each, profile_terms};
@@ -619,10 +619,12 @@ pub fn diagnose(
     // The servo pairs with nothing: it is the costliest fit and as flexible as a pair already.
     // One form of each effect pairs (the best-scoring: the joints' offsets, or one joint's).
     let mut top: Vec<usize> = Vec::new();
-    for k in 0..scored.len() {
-        let name = scored[k].model.parts[0].name;
-        let taken = top.iter().any(|&t| scored[t].model.parts[0].name == name);
-        if top.len() < config.pairs_of_best && name != "servo" && !taken {
+    for (k, s) in scored.iter().enumerate() {
+        if top.len() == config.pairs_of_best {
+            break;
+        }
+        let name = s.model.parts[0].name;
+        if name != "servo" && !top.iter().any(|&t| scored[t].model.parts[0].name == name) {
             top.push(k);
         }
     }
@@ -969,11 +971,8 @@ fn decide(
     };
     let baseline_held_out_rms = rms(&baseline.held_out);
     let with_effect_held_out_rms = chosen.map_or(baseline_held_out_rms, |c| rms(&c.held_out));
-    let (mut with_correction_held_out_rms, correction_form) = correction_rms(ctx, chosen, log)?;
-    if correction_form == "none" {
-        // No correction: the figure is the model's (its leave-one-out refits the effect too).
-        with_correction_held_out_rms = with_effect_held_out_rms;
-    }
+    let (with_correction_held_out_rms, correction_form) =
+        correction_rms(ctx, chosen, log, with_effect_held_out_rms)?;
 
     let results: Vec<CandidateResult> = scored
         .iter()
@@ -1150,14 +1149,16 @@ fn result(model: &ForwardModel, train: &Throws, s: &Scored) -> Result<CandidateR
 }
 
 /// Held-out RMS with the chosen effect and a residual correction trained on its residuals, and
-/// the correction's form.
+/// the correction's form; `with_effect` is the chosen model's own held-out RMS (the figure when
+/// the correction chooses none).
 fn correction_rms(
     ctx: &Context<'_>,
     chosen: Option<&Scored>,
     log: &ThrowLog,
+    with_effect: f64,
 ) -> Result<(f64, String), Error> {
     match ctx.config.correction_method {
-        DiagnosisCorrection::Residual => residual_correction_rms(ctx, chosen),
+        DiagnosisCorrection::Residual => residual_correction_rms(ctx, chosen, with_effect),
         DiagnosisCorrection::Network => {
             network_correction_rms(ctx, chosen, log).map(|r| (r, "network".to_string()))
         }
@@ -1167,10 +1168,12 @@ fn correction_rms(
 /// [`correction_rms`] with `throw_planner::ResidualCorrection`: fitted on the training throws'
 /// features with each landing the chosen model's expected one (under the hand's jitter, as the
 /// held-out figures are), and applied the same way to the test throws; without a test log, its
-/// exact leave-one-out RMS.
+/// exact leave-one-out RMS. When it chooses no correction the figure is `with_effect`, the
+/// model's own (whose leave-one-out refits the effect too).
 fn residual_correction_rms(
     ctx: &Context<'_>,
     chosen: Option<&Scored>,
+    with_effect: f64,
 ) -> Result<(f64, String), Error> {
     let (model, train, config) = (ctx.model, ctx.train, ctx.config);
     let effects = match chosen {
@@ -1191,6 +1194,9 @@ fn residual_correction_rms(
     }
     let c = ResidualCorrection::fit_predicted(&predicted, &measured, &config.residual)?;
     let form = c.form().name().to_string();
+    if c.form() == ResidualForm::None {
+        return Ok((with_effect, form));
+    }
     let Some(t) = ctx.test else {
         let loo = c
             .report()

@@ -268,7 +268,7 @@ pub(crate) fn check_jitter(
     params: usize,
     mut at: impl FnMut(f64) -> (Vec<[f64; 2]>, Vec<Mat2>),
 ) -> JitterCheck {
-    let (e, j) = at(configured);
+    let (mut e, mut j) = at(configured);
     // A model fitted to the residuals leaves them a little smaller than the noise: by
     // `1 − p/2n` in variance.
     let n = e.len().max(1) as f64;
@@ -276,8 +276,10 @@ pub(crate) fn check_jitter(
     let (known, _) = estimate(&e, &j, configured, &factors, true, floor);
     let nll_known = neg_log_likelihood(known, configured, &e, &j, &factors);
     let (mut sigma, mut se, mut nll_free) = (configured, 0.0, nll_known);
-    for _ in 0..4 {
-        let (e, j) = at(sigma);
+    for round in 0..4 {
+        if round > 0 {
+            (e, j) = at(sigma);
+        }
         let (p, s) = estimate(&e, &j, sigma, &factors, false, floor);
         nll_free = neg_log_likelihood(p, sigma, &e, &j, &factors);
         let step = (p.release_jitter - sigma).abs();

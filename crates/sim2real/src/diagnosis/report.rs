@@ -147,8 +147,8 @@ fn correction_advice(d: &Diagnosis) -> Option<String> {
         _ => "the effect",
     };
     let which = match d.correction_form.as_str() {
-        "network" => "the paper's network",
-        _ => "a residual correction (throw_planner::ResidualCorrection)",
+        "network" => "The paper's network",
+        _ => "A residual correction (throw_planner::ResidualCorrection)",
     };
     if d.correction_form == "none" {
         return Some(format!(
@@ -159,17 +159,15 @@ fn correction_advice(d: &Diagnosis) -> Option<String> {
     }
     Some(if with >= without {
         format!(
-            "{} on top of {model} does worse on held-out throws ({with:.3} m against \
+            "{which} on top of {model} does worse on held-out throws ({with:.3} m against \
              {without:.3} m): what is left is not a pattern {} throws can teach it. Use {model} \
              without one.",
-            capitalise(which),
             d.gap.throws
         )
     } else {
         format!(
-            "{} on top of {model} brings the held-out error from {without:.3} m to {with:.3} \
-             m{}.",
-            capitalise(which),
+            "{which} on top of {model} brings the held-out error from {without:.3} m to \
+             {with:.3} m{}.",
             if d.verdict == Verdict::Unexplained {
                 ": it absorbs part of what the catalogue does not explain, without explaining it"
             } else {
@@ -177,13 +175,6 @@ fn correction_advice(d: &Diagnosis) -> Option<String> {
             }
         )
     })
-}
-
-/// `s` with its first letter upper-case.
-fn capitalise(s: &str) -> String {
-    let mut c = s.chars();
-    c.next()
-        .map_or(String::new(), |f| f.to_uppercase().chain(c).collect())
 }
 
 /// When what the judged model leaves does not fit the configured jitter: what it fits, and
