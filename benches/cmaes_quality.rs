@@ -99,6 +99,9 @@ fn main() {
             v.parse()
                 .expect("CMAES_RASTRIGIN_SEEDS: a positive integer")
         });
+    // CMAES_RASTRIGIN_EACH=1 prints every run's evaluations too (for a test of the whole
+    // distribution against pycma's: tools/cmaes_ipop_compare.py).
+    let each = std::env::var_os("CMAES_RASTRIGIN_EACH").is_some();
     let mut evals = Vec::new();
     let mut successes = 0;
     for seed in 0..rastrigin_seeds {
@@ -122,11 +125,17 @@ fn main() {
             successes += 1;
             evals.push(rep.evaluations);
         }
+        if each {
+            println!(
+                "rastrigin-10 IPOP seed {seed}: {} evaluations, f {:e}",
+                rep.evaluations, rep.best_f
+            );
+        }
     }
     evals.sort_unstable();
     let at = |q: f64| evals.get((q * (evals.len() as f64 - 1.0)).round() as usize);
     println!(
-        "rastrigin-10 IPOP: {successes}/{rastrigin_seeds} successes, median {:?} evaluations, quartiles {:?} / {:?} (pycma seeds 1-21: 21/21, median 60796)",
+        "rastrigin-10 IPOP: {successes}/{rastrigin_seeds} successes, median {:?} evaluations, quartiles {:?} / {:?} (pycma: median 60796 over seeds 1-21, 63160 over seeds 1-400)",
         at(0.5).copied().unwrap_or(0),
         at(0.25).copied().unwrap_or(0),
         at(0.75).copied().unwrap_or(0),
