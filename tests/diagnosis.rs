@@ -466,18 +466,20 @@ fn a_ball_lighter_than_configured_is_named_drag_with_an_effective_coefficient() 
     assert!(best.at_bound.is_empty());
 }
 
-#[test]
-fn a_fit_at_the_edge_of_its_range_is_said_to_be() {
-    // Joints lagging by different time constants (60 ms at the torso, 10 at the wrist, 30 ms
-    // the others): one lag cannot follow them, and the servo fits best at its highest damping
-    // (seed 2, 17 throws). The report marks the damping and says what that may mean.
-    let joints: Vec<String> = source()
+/// The throwbot's moving joints, in chain order.
+fn moving_joints() -> Vec<String> {
+    source()
         .joints()
         .iter()
         .filter(|j| !matches!(j.role, ballistic_fwd::JointRole::Fixed(_)))
         .map(|j| j.name.clone())
-        .collect();
-    let lag = ballistic_fwd::Effect::TrackingLag(ballistic_fwd::TrackingLag {
+        .collect()
+}
+
+/// Every joint lagging by 30 ms but the torso's (60 ms) and the wrist's (10 ms).
+fn unequal_lags() -> ballistic_fwd::Effect {
+    let joints = moving_joints();
+    ballistic_fwd::Effect::TrackingLag(ballistic_fwd::TrackingLag {
         tau: 0.03,
         joints: [
             (joints[0].clone(), 0.06),
@@ -485,8 +487,43 @@ fn a_fit_at_the_edge_of_its_range_is_said_to_be() {
         ]
         .into(),
         delay: 0.0,
-    });
-    let d = truth_case(vec![lag], 17, 2);
+    })
+}
+
+#[test]
+fn one_joint_lagging_more_is_a_tracking_lag() {
+    // Joints lagging unequally (seed 4, 17 throws): with one time constant for all the servo at
+    // its highest damping fitted best, then a release delay beside a finger slip. One joint's
+    // own time constant beside the common one is a candidate of its own now: the wrist's, which
+    // moves this log's releases more than the torso's.
+    let d = truth_case(vec![unequal_lags()], 17, 4);
+    assert_eq!(d.verdict, Verdict::Identified, "{}", report_text(&d));
+    let best = &d.effects[0];
+    assert_eq!(best.effects, ["tracking_lag"], "{}", report_text(&d));
+    let joints = moving_joints();
+    let wrist = format!("tracking_lag.tau[{}]", joints[joints.len() - 1]);
+    assert_eq!(best.parameters.len(), 2, "{:?}", best.parameters);
+    for (name, truth) in [("tracking_lag.tau", 0.03), (wrist.as_str(), 0.01)] {
+        let [lo, hi] = best.interval[name];
+        assert!(
+            lo < truth && truth < hi,
+            "{name}: {truth} not in [{lo}, {hi}]"
+        );
+    }
+    assert!(
+        d.with_effect_held_out_rms < 1.2 * d.noise_floor,
+        "{}",
+        report_text(&d)
+    );
+}
+
+#[test]
+fn a_fit_at_the_edge_of_its_range_is_said_to_be() {
+    // Joints lagging by different time constants (60 ms at the torso, 10 at the wrist, 30 ms
+    // the others): neither one lag nor one joint's own beside it follows them on this log, and
+    // the servo fits best at its highest damping (seed 2, 17 throws). The report marks the
+    // damping and says what that may mean.
+    let d = truth_case(vec![unequal_lags()], 17, 2);
     let best = &d.effects[0];
     assert_eq!(best.name, "servo", "{}", report_text(&d));
     assert_eq!(best.at_bound, ["servo.zeta"], "{}", report_text(&d));
@@ -622,6 +659,31 @@ fn encoder_traces_tell_a_tracking_lag_from_a_late_hand() {
     // The release observations show the hand opening on time.
     let release = d.chain.release.as_ref().unwrap();
     assert!(release.time_offset[0].abs() < 0.01, "{release:?}");
+}
+
+#[test]
+fn a_superfluous_form_of_the_lag_does_not_take_the_lag_with_it() {
+    // Seed 19, 40 throws and 50 to test on, traces: a servo at its highest damping fits the landings about as well
+    // as the best, so one joint's own lag is tried too; on the traces it adds nothing to the
+    // common lag and goes. It took the common lag and its pairs with it (dropped by name), and
+    // the verdict was `unexplained` with one joint offset left.
+    let setup = StudySetup {
+        throws: 40,
+        test_throws: 50,
+        seed: 19,
+        observe: true,
+    };
+    let config = DiagnosisConfig::default();
+    let (c, d) = study_case(&planner(), "tracking_lag", &setup, &config).unwrap();
+    assert_eq!(d.verdict, Verdict::Identified, "{}", report_text(&d));
+    assert_eq!(d.effects[0].effects, ["tracking_lag"]);
+    assert_eq!(
+        d.effects[0].parameters.len(),
+        1,
+        "{:?}",
+        d.effects[0].parameters
+    );
+    assert!(c.correct);
 }
 
 #[test]

@@ -43,7 +43,8 @@ pub(crate) fn candidate(name: &str, moving: &[String], ball: &BallConfig) -> Opt
     };
     Some(match name {
         // τ alone: a pure delay looks exactly like an early release (docs/effects.md), and
-        // per-joint time constants are more than 17-40 landings can tell apart.
+        // every joint's own time constant is more than 17-40 landings can tell apart (one
+        // joint's beside the common one is: `single_joint_lags`).
         "tracking_lag" => c(
             "tracking_lag",
             Effect::TrackingLag(TrackingLag {
@@ -141,23 +142,56 @@ pub(crate) fn candidate(name: &str, moving: &[String], ball: &BallConfig) -> Opt
 /// joined the weak servo's confounded sets as a third and the servo was named in 16 of 20 logs
 /// of 40 throws instead of 19).
 pub(crate) fn single_joint_offsets(moving: &[String]) -> Vec<Candidate> {
+    per_joint(moving, |j| {
+        let effect = Effect::JointOffset(JointOffset {
+            offsets: [(j.to_string(), 0.0)].into(),
+        });
+        (effect, vec![format!("joint_offset.offset[{j}]")], vec![0.0])
+    })
+}
+
+/// One candidate of `form(joint)` (its effect, free parameters and start) for each of
+/// `moving` (none for fewer than two), each paying `2 ln m` for being the best of `m` joints.
+fn per_joint(
+    moving: &[String],
+    form: impl Fn(&str) -> (Effect, Vec<String>, Vec<f64>),
+) -> Vec<Candidate> {
     if moving.len() < 2 {
         return Vec::new();
     }
     moving
         .iter()
-        .map(|j| Candidate {
-            name: "joint_offset",
-            stage: Stage::Kinematics,
-            effect: Effect::JointOffset(JointOffset {
-                offsets: [(j.clone(), 0.0)].into(),
-            }),
-            free: vec![format!("joint_offset.offset[{j}]")],
-            starts: vec![vec![0.0]],
-            bounds: vec![None],
-            selection: 2.0 * (moving.len() as f64).ln(),
+        .map(|j| {
+            let (effect, free, start) = form(j);
+            Candidate {
+                name: effect.name(),
+                stage: effect.stage(),
+                bounds: vec![None; free.len()],
+                effect,
+                free,
+                starts: vec![start],
+                selection: 2.0 * (moving.len() as f64).ln(),
+            }
         })
         .collect()
+}
+
+/// One joint lagging otherwise than the others, for each of `moving` (two or more): the common
+/// time constant and that joint's own (a heavier link's axis, or one joint's softer gains). The
+/// `tracking_lag` explanation too, paying `2 ln m` for being the best of `m` joints as
+/// [`single_joint_offsets`] do. (Without them, joints lagging 60, 30 and 10 ms were named a servo
+/// at its highest damping or a pair in 10 of 10 logs of 17 and 40 throws; with them
+/// `tracking_lag` in 7 of 10.)
+pub(crate) fn single_joint_lags(moving: &[String]) -> Vec<Candidate> {
+    per_joint(moving, |j| {
+        let effect = Effect::TrackingLag(TrackingLag {
+            tau: 0.0,
+            joints: [(j.to_string(), 0.0)].into(),
+            delay: 0.0,
+        });
+        let free = vec!["tracking_lag.tau".into(), format!("tracking_lag.tau[{j}]")];
+        (effect, free, vec![0.02, 0.02])
+    })
 }
 
 /// What would tell two confounded effects apart, for the report.

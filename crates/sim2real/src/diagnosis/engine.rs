@@ -8,7 +8,9 @@ use kinematics::nalgebra::DVector;
 use rand::SeedableRng;
 use throw_planner::{Correction, LogEntry, ResidualCorrection, ResidualForm, ThrowLog};
 
-use super::candidates::{Candidate, candidate, separating_observation, single_joint_offsets};
+use super::candidates::{
+    Candidate, candidate, separating_observation, single_joint_lags, single_joint_offsets,
+};
 use super::fit::{Fit, Prior, Problem, fit, profile_chi2, profile_chi2_each, profile_terms};
 use super::golden;
 use super::noise::{
@@ -312,6 +314,39 @@ impl Scored {
         fx.set_values(&self.fit.values)?;
         Ok(fx)
     }
+
+    /// The free parameters fitted at an end of the range searched that is not "no effect" (a
+    /// lag of 0, no drag): the log asks for more than this form allows. `effects`: its fitted
+    /// effects.
+    fn at_bound(&self, effects: &Effects) -> Vec<String> {
+        let mut out = Vec::new();
+        for (k, &i) in self.fit.free.iter().enumerate() {
+            let (p, v) = (&effects.parameters()[i], self.fit.values[i]);
+            if let Some(&(lo, hi)) = self.model.bounds.get(k) {
+                let edge = 1e-6 * (hi - lo);
+                let at = |b: f64| (v - b).abs() <= edge && p.neutral != Some(b);
+                if at(lo) || at(hi) {
+                    out.push(p.name.clone());
+                }
+            }
+        }
+        out
+    }
+
+    /// A servo alone at its highest damping: nearly a first-order lag, standing in for one
+    /// that the lag's form cannot follow (joints lagging unequally).
+    fn servo_damped(&self) -> Result<bool, Error> {
+        if self.model.parts.len() != 1 || self.model.parts[0].name != "servo" {
+            return Ok(false);
+        }
+        let effects = self.fitted_effects()?;
+        let zeta = effects
+            .parameters()
+            .iter()
+            .position(|p| p.name == "servo.zeta");
+        Ok(self.at_bound(&effects).iter().any(|n| n == "servo.zeta")
+            && zeta.is_some_and(|i| self.fit.values[i] > 1.0))
+    }
 }
 
 /// Groups of identical configurations, by index, with two or more throws.
@@ -572,6 +607,12 @@ pub fn diagnose(
     if singles.iter().any(|c| c.name == "joint_offset") {
         singles.extend(single_joint_offsets(&moving));
     }
+    // One joint's own lag beside the common one: fitted after pass 2 when it may matter.
+    let lags = if singles.iter().any(|c| c.name == "tracking_lag") {
+        single_joint_lags(&moving)
+    } else {
+        Vec::new()
+    };
 
     // Pass 1 under the floor's noise: which effect fits best? (Not the servo: its response costs
     // ten times a lag's, and the lag stands in for it here.)
@@ -616,6 +657,31 @@ pub fn diagnose(
     let mut scored = ctx.score_all(models, &noise)?;
     let baseline = scored.remove(0);
     scored.sort_by(|a, b| a.score.total_cmp(&b.score));
+    // One joint lagging otherwise: tried when a servo at its highest damping, nearly a
+    // first-order lag, fits about as well as the best single (it stands in for joints lagging
+    // unequally), from the common lag's optimum.
+    let mut damped = false;
+    for s in &scored {
+        if s.score > scored[0].score + config.confounded_margin {
+            break;
+        }
+        damped = damped || s.servo_damped()?;
+    }
+    if damped {
+        let common = scored
+            .iter()
+            .find(|s| s.model.parts[0].name == "tracking_lag")
+            .map(Scored::free_values);
+        let mut models = Vec::with_capacity(lags.len());
+        for mut c in lags {
+            if let Some(&tau) = common.as_ref().and_then(|v| v.first()) {
+                c.starts = vec![vec![tau, tau]];
+            }
+            models.push(Model::new(model, vec![c])?);
+        }
+        scored.extend(ctx.score_all(models, &noise)?);
+        scored.sort_by(|a, b| a.score.total_cmp(&b.score));
+    }
     // The servo pairs with nothing: it is the costliest fit and as flexible as a pair already.
     // One form of each effect pairs (the best-scoring: the joints' offsets, or one joint's).
     let mut top: Vec<usize> = Vec::new();
@@ -730,18 +796,34 @@ pub fn diagnose(
         }
         let best = family.iter().map(|f| f.1.rms).fold(f64::INFINITY, f64::min);
         let ranks: Vec<(f64, usize)> = family.iter().map(|f| (f.1.rms, f.2)).collect();
-        let (mut dropped, mut refits) = (Vec::new(), Vec::new());
+        let (mut dropped, mut kept, mut refits) = (Vec::new(), Vec::new(), Vec::new());
         for (k, fit, p) in family {
             let contradicted = fit.rms > 2.0 * best + 1e-4;
             let superfluous = ranks.iter().any(|g| g.1 < p && g.0 <= 1.1 * fit.rms + 1e-6);
             if contradicted || superfluous {
-                dropped.push(scored[k].model.parts[0].name);
-            } else if let Some(m) = Model::with_prior(model, &scored[k].model, fit)? {
+                dropped.push(k);
+                continue;
+            }
+            kept.push(scored[k].model.parts[0].name);
+            if let Some(m) = Model::with_prior(model, &scored[k].model, fit)? {
                 refits.push((k, m));
             }
         }
+        // An effect goes with its last form (one joint's own lag beside the common one is
+        // superfluous where the common lag explains the traces): the pairs with it too.
+        let gone: Vec<&str> = dropped
+            .iter()
+            .map(|&k| scored[k].model.parts[0].name)
+            .filter(|n| !kept.contains(n))
+            .collect();
         rescore(&ctx, &mut scored, refits, &noise)?;
-        scored.retain(|s| !s.model.parts.iter().any(|c| dropped.contains(&c.name)));
+        let mut k = 0;
+        scored.retain(|s| {
+            let keep =
+                !dropped.contains(&k) && !s.model.parts.iter().any(|c| gone.contains(&c.name));
+            k += 1;
+            keep
+        });
     }
     scored.sort_by(|a, b| a.score.total_cmp(&b.score));
     // Occam: a pair ranks above its better part only if it beats it by `pair_margin`.
@@ -1071,20 +1153,12 @@ fn result(model: &ForwardModel, train: &Throws, s: &Scored) -> Result<CandidateR
     let inflate = (s.fit.quadratic / dof).max(1.0);
     let (mut parameters, mut interval, mut units) =
         (BTreeMap::new(), BTreeMap::new(), BTreeMap::new());
-    let (mut undetermined, mut at_bound) = (Vec::new(), Vec::new());
+    let mut undetermined = Vec::new();
+    let at_bound = s.at_bound(&effects);
     for (k, &i) in s.fit.free.iter().enumerate() {
         let p = &effects.parameters()[i];
         let v = s.fit.values[i];
         parameters.insert(p.name.clone(), v);
-        // At an end of the range searched that is not "no effect" (a lag of 0, no drag): the
-        // log asks for more than this form allows.
-        if let Some(&(lo, hi)) = s.model.bounds.get(k) {
-            let edge = 1e-6 * (hi - lo);
-            let at = |b: f64| (v - b).abs() <= edge && p.neutral != Some(b);
-            if at(lo) || at(hi) {
-                at_bound.push(p.name.clone());
-            }
-        }
         // A parameter the log does not determine could be anywhere in its range.
         let range = if s.fit.identifiable[k] {
             let sd = (s.fit.covariance[(k, k)] * inflate).sqrt();
