@@ -607,12 +607,6 @@ pub fn diagnose(
     if singles.iter().any(|c| c.name == "joint_offset") {
         singles.extend(single_joint_offsets(&moving));
     }
-    // One joint's own lag beside the common one: fitted after pass 2 when it may matter.
-    let lags = if singles.iter().any(|c| c.name == "tracking_lag") {
-        single_joint_lags(&moving)
-    } else {
-        Vec::new()
-    };
 
     // Pass 1 under the floor's noise: which effect fits best? (Not the servo: its response costs
     // ten times a lag's, and the lag stands in for it here.)
@@ -667,11 +661,12 @@ pub fn diagnose(
         }
         damped = damped || s.servo_damped()?;
     }
-    if damped {
+    if damped && singles.iter().any(|c| c.name == "tracking_lag") {
         let common = scored
             .iter()
             .find(|s| s.model.parts[0].name == "tracking_lag")
             .map(Scored::free_values);
+        let lags = single_joint_lags(&moving);
         let mut models = Vec::with_capacity(lags.len());
         for mut c in lags {
             if let Some(&tau) = common.as_ref().and_then(|v| v.first()) {
