@@ -464,6 +464,70 @@ fn a_ball_lighter_than_configured_is_named_drag_with_an_effective_coefficient() 
         "{cd} vs {effective}"
     );
     assert!(best.at_bound.is_empty());
+    // The report says what such a coefficient means.
+    let note = d
+        .advice
+        .iter()
+        .find(|a| a.contains("effective coefficient"))
+        .unwrap_or_else(|| panic!("{:?}", d.advice));
+    assert!(
+        note.contains("57 g") && note.contains("lighter or larger"),
+        "{note}"
+    );
+}
+
+#[test]
+fn a_ball_s_drag_is_named_with_the_coefficient_a_ball_has() {
+    // A tennis ball's drag moves these landings by a quarter of the noise floor, and a 1 %
+    // slower release moves them alike: with C_d fitted, drag paid one parameter's penalty as
+    // the slip's speed does, and seed 15 was named a finger slip with confidence. The ball's
+    // drag at its configured coefficient fits nothing: air drag is known physics.
+    let (c, d) = case("drag", 40, 50, 15);
+    assert_eq!(d.verdict, Verdict::Identified, "{}", report_text(&d));
+    assert!(c.correct);
+    let best = &d.effects[0];
+    assert_eq!(best.name, "drag");
+    assert!(best.parameters.is_empty(), "{:?}", best.parameters);
+    let ballistic_fwd::Effect::Drag(drag) = best.fitted.last().unwrap() else {
+        panic!("{:?}", best.fitted)
+    };
+    assert_eq!(
+        drag.drag_coefficient,
+        DiagnosisConfig::default().ball.drag_coefficient
+    );
+    // Its size's interval is what the log measures: the form with C_d fitted.
+    let fitted = d
+        .effects
+        .iter()
+        .find(|e| e.name == "drag" && !e.parameters.is_empty())
+        .unwrap();
+    assert!(fitted.landing_shift_interval.is_some());
+    assert_eq!(best.landing_shift_interval, fitted.landing_shift_interval);
+    let text = report_text(&d);
+    assert!(text.contains("nothing fitted"), "{text}");
+    assert!(!text.contains("effective coefficient"), "{text}");
+}
+
+#[test]
+fn a_slower_release_on_throws_all_alike_is_not_named_drag() {
+    // The UR5's throws (seed 1) all fly 0.41-0.52 s: a 5 % slower release and a drag with C_d 6
+    // slow them alike. With the slip fitted only in its three parameters (speed and two tilts)
+    // the one-parameter drag won: `identified` drag, a confident wrong name. The speed alone is
+    // a form of the slip too: the two are one parameter each, and the log cannot tell them
+    // apart.
+    let planner = vendor_planner("robots/ur5.urdf", "base", "tool0");
+    let (c, d) = vendor_case(&planner, "finger_slip", 50, 1);
+    assert_eq!(d.verdict, Verdict::Confounded, "{}", report_text(&d));
+    assert!(c.correct);
+    assert_eq!(d.confounded_with, ["finger_slip", "drag"]);
+    let slip = &d.effects[0];
+    assert_eq!(slip.name, "finger_slip");
+    let speed = slip.parameters["finger_slip.speed_change"];
+    assert!((speed + 0.05).abs() < 0.2 * 0.05, "{speed}");
+    assert!(!slip.parameters.contains_key("finger_slip.tilt_y"));
+    // Drag's coefficient is no tennis ball's, and the report says so.
+    let text = report_text(&d);
+    assert!(text.contains("effective coefficient"), "{text}");
 }
 
 /// The throwbot's moving joints, in chain order.

@@ -256,6 +256,64 @@ fn bad_entries_and_settings_are_refused_and_leave_the_learner_as_it_was() {
 }
 
 #[test]
+fn a_refit_keeps_the_form_of_the_effects_it_is_given() {
+    // Forms with fewer parameters than their effect's catalogue candidate — one joint's offset,
+    // a slip's speed alone, the ball's drag at its coefficient — are refitted in what they have
+    // and nothing else: a one-joint offset refitted over every joint is another model.
+    let full = log("finger_slip", 24, 3);
+    let fm = planner().forward_model().clone();
+    let noise = NoiseParameters {
+        release_jitter: 0.014,
+        isotropic: 0.01,
+    };
+    let config = DiagnosisConfig::default();
+    let refit = |e: Effect| {
+        let mut out = refit_effects(&full, &fm, &[e], &noise, &config).unwrap();
+        assert_eq!(out.len(), 1);
+        out.remove(0)
+    };
+    let joint = source()
+        .joints()
+        .iter()
+        .find(|j| !matches!(j.role, ballistic_fwd::JointRole::Fixed(_)))
+        .unwrap()
+        .name
+        .clone();
+    let one = Effect::JointOffset(ballistic_fwd::JointOffset {
+        offsets: [(joint.clone(), 0.01)].into(),
+    });
+    match refit(one) {
+        Effect::JointOffset(o) => {
+            assert_eq!(o.offsets.keys().collect::<Vec<_>>(), [&joint]);
+            assert_ne!(o.offsets[&joint], 0.01);
+        }
+        other => panic!("{other:?}"),
+    }
+    let speed = Effect::FingerSlip(ballistic_fwd::FingerSlip {
+        speed_change: 0.0,
+        tilt: [0.0; 3],
+        spin: [0.0; 3],
+    });
+    match refit(speed) {
+        // The truth: 5 % slower, tilted 0.04 and 0.02 rad.
+        Effect::FingerSlip(f) => {
+            assert_eq!((f.tilt, f.spin), ([0.0; 3], [0.0; 3]));
+            assert!((-0.08..-0.02).contains(&f.speed_change), "{f:?}");
+        }
+        other => panic!("{other:?}"),
+    }
+    let ball = config.ball;
+    let drag = Effect::Drag(ballistic_fwd::Drag {
+        diameter: ball.diameter,
+        mass: ball.mass,
+        drag_coefficient: ball.drag_coefficient,
+        air_density: ball.air_density,
+        magnus_coefficient: 0.0,
+    });
+    assert_eq!(refit(drag.clone()), drag);
+}
+
+#[test]
 fn the_learning_curve_measures_both_methods_on_the_same_throws() {
     let robot = robot("release_delay");
     let config = CurveConfig {

@@ -194,6 +194,86 @@ pub(crate) fn single_joint_lags(moving: &[String]) -> Vec<Candidate> {
     })
 }
 
+/// The fingers changing the release speed alone (`finger_slip.speed_change`, one parameter): the
+/// common slip, and the form whose tilt the landings do not show. The `finger_slip` explanation
+/// too, nested in the full form (no selection penalty: the parameter penalty weighs the two).
+/// (Fitted only in its three parameters, a 5 % slower release on the UR5's alike throws was
+/// named drag with `C_d` 6, a one-parameter slowdown, twice with confidence: right in 3 of 10
+/// logs of 40 throws, 6 with this form.)
+pub(crate) fn speed_only_slip() -> Candidate {
+    let effect = Effect::FingerSlip(FingerSlip {
+        speed_change: 0.0,
+        tilt: [0.0; 3],
+        spin: [0.0; 3],
+    });
+    Candidate {
+        name: effect.name(),
+        stage: effect.stage(),
+        effect,
+        free: vec!["finger_slip.speed_change".into()],
+        starts: vec![vec![0.0]],
+        bounds: vec![None],
+        selection: 0.0,
+    }
+}
+
+/// The configured ball's drag at its configured coefficient, nothing fitted: the physics known
+/// beforehand, and the `drag` explanation too. (With `C_d` only fitted, a tennis ball's drag, a
+/// quarter of the noise floor on the throwbot's landings, paid a parameter's penalty as the
+/// slip's speed does: named in 15 of 20 logs of 40 throws, 19 with this form.)
+pub(crate) fn ball_drag(ball: &BallConfig) -> Candidate {
+    let effect = Effect::Drag(Drag {
+        diameter: ball.diameter,
+        mass: ball.mass,
+        drag_coefficient: ball.drag_coefficient,
+        air_density: ball.air_density,
+        magnus_coefficient: 0.0,
+    });
+    Candidate {
+        name: effect.name(),
+        stage: effect.stage(),
+        effect,
+        free: Vec::new(),
+        starts: vec![Vec::new()],
+        bounds: Vec::new(),
+        selection: 0.0,
+    }
+}
+
+/// The candidate form `effect` is an instance of (a diagnosis's recommended effect, or one set
+/// by hand), with the same parameters free: one joint's offset or own lag for an effect on one
+/// joint of `moving`, the speed alone for a slip that neither tilts nor spins, the ball's drag
+/// (nothing free) for drag without lift at `ball`'s coefficient, else the effect's catalogue
+/// candidate. `None` for a name outside the catalogue.
+pub(crate) fn form_of(effect: &Effect, moving: &[String], ball: &BallConfig) -> Option<Candidate> {
+    let one_joint = |forms: Vec<Candidate>, joint: Option<&String>| {
+        let joint = joint?;
+        forms.into_iter().find(|c| {
+            c.free
+                .last()
+                .is_some_and(|f| f.ends_with(&format!("[{joint}]")))
+        })
+    };
+    let form = match effect {
+        Effect::JointOffset(o) if o.offsets.len() == 1 => {
+            one_joint(single_joint_offsets(moving), o.offsets.keys().next())
+        }
+        Effect::TrackingLag(l) if l.joints.len() == 1 => {
+            one_joint(single_joint_lags(moving), l.joints.keys().next())
+        }
+        Effect::FingerSlip(f) if f.tilt == [0.0; 3] && f.spin == [0.0; 3] => {
+            Some(speed_only_slip())
+        }
+        Effect::Drag(d)
+            if d.magnus_coefficient == 0.0 && d.drag_coefficient == ball.drag_coefficient =>
+        {
+            Some(ball_drag(ball))
+        }
+        _ => None,
+    };
+    form.or_else(|| candidate(effect.name(), moving, ball))
+}
+
 /// What would tell two confounded effects apart, for the report.
 pub(crate) fn separating_observation(a: &Candidate, b: &Candidate) -> String {
     use Stage::*;

@@ -9,7 +9,8 @@ use rand::SeedableRng;
 use throw_planner::{Correction, LogEntry, ResidualCorrection, ResidualForm, ThrowLog};
 
 use super::candidates::{
-    Candidate, candidate, separating_observation, single_joint_lags, single_joint_offsets,
+    Candidate, ball_drag, candidate, separating_observation, single_joint_lags,
+    single_joint_offsets, speed_only_slip,
 };
 use super::fit::{Fit, Prior, Problem, fit, profile_chi2, profile_chi2_each, profile_terms};
 use super::golden;
@@ -244,7 +245,8 @@ fn refit_observed(
 ) -> Result<(), Error> {
     let mut refits = Vec::new();
     for (k, s) in scored.iter().enumerate() {
-        if s.model.parts.len() != 1 || !stages.contains(&s.model.parts[0].stage) {
+        let fitted = !s.model.free.is_empty();
+        if s.model.parts.len() != 1 || !stages.contains(&s.model.parts[0].stage) || !fitted {
             continue;
         }
         let mut starts = s.model.starts.clone();
@@ -606,6 +608,12 @@ pub fn diagnose(
         .collect();
     if singles.iter().any(|c| c.name == "joint_offset") {
         singles.extend(single_joint_offsets(&moving));
+    }
+    if singles.iter().any(|c| c.name == "finger_slip") {
+        singles.push(speed_only_slip());
+    }
+    if singles.iter().any(|c| c.name == "drag") {
+        singles.push(ball_drag(&config.ball));
     }
 
     // Pass 1 under the floor's noise: which effect fits best? (Not the servo: its response costs
@@ -1051,10 +1059,22 @@ fn decide(
     let (with_correction_held_out_rms, correction_form) =
         correction_rms(ctx, chosen, log, with_effect_held_out_rms)?;
 
-    let results: Vec<CandidateResult> = scored
+    let mut results: Vec<CandidateResult> = scored
         .iter()
         .map(|s| result(model, train, s))
         .collect::<Result<_, _>>()?;
+    // A form with nothing fitted (the ball's drag at its configured coefficient) is as sure as
+    // its assumption: its size's interval is what the log measures, the same effect's fitted.
+    for (k, s) in scored.iter().enumerate() {
+        if s.fit.free.is_empty() && s.model.parts.len() == 1 {
+            let name = s.model.parts[0].name;
+            let fitted = scored.iter().position(|o| {
+                o.model.parts.len() == 1 && o.model.parts[0].name == name && !o.fit.free.is_empty()
+            });
+            results[k].landing_shift_interval =
+                fitted.and_then(|f| results[f].landing_shift_interval);
+        }
+    }
     let floor_jitter = match chosen {
         Some(c) => &c.jitter,
         None => &noise.base_jitter,

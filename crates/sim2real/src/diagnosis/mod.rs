@@ -44,7 +44,8 @@ pub use workspace::{FeatureDependence, ResidualPoint};
 pub const MIN_THROWS: usize = 8;
 
 /// The ball, for the `drag` candidate (only `ρ C_d A / 2m` matters: a wrong ball changes the
-/// fitted `C_d`, not the fit).
+/// fitted `C_d`, not the fit). Drag is tried in two forms: at `drag_coefficient`, nothing fitted
+/// (the physics of the ball given), and with `C_d` fitted (an effective coefficient).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct BallConfig {
@@ -54,6 +55,9 @@ pub struct BallConfig {
     pub mass: f64,
     /// Air density \[kg/m³\]. Default: 1.2.
     pub air_density: f64,
+    /// The ball's drag coefficient at throwing speeds (Reynolds numbers 10⁴-10⁵), in
+    /// `(0, 2]`. Default: 0.5 (a smooth sphere's 0.47, a fuzzy tennis ball's 0.5-0.6).
+    pub drag_coefficient: f64,
 }
 
 impl Default for BallConfig {
@@ -62,6 +66,7 @@ impl Default for BallConfig {
             diameter: 0.067,
             mass: 0.057,
             air_density: 1.2,
+            drag_coefficient: 0.5,
         }
     }
 }
@@ -206,6 +211,12 @@ impl DiagnosisConfig {
         check("ball.diameter", self.ball.diameter, 1e-4, 1.0)?;
         check("ball.mass", self.ball.mass, 1e-4, 10.0)?;
         check("ball.air_density", self.ball.air_density, 1e-4, 2.0)?;
+        check(
+            "ball.drag_coefficient",
+            self.ball.drag_coefficient,
+            1e-3,
+            2.0,
+        )?;
         for c in &self.candidates {
             if !ballistic_fwd::EFFECT_NAMES.contains(&c.as_str()) {
                 return Err(Error::UnknownEffect { name: c.clone() });
@@ -328,8 +339,10 @@ pub struct CandidateResult {
     pub landing_shift_rms: f64,
     /// The size's 95 % confidence interval \[m\] (from the parameters' covariance, by the delta
     /// method; clipped at 0): how precisely the log measures the effect (what the log does not
-    /// determine does not widen it: it does not move the landings). `None` when the fit is not
-    /// finite, and in diagnoses written before it was added.
+    /// determine does not widen it: it does not move the landings). For a form with nothing
+    /// fitted (drag at the ball's configured coefficient), the interval of the same effect with
+    /// its parameters fitted: what the log measures. `None` when the fit is not finite, and in
+    /// diagnoses written before it was added.
     #[serde(default)]
     pub landing_shift_interval: Option<[f64; 2]>,
 }

@@ -4,7 +4,7 @@
 use ballistic_fwd::{Effect, Effects, ForwardModel};
 use throw_planner::ThrowLog;
 
-use super::candidates::candidate;
+use super::candidates::form_of;
 use super::engine::{Model, moving_joints, prepare};
 use super::fit::{FIT_ITERATIONS, Problem, refit};
 use super::{DiagnosisConfig, MIN_THROWS, NoiseParameters};
@@ -16,7 +16,9 @@ use crate::error::{Error, check_range};
 /// in the same order.
 ///
 /// The fit is the diagnosis's own (each throw's opening error profiled, the same free
-/// parameters and bounds as its candidate, `config.ball` for drag), from one start: so on the
+/// parameters and bounds as its candidate form — one joint's offset stays one joint's, the
+/// ball's drag at its coefficient has nothing to refit — `config.ball` for drag), from one
+/// start: so on the
 /// log a diagnosis chose the effects on, and with the noise it fitted them under
 /// ([`Diagnosis::fitted_noise`](super::Diagnosis::fitted_noise)), it returns them unchanged up
 /// to the fit's convergence tolerance; on a grown log it moves them to the new optimum near the
@@ -70,7 +72,7 @@ pub(crate) fn refit_warm(
     let moving = moving_joints(model, log);
     let mut parts = Vec::with_capacity(effects.len());
     for e in effects {
-        let mut c = candidate(e.name(), &moving, &config.ball).ok_or(Error::UnknownEffect {
+        let mut c = form_of(e, &moving, &config.ball).ok_or(Error::UnknownEffect {
             name: e.name().to_string(),
         })?;
         let own = Effects::new(model.model(), vec![e.clone()])?;

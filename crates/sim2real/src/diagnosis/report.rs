@@ -82,6 +82,9 @@ pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
     if let Some(a) = narrow_flights(d) {
         out.push(a);
     }
+    if let Some(a) = implausible_drag(d) {
+        out.push(a);
+    }
     let named = matches!(d.verdict, Verdict::Identified | Verdict::Confounded);
     if named && !d.tested_on_separate_log {
         out.push(
@@ -123,6 +126,45 @@ fn bound_advice(e: &CandidateResult) -> Option<String> {
             ""
         }
     ))
+}
+
+/// A ball's drag coefficient at throwing speeds (Reynolds numbers 10⁴-10⁵): about 0.47 for a
+/// smooth sphere, 0.5-0.7 for a fuzzy one, less past the drag crisis. A fit whose 95 % interval
+/// lies above this is no drag of the ball configured.
+const BALL_DRAG_COEFFICIENT_MAX: f64 = 1.0;
+
+/// When drag is named with a coefficient no ball as configured has: it stands for a lighter or
+/// larger ball, or for something else that slows the throws down.
+fn implausible_drag(d: &Diagnosis) -> Option<String> {
+    let named: &[String] = match d.verdict {
+        Verdict::Identified => std::slice::from_ref(&d.effects.first()?.name),
+        Verdict::Confounded => &d.confounded_with,
+        _ => return None,
+    };
+    // Its form with the coefficient fitted (the other has the ball's).
+    let key = "drag.drag_coefficient";
+    let drag = d
+        .effects
+        .iter()
+        .find(|e| e.name == "drag" && named.contains(&e.name) && e.parameters.contains_key(key))?;
+    let cd = drag.parameters[key];
+    let [lo, _] = *drag.interval.get(key)?;
+    let ball = drag.fitted.iter().find_map(|e| match e {
+        ballistic_fwd::Effect::Drag(b) => Some(b),
+        _ => None,
+    })?;
+    (lo > BALL_DRAG_COEFFICIENT_MAX).then(|| {
+        format!(
+            "Drag's fitted C_d of {cd:.1} (95 %: from {lo:.1}) is more than any ball has (about \
+             0.5; at most {BALL_DRAG_COEFFICIENT_MAX}): for the ball configured ({:.0} g, \
+             {:.1} cm) it is an effective coefficient. Either the ball is lighter or larger than \
+             that (check `ball` in the configuration; the coefficient scales as the area over \
+             the mass), or something else slows these throws alike, a slower release at the \
+             fingers for one.",
+            1e3 * ball.mass,
+            1e2 * ball.diameter
+        )
+    })
 }
 
 /// The correction's form, for the report: ` (chosen by leave-one-out: offset)`, ` (the paper's
@@ -349,6 +391,11 @@ pub fn text(d: &Diagnosis) -> String {
                 }
             })
             .collect();
+        let params = if params.is_empty() {
+            "nothing fitted: the effect as configured (`fitted`)".to_string()
+        } else {
+            params.join(", ")
+        };
         let size = match e.landing_shift_interval {
             Some([lo, hi]) => format!("{:.3} m [{lo:.3}, {hi:.3}]", e.landing_shift_rms),
             None => format!("{:.3} m", e.landing_shift_rms),
@@ -360,7 +407,7 @@ pub fn text(d: &Diagnosis) -> String {
             e.stage,
             e.held_out_rms,
             e.score,
-            params.join(", ")
+            params
         );
     }
     s += &format!(
