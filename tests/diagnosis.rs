@@ -495,14 +495,20 @@ fn a_ball_s_drag_is_named_with_the_coefficient_a_ball_has() {
         drag.drag_coefficient,
         DiagnosisConfig::default().ball.drag_coefficient
     );
-    // Its size's interval is what the log measures: the form with C_d fitted.
+    // Its size's interval is as wide as the log measures it (the form with C_d fitted), about
+    // its own size.
     let fitted = d
         .effects
         .iter()
         .find(|e| e.name == "drag" && !e.parameters.is_empty())
         .unwrap();
-    assert!(fitted.landing_shift_interval.is_some());
-    assert_eq!(best.landing_shift_interval, fitted.landing_shift_interval);
+    let [lo, hi] = fitted.landing_shift_interval.unwrap();
+    let [blo, bhi] = best.landing_shift_interval.unwrap();
+    assert!(blo < best.landing_shift_rms && best.landing_shift_rms < bhi);
+    assert!(
+        ((bhi - blo) - (hi - lo)).abs() < 1e-12,
+        "{blo} {bhi} vs {lo} {hi}"
+    );
     let text = report_text(&d);
     assert!(text.contains("nothing fitted"), "{text}");
     assert!(!text.contains("effective coefficient"), "{text}");

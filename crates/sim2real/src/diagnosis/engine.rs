@@ -1064,15 +1064,21 @@ fn decide(
         .map(|s| result(model, train, s))
         .collect::<Result<_, _>>()?;
     // A form with nothing fitted (the ball's drag at its configured coefficient) is as sure as
-    // its assumption: its size's interval is what the log measures, the same effect's fitted.
+    // its assumption: its size's interval is as wide as the log measures it, the same effect
+    // fitted, about its own size.
     for (k, s) in scored.iter().enumerate() {
         if s.fit.free.is_empty() && s.model.parts.len() == 1 {
             let name = s.model.parts[0].name;
             let fitted = scored.iter().position(|o| {
                 o.model.parts.len() == 1 && o.model.parts[0].name == name && !o.fit.free.is_empty()
             });
-            results[k].landing_shift_interval =
-                fitted.and_then(|f| results[f].landing_shift_interval);
+            let size = results[k].landing_shift_rms;
+            results[k].landing_shift_interval = fitted
+                .and_then(|f| results[f].landing_shift_interval.map(|i| (i, &results[f])))
+                .map(|([lo, hi], f)| {
+                    let at = f.landing_shift_rms;
+                    [(size - (at - lo)).max(0.0), size + (hi - at)]
+                });
         }
     }
     let floor_jitter = match chosen {

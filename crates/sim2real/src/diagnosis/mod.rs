@@ -340,8 +340,8 @@ pub struct CandidateResult {
     /// The size's 95 % confidence interval \[m\] (from the parameters' covariance, by the delta
     /// method; clipped at 0): how precisely the log measures the effect (what the log does not
     /// determine does not widen it: it does not move the landings). For a form with nothing
-    /// fitted (drag at the ball's configured coefficient), the interval of the same effect with
-    /// its parameters fitted: what the log measures. `None` when the fit is not finite, and in
+    /// fitted (drag at the ball's configured coefficient), as wide about its size as the same
+    /// effect's with its parameters fitted: how precisely the log measures it. `None` when the fit is not finite, and in
     /// diagnoses written before it was added.
     #[serde(default)]
     pub landing_shift_interval: Option<[f64; 2]>,
