@@ -154,7 +154,7 @@ fn print_case(c: &StudyCase, d: &Diagnosis) {
     eprintln!(
         "{} seed {}: {:?} {:?} (right: {}), held-out {:.1}/{:.1}/{:.1} cm (paper/effect/floor), \
          flights {:.2}-{:.2} s, excess {:.1} σ (test log {:.1} σ), loo χ² {:.1} vs black box {:.1}, \
-         jitter {:.1} ms (LR {:.1}), best {:?} {:?} then {:?}",
+         jitter {:.1} ms (LR {:.1}), best {:?} {:?}, then {}",
         c.preset,
         c.seed,
         c.verdict,
@@ -179,7 +179,13 @@ fn print_case(c: &StudyCase, d: &Diagnosis) {
             .map_or(f64::NAN, |j| j.likelihood_ratio),
         d.effects.first().map(|e| (&e.effects, e.score)),
         d.effects.first().map(|e| &e.parameters),
-        d.effects.get(1).map(|e| (&e.effects, e.score)),
+        d.effects
+            .iter()
+            .skip(1)
+            .take(5)
+            .map(|e| format!("{} {:.1}", e.name, e.score))
+            .collect::<Vec<_>>()
+            .join(", "),
     );
 }
 

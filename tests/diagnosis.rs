@@ -477,6 +477,29 @@ fn a_ball_lighter_than_configured_is_named_drag_with_an_effective_coefficient() 
 }
 
 #[test]
+fn a_pair_rivals_a_single_only_with_its_occam_margin() {
+    // Seed 11: the servo fits (within 2 % of the truth's ω_n and ζ), one joint's offset scores
+    // 3.3 behind it, and pairs of a late hand with another effect 2.6 behind: within the
+    // margin by their own scores, but a pair ranks only with `pair_margin` more. Counted by its
+    // own score, a pair made the confounded set one of three.
+    let (c, d) = case("servo", 40, 50, 11);
+    assert_eq!(d.verdict, Verdict::Confounded, "{}", report_text(&d));
+    assert!(c.correct);
+    assert_eq!(d.confounded_with, ["servo", "joint_offset"]);
+    let config = DiagnosisConfig::default();
+    let best = d.effects[0].score;
+    let close = |e: &&sim2real::CandidateResult| e.score <= best + config.confounded_margin;
+    assert!(
+        d.effects.iter().filter(close).any(|e| e.name.contains('+')),
+        "{:?}",
+        d.effects
+            .iter()
+            .map(|e| (&e.name, e.score))
+            .collect::<Vec<_>>()
+    );
+}
+
+#[test]
 fn a_ball_s_drag_is_named_with_the_coefficient_a_ball_has() {
     // A tennis ball's drag moves these landings by a quarter of the noise floor, and a 1 %
     // slower release moves them alike: with C_d fitted, drag paid one parameter's penalty as

@@ -876,7 +876,8 @@ fn nested(a: &Model, b: &Model) -> bool {
     a.parts.iter().all(|c| b.covers(c)) || b.parts.iter().all(|c| a.covers(c))
 }
 
-/// The candidates that explain the log as well as the best (within `confounded_margin`) and are
+/// The candidates that explain the log as well as the best (within `confounded_margin`, each
+/// scored as ranked: a pair with `pair_margin` more) and are
 /// other explanations: not the best's parts or extensions, not a single that a better rival
 /// already gives (the servo after the lag, or the lag after the servo), and not pairs whose
 /// parts are already rivals (a pair of two equal explanations adds none). When the best is a
@@ -886,7 +887,16 @@ fn rivals<'s>(scored: &'s [Scored], config: &DiagnosisConfig) -> Vec<&'s Scored>
     let Some(best) = scored.first() else {
         return Vec::new();
     };
-    let within = |s: &&Scored| s.score <= best.score + config.confounded_margin;
+    // Scored as ranked: a pair with Occam's `pair_margin` on top.
+    let ranked = |s: &Scored| {
+        s.score
+            + if s.model.parts.len() > 1 {
+                config.pair_margin
+            } else {
+                0.0
+            }
+    };
+    let within = |s: &&Scored| ranked(s) <= ranked(best) + config.confounded_margin;
     let others = distinct_rivals(best, scored.iter().skip(1).filter(within));
     if !others.is_empty() || best.model.parts.len() != 1 {
         return others;
