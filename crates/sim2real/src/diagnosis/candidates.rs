@@ -29,6 +29,22 @@ pub(crate) struct Candidate {
     pub(crate) selection: f64,
 }
 
+impl Candidate {
+    /// `effect` as a candidate fitting `free` (full parameter names) from `start`, within the
+    /// catalogue's bounds, with no selection penalty.
+    fn form(effect: Effect, free: Vec<String>, start: Vec<f64>) -> Candidate {
+        Candidate {
+            name: effect.name(),
+            stage: effect.stage(),
+            bounds: vec![None; free.len()],
+            effect,
+            free,
+            starts: vec![start],
+            selection: 0.0,
+        }
+    }
+}
+
 /// The candidate for the effect `name`, fitting offsets of `moving` joints, with `ball` for drag.
 /// `None` for a name that is not a catalogue effect.
 pub(crate) fn candidate(name: &str, moving: &[String], ball: &BallConfig) -> Option<Candidate> {
@@ -164,13 +180,8 @@ fn per_joint(
         .map(|j| {
             let (effect, free, start) = form(j);
             Candidate {
-                name: effect.name(),
-                stage: effect.stage(),
-                bounds: vec![None; free.len()],
-                effect,
-                free,
-                starts: vec![start],
                 selection: 2.0 * (moving.len() as f64).ln(),
+                ..Candidate::form(effect, free, start)
             }
         })
         .collect()
@@ -206,15 +217,7 @@ pub(crate) fn speed_only_slip() -> Candidate {
         tilt: [0.0; 3],
         spin: [0.0; 3],
     });
-    Candidate {
-        name: effect.name(),
-        stage: effect.stage(),
-        effect,
-        free: vec!["finger_slip.speed_change".into()],
-        starts: vec![vec![0.0]],
-        bounds: vec![None],
-        selection: 0.0,
-    }
+    Candidate::form(effect, vec!["finger_slip.speed_change".into()], vec![0.0])
 }
 
 /// The configured ball's drag at its configured coefficient, nothing fitted: the physics known
@@ -229,15 +232,7 @@ pub(crate) fn ball_drag(ball: &BallConfig) -> Candidate {
         air_density: ball.air_density,
         magnus_coefficient: 0.0,
     });
-    Candidate {
-        name: effect.name(),
-        stage: effect.stage(),
-        effect,
-        free: Vec::new(),
-        starts: vec![Vec::new()],
-        bounds: Vec::new(),
-        selection: 0.0,
-    }
+    Candidate::form(effect, Vec::new(), Vec::new())
 }
 
 /// The candidate form `effect` is an instance of (a diagnosis's recommended effect, or one set
@@ -246,13 +241,10 @@ pub(crate) fn ball_drag(ball: &BallConfig) -> Candidate {
 /// (nothing free) for drag without lift at `ball`'s coefficient, else the effect's catalogue
 /// candidate. `None` for a name outside the catalogue.
 pub(crate) fn form_of(effect: &Effect, moving: &[String], ball: &BallConfig) -> Option<Candidate> {
+    // The per-joint forms come in the order of `moving`.
     let one_joint = |forms: Vec<Candidate>, joint: Option<&String>| {
-        let joint = joint?;
-        forms.into_iter().find(|c| {
-            c.free
-                .last()
-                .is_some_and(|f| f.ends_with(&format!("[{joint}]")))
-        })
+        let at = moving.iter().position(|m| Some(m) == joint)?;
+        forms.into_iter().nth(at)
     };
     let form = match effect {
         Effect::JointOffset(o) if o.offsets.len() == 1 => {

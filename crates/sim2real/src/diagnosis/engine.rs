@@ -335,6 +335,16 @@ impl Scored {
         out
     }
 
+    /// The score the candidates are ranked by: a pair's with Occam's `pair_margin` on top.
+    fn ranked(&self, config: &DiagnosisConfig) -> f64 {
+        let occam = if self.model.parts.len() > 1 {
+            config.pair_margin
+        } else {
+            0.0
+        };
+        self.score + occam
+    }
+
     /// A servo alone at its highest damping: nearly a first-order lag, standing in for one
     /// that the lag's form cannot follow (joints lagging unequally).
     fn servo_damped(&self) -> Result<bool, Error> {
@@ -830,14 +840,7 @@ pub fn diagnose(
     }
     scored.sort_by(|a, b| a.score.total_cmp(&b.score));
     // Occam: a pair ranks above its better part only if it beats it by `pair_margin`.
-    let margin = config.pair_margin;
-    for s in scored.iter_mut().filter(|s| s.model.parts.len() > 1) {
-        s.score += margin;
-    }
-    scored.sort_by(|a, b| a.score.total_cmp(&b.score));
-    for s in scored.iter_mut().filter(|s| s.model.parts.len() > 1) {
-        s.score -= margin;
-    }
+    scored.sort_by(|a, b| a.ranked(config).total_cmp(&b.ranked(config)));
 
     decide(
         &ctx,
@@ -887,16 +890,7 @@ fn rivals<'s>(scored: &'s [Scored], config: &DiagnosisConfig) -> Vec<&'s Scored>
     let Some(best) = scored.first() else {
         return Vec::new();
     };
-    // Scored as ranked: a pair with Occam's `pair_margin` on top.
-    let ranked = |s: &Scored| {
-        s.score
-            + if s.model.parts.len() > 1 {
-                config.pair_margin
-            } else {
-                0.0
-            }
-    };
-    let within = |s: &&Scored| ranked(s) <= ranked(best) + config.confounded_margin;
+    let within = |s: &&Scored| s.ranked(config) <= best.ranked(config) + config.confounded_margin;
     let others = distinct_rivals(best, scored.iter().skip(1).filter(within));
     if !others.is_empty() || best.model.parts.len() != 1 {
         return others;
