@@ -36,6 +36,9 @@
 //! `baseline_held_out_rms`, `with_effect_held_out_rms`, `with_correction_held_out_rms`
 //! (SI units; `docs/diagnosis.md`). `--plots DIR` writes `residual_map.svg`, `candidates.svg` and `landings.svg`.
 
+#[path = "common/pipe.rs"]
+mod pipe;
+
 #[path = "common/robot.rs"]
 mod robot;
 
@@ -129,6 +132,7 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
 }
 
 fn main() -> anyhow::Result<()> {
+    pipe::exit_quietly_on_broken_pipe();
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let args = parse_args(root)?;
     if args.virtual_preset.is_none() && (args.region.is_some() || args.templates.is_some()) {

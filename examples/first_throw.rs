@@ -28,6 +28,9 @@
 //! A robot that cannot throw exits with status 2 and says how far it gets (with `--json`:
 //! `{"reachable": false, "best_distance": m, "reason": "..."}`).
 
+#[path = "common/pipe.rs"]
+mod pipe;
+
 #[path = "common/robot.rs"]
 mod robot;
 
@@ -65,6 +68,7 @@ struct JsonFailure {
 }
 
 fn main() -> anyhow::Result<()> {
+    pipe::exit_quietly_on_broken_pipe();
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut robot = robot::RobotArgs::default();
     let (mut out, mut json) = (None::<PathBuf>, false);
@@ -167,6 +171,18 @@ fn main() -> anyhow::Result<()> {
             .unwrap_or("none (no joint turns about the vertical)")
     );
     println!("swinging joints   {}", active.join(", "));
+    let mount = model.base_placement().translation;
+    println!(
+        "keep-out          {}",
+        match (config.keep_out.table, config.keep_out.table_height) {
+            (true, Some(h)) => format!("above the table at z = {h:.3} m"),
+            (true, None) if *model.base_placement() != kinematics::Pose::IDENTITY => format!(
+                "above the table the arm is mounted on (z = {:.3} m), every link {:.2} m clear",
+                mount.z, config.keep_out.margin
+            ),
+            _ => "none (give --mount for an arm on a table)".to_string(),
+        }
+    );
     println!(
         "farthest throw    {:.3} m ahead of ({:.3}, {:.3}) m",
         found.best_distance, found.region.origin[0], found.region.origin[1]

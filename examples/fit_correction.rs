@@ -6,6 +6,9 @@
 //! cargo run --release --example fit_correction [-- FILE.csv]   # default: testdata/correction_17.csv
 //! ```
 
+#[path = "common/pipe.rs"]
+mod pipe;
+
 use anyhow::{Context, bail};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -50,6 +53,7 @@ fn read_csv(path: &std::path::Path) -> anyhow::Result<Dataset> {
 }
 
 fn main() -> anyhow::Result<()> {
+    pipe::exit_quietly_on_broken_pipe();
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let path = std::env::args()
         .nth(1)

@@ -12,6 +12,9 @@
 //! `--joints` prints the chain's joint names and limits (one JSON object per joint) and exits.
 //! This interface is stable.
 
+#[path = "common/pipe.rs"]
+mod pipe;
+
 use std::io::{BufRead, Write};
 
 use anyhow::{Context, bail};
@@ -69,6 +72,11 @@ fn finite_or_null(v: f64) -> serde_json::Value {
 }
 
 fn main() -> anyhow::Result<()> {
+    pipe::exit_quietly_on_broken_pipe();
+    pipe::ended_by_closed_pipe(run())
+}
+
+fn run() -> anyhow::Result<()> {
     let args = parse_args()?;
     let model = Model::from_urdf_file(&args.urdf, &args.base, &args.tip).with_context(|| {
         format!(

@@ -20,6 +20,9 @@
 //! run exits non-zero. An abort (stack overflow, allocation failure) ends the process, which a
 //! caller sees as a non-zero exit too. The same seed gives the same inputs.
 
+#[path = "common/pipe.rs"]
+mod pipe;
+
 use std::panic::{self, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -513,6 +516,7 @@ fn check_chain(model: &Model) -> Result<(), String> {
 }
 
 fn main() -> anyhow::Result<()> {
+    pipe::exit_quietly_on_broken_pipe();
     let args = parse_args()?;
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let fx = Fixture::new(&root)?;

@@ -13,6 +13,9 @@
 //! assumes. The log goes to `DIR/learn_correction_log.jsonl`. Then it plans five new targets with
 //! and without the correction and prints where the stand-in lands.
 
+#[path = "common/pipe.rs"]
+mod pipe;
+
 use std::path::PathBuf;
 
 use anyhow::Context;
@@ -40,6 +43,7 @@ fn tilted_axis() -> [f64; 3] {
 }
 
 fn main() -> anyhow::Result<()> {
+    pipe::exit_quietly_on_broken_pipe();
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut log_path: Option<PathBuf> = None;
     let mut out = root.join("target");

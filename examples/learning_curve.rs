@@ -21,6 +21,9 @@
 //! "miss_rms": [..]}, "online": {...}, "runs": [sim2real::LearningCurve, ..]}` (means over the
 //! seeds; SI units) and writes the plot only if `--svg` is given. `--jobs N` runs N seeds at once (default 1).
 
+#[path = "common/pipe.rs"]
+mod pipe;
+
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -150,6 +153,7 @@ struct JsonOut<'a> {
 }
 
 fn main() -> anyhow::Result<()> {
+    pipe::exit_quietly_on_broken_pipe();
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let args = parse_args(root)?;
     let Shipped {

@@ -11,6 +11,9 @@
 //! append is one write on a line of its own, flushed to disk (`ThrowLog::append_to_file`), so a
 //! crash never leaves half a record glued to the next. It prints the log's length and the miss.
 
+#[path = "common/pipe.rs"]
+mod pipe;
+
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
@@ -66,6 +69,7 @@ fn parse_args() -> anyhow::Result<Args> {
 }
 
 fn main() -> anyhow::Result<()> {
+    pipe::exit_quietly_on_broken_pipe();
     let args = parse_args()?;
     let plan = ThrowPlan::load(&args.plan)?;
     let mut entry = LogEntry::new(

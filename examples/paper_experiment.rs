@@ -41,6 +41,9 @@
 //! "miss_rms": m, "miss_rms_uncorrected": m` (the RMS distance of the evaluation throws from
 //! their bins: the held-out error). This interface is stable: fields are only ever added.
 
+#[path = "common/pipe.rs"]
+mod pipe;
+
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -226,6 +229,7 @@ fn print_report(r: &ExperimentReport, description: &str, config: &ExperimentConf
 }
 
 fn main() -> anyhow::Result<()> {
+    pipe::exit_quietly_on_broken_pipe();
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let args = parse_args(root)?;
     let Shipped {

@@ -28,6 +28,9 @@
 //! `release.time` is when the ball leaves, `planned_time` the planned release instant). This
 //! interface is stable: scripts rely on it, and fields are only ever added at the end.
 
+#[path = "common/pipe.rs"]
+mod pipe;
+
 #[path = "common/robot.rs"]
 mod robot;
 
@@ -108,6 +111,7 @@ fn parse_args() -> anyhow::Result<Args> {
 }
 
 fn main() -> anyhow::Result<()> {
+    pipe::exit_quietly_on_broken_pipe();
     let a = parse_args()?;
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let (model, paper) = a.robot.build(root)?;

@@ -14,6 +14,9 @@
 //! radius). With `--json`: `{"throws": n, "rms_uncorrected": m, "rms_corrected": m,
 //! "hits_uncorrected": k, "hits_corrected": k}` (fields only ever added at the end).
 
+#[path = "common/pipe.rs"]
+mod pipe;
+
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
@@ -40,6 +43,7 @@ enum Which {
 }
 
 fn main() -> anyhow::Result<()> {
+    pipe::exit_quietly_on_broken_pipe();
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let (mut log, mut correction, mut residual, mut config, mut json) =
         (None, None, None, None, false);

@@ -24,9 +24,12 @@
 //! units; `min_limit_margin` is the smallest margin to a position or velocity limit as a fraction
 //! of that limit; `open_command_time` is when to send the hand's open command, the planned
 //! release instant minus the planner's `opening_delay`), then `"jitter_spread": m,
-//! "hit_probability": p` (the landing's RMS shift under the hand's opening-time jitter — the
+//! "hit_probability": p, "clearance": c` (the landing's RMS shift under the hand's opening-time jitter — the
 //! planner's `robust.release_jitter`, else the paper's 14 ms — and the probability of a hit in the
-//! paper's bin, Ø 28 cm for a tennis ball, under that jitter alone). `--robust` plans the throw that
+//! paper's bin, Ø 28 cm for a tennis ball, under that jitter alone; `clearance` is where the arm
+//! comes nearest to its table or another keep-out plane over the trajectory,
+//! `{"distance": m, "margin": m, "link": name, "plane": name, "time": s}`, or `null` without
+//! one). `--robust` plans the throw that
 //! forgives the jitter (`PlannerConfig::robust`, the paper's 14 ms unless the `--config` file sets
 //! it). `--plan-out PLAN.json` also writes the whole plan (configuration, prediction, margins;
 //! `ThrowPlan::save`), which `log_throw` turns into a log record once the landing is measured;
@@ -35,6 +38,9 @@
 //! This interface is stable: scripts rely on it, and fields are only ever added at the end. A target that cannot be planned for exits
 //! non-zero with the error on stderr.
 
+#[path = "common/pipe.rs"]
+mod pipe;
+
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -42,8 +48,8 @@ use anyhow::{Context, bail};
 use ballistic_fwd::ThrowConfiguration;
 use serde::Serialize;
 use throw_planner::{
-    Correction, LimitKind, Planner, PlannerConfig, Region, RobustConfig, Start, TemplateLibrary,
-    ThrowPlan,
+    Clearance, Correction, LimitKind, Planner, PlannerConfig, Region, RobustConfig, Start,
+    TemplateLibrary, ThrowPlan,
 };
 
 #[path = "common/robot.rs"]
@@ -62,6 +68,7 @@ struct JsonOut {
     open_command_time: f64,
     jitter_spread: f64,
     hit_probability: f64,
+    clearance: Option<Clearance>,
 }
 
 /// The paper's hand's opening-time jitter \[s\] (§7.1), when the planner states none.
@@ -147,6 +154,7 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
 }
 
 fn main() -> anyhow::Result<()> {
+    pipe::exit_quietly_on_broken_pipe();
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let args = parse_args(root)?;
     let (Some(x), Some(y)) = (args.x, args.y) else {
@@ -256,6 +264,7 @@ fn print_json(plan: &ThrowPlan, seconds: f64, jitter: f64) -> anyhow::Result<()>
         open_command_time: plan.open_command_time,
         jitter_spread: plan.jitter_spread(jitter),
         hit_probability: plan.hit_probability(HIT_RADIUS, jitter),
+        clearance: plan.feasibility.clearance.clone(),
     };
     println!("{}", serde_json::to_string(&out)?);
     Ok(())
@@ -345,6 +354,15 @@ fn print_report(planner: &Planner, plan: &ThrowPlan, seconds: f64, jitter: f64) 
                 "                  (for a safety margin, set encoding.velocity_scale below 1 \
                  in a --config file)"
             );
+        }
+    }
+    match &plan.feasibility.clearance {
+        Some(c) => println!(
+            "clearance         {} comes {:.3} m from the {} at t = {:.3} s (keeps {:.3} m)",
+            c.link, c.distance, c.plane, c.time, c.margin
+        ),
+        None => {
+            println!("clearance         no keep-out (an arm given --mount keeps above its table)")
         }
     }
     println!(

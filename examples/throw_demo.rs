@@ -7,6 +7,9 @@
 //! cargo run --release --example throw_demo [-- OUT.csv]
 //! ```
 
+#[path = "common/pipe.rs"]
+mod pipe;
+
 use ballistic_fwd::{
     Differentiation, Encoding, EncodingConfig, ForwardModel, ForwardModelConfig, JointRole,
     PeakSearch, PenaltyWeights, ThrowConfiguration,
@@ -17,6 +20,7 @@ use kinematics::Urdf;
 const CONTROL_RATE: f64 = 100.0;
 
 fn main() -> anyhow::Result<()> {
+    pipe::exit_quietly_on_broken_pipe();
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let out = std::env::args()
         .nth(1)

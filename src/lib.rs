@@ -27,6 +27,47 @@
 //! # }
 //! ```
 //!
+//! # Random numbers
+//!
+//! Every random choice takes the caller's RNG (`R: rand::Rng`): [`rand`] and [`rand_chacha`]
+//! are re-exported at the versions throwkit is built with (rand 0.9), so no other dependency is
+//! needed — `cargo add rand` alone picks a newer rand whose `Rng` is another trait. Every entry
+//! point that takes an RNG, with `throwkit` as the only dependency:
+//!
+//! ```
+//! use throwkit::prelude::*;
+//! use throwkit::rand::SeedableRng;
+//! use throwkit::rand_chacha::ChaCha8Rng;
+//! use throwkit::sim2real::{CampaignConfig, Truth, VirtualRobot, exploration_logs, run_campaign};
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let robots = concat!(env!("CARGO_MANIFEST_DIR"), "/robots");
+//! let model = Urdf::from_file(format!("{robots}/throwbot.urdf"))?.chain("base_link", "ball")?;
+//! let source = ThrowConfiguration::from_file(format!("{robots}/throwbot_source.json"))?;
+//! let planner = Planner::new(model.clone(), ForwardModelConfig::default(), source, PlannerConfig::default())?;
+//! let mut rng = ChaCha8Rng::seed_from_u64(7);
+//!
+//! let plan = planner.plan_with_rng([1.8, 0.4], &mut rng)?;
+//! let robot = VirtualRobot::new(model, ForwardModelConfig::default(), Truth::default())?;
+//! let throw = robot.throw(&mut robot.make_data(), &plan.configuration, &mut rng)?;
+//! assert!(throw.measured_landing[0].is_finite());
+//! let mut log = ThrowLog::new();
+//! let campaign = CampaignConfig::default();
+//! run_campaign(&planner, &robot, &[[1.6, 0.0]], &campaign, &mut log, &mut rng)?;
+//! assert_eq!(log.len(), 1);
+//! let logs = exploration_logs(&planner, &robot, (4, 2), &campaign, &mut rng)?;
+//! assert_eq!(logs.train.len(), 4);
+//! let sphere = throwkit::cmaes::minimize(
+//!     &throwkit::cmaes::CmaesConfig::default(),
+//!     &[1.0, -2.0],
+//!     0.5,
+//!     &mut rng,
+//!     |x| x.iter().map(|v| v * v).sum(),
+//! )?;
+//! assert!(sphere.best_f < 1e-6);
+//! # Ok(())
+//! # }
+//! ```
+//!
 //! For a robot of your own, `first_throw` finds the source throw and the reachable region from
 //! the URDF alone (`docs/your-robot.md` in the repository, and the example `first_throw`).
 //!
@@ -41,6 +82,8 @@ pub use kinematics;
 pub use rprop_mlp;
 pub use sim2real;
 pub use throw_planner;
+/// The random-number crates whose `Rng` every seeded entry point takes, at throwkit's versions.
+pub use {rand, rand_chacha};
 
 /// The types a throwing program names: the robot, the forward model, the planner, the logs and
 /// corrections, the first throw, the diagnosis.
@@ -49,9 +92,21 @@ pub mod prelude {
         Effect, Effects, ForwardModel, ForwardModelConfig, ThrowConfiguration,
     };
     pub use kinematics::{Model, Pose, Urdf};
+    pub use rand::SeedableRng;
+    pub use rand_chacha::ChaCha8Rng;
     pub use sim2real::{Diagnosis, DiagnosisConfig, diagnose};
     pub use throw_planner::{
         Correction, FirstThrow, FirstThrowConfig, LogEntry, PlanError, Planner, PlannerConfig,
         Region, ResidualCorrection, TemplateLibrary, ThrowLog, ThrowPlan, first_throw,
     };
+}
+
+/// The Rust snippets of the user guides, compiled as doc tests with `throwkit` as their only
+/// dependency.
+#[cfg(doctest)]
+mod guides {
+    #[doc = include_str!("../docs/your-robot.md")]
+    struct YourRobot;
+    #[doc = include_str!("../docs/throw-log.md")]
+    struct ThrowLog;
 }

@@ -11,7 +11,7 @@ use sim2real::{
 use throw_planner::{LogEntry, ReleaseObservation, ThrowLog};
 
 use crate::ballistic::{source, throwbot};
-use crate::first_throw::vendor_planner;
+use crate::first_throw::{ur5_through_its_table, vendor_planner};
 use crate::planner::planner;
 
 /// A log of `n` exploration throws of the virtual robot `preset`.
@@ -271,7 +271,7 @@ fn a_crosswind_on_flights_all_alike_is_said_to_look_like_a_camera_s_offset() {
     // landing by nearly the same 12 cm, which a camera's offset explains almost to the noise
     // floor. No verdict can tell them apart from these landings; the report must say why and
     // what log would.
-    let planner = vendor_planner("robots/ur5.urdf", "base", "tool0");
+    let planner = ur5_through_its_table();
     let (_, d) = vendor_case(&planner, "wind", 0, 1);
     let [t0, t1] = d
         .gap
@@ -298,7 +298,7 @@ fn a_crosswind_that_looks_like_a_camera_s_offset_on_the_training_log_is_caught_b
     // Seed 2: on the UR5's 40 alike training throws a camera's offset leaves the noise floor's
     // χ² (within 1 σ). On 50 test throws planned across the region the offset misses by far
     // more than noise: the verdict must be `unexplained`, and say why.
-    let planner = vendor_planner("robots/ur5.urdf", "base", "tool0");
+    let planner = ur5_through_its_table();
     let (c, d) = vendor_case(&planner, "wind", 50, 2);
     assert_eq!(d.verdict, Verdict::Unexplained, "{}", report_text(&d));
     assert!(c.correct);
@@ -544,7 +544,7 @@ fn a_slower_release_on_throws_all_alike_is_not_named_drag() {
     // the one-parameter drag won: `identified` drag, a confident wrong name. The speed alone is
     // a form of the slip too: the two are one parameter each, and the log cannot tell them
     // apart.
-    let planner = vendor_planner("robots/ur5.urdf", "base", "tool0");
+    let planner = ur5_through_its_table();
     let (c, d) = vendor_case(&planner, "finger_slip", 50, 1);
     assert_eq!(d.verdict, Verdict::Confounded, "{}", report_text(&d));
     assert!(c.correct);

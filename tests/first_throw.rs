@@ -4,7 +4,8 @@
 use ballistic_fwd::ForwardModelConfig;
 use kinematics::{Model, Pose, Urdf};
 use throw_planner::{
-    FirstThrow, FirstThrowConfig, PlanError, Planner, PlannerConfig, Region, first_throw,
+    FirstThrow, FirstThrowConfig, KeepOutConfig, PlanError, Planner, PlannerConfig, Region,
+    first_throw,
 };
 
 use rand::SeedableRng;
@@ -54,20 +55,27 @@ pub(crate) fn mounted(urdf: &str, base: &str, tip: &str) -> (Model, ForwardModel
     (model, forward)
 }
 
+type Found = (Model, ForwardModelConfig, FirstThrow);
+
 /// A vendor's arm [`mounted`] on a table and what `first_throw` finds for it (seed 1), found
 /// once per test binary: several tests start from the same arm, and each search takes seconds.
-fn found(urdf: &str, base: &str, tip: &str) -> &'static (Model, ForwardModelConfig, FirstThrow) {
-    static UR5: OnceLock<(Model, ForwardModelConfig, FirstThrow)> = OnceLock::new();
-    static PANDA: OnceLock<(Model, ForwardModelConfig, FirstThrow)> = OnceLock::new();
-    let cell = match (urdf, base, tip) {
-        ("robots/ur5.urdf", "base", "tool0") => &UR5,
-        ("robots/panda.urdf", "panda_link0", "panda_link8") => &PANDA,
+/// `table`: keep clear of the table (the default); without it, the UR5's throws swing through
+/// the table and all fly alike, the scenario of some diagnosis tests.
+fn found(urdf: &str, base: &str, tip: &str, table: bool) -> &'static Found {
+    static UR5: OnceLock<Found> = OnceLock::new();
+    static UR5_THROUGH_TABLE: OnceLock<Found> = OnceLock::new();
+    static PANDA: OnceLock<Found> = OnceLock::new();
+    let cell = match (urdf, base, tip, table) {
+        ("robots/ur5.urdf", "base", "tool0", true) => &UR5,
+        ("robots/ur5.urdf", "base", "tool0", false) => &UR5_THROUGH_TABLE,
+        ("robots/panda.urdf", "panda_link0", "panda_link8", true) => &PANDA,
         _ => panic!("no cached first throw for {urdf} {base}..{tip}"),
     };
     cell.get_or_init(|| {
         let (model, forward) = mounted(&std::fs::read_to_string(repo(urdf)).unwrap(), base, tip);
         let config = FirstThrowConfig {
             seed: 1,
+            keep_out: keep_out(table),
             ..FirstThrowConfig::default()
         };
         let found = first_throw(&model, &forward, &config).unwrap();
@@ -75,12 +83,31 @@ fn found(urdf: &str, base: &str, tip: &str) -> &'static (Model, ForwardModelConf
     })
 }
 
+fn keep_out(table: bool) -> KeepOutConfig {
+    KeepOutConfig {
+        table,
+        ..KeepOutConfig::default()
+    }
+}
+
 /// The planner of a vendor's arm [`mounted`] on a table, from the source throw, region and
 /// templates `first_throw` finds for it (seed 1).
 pub(crate) fn vendor_planner(urdf: &str, base: &str, tip: &str) -> Planner {
-    let (model, forward, found) = found(urdf, base, tip);
+    planner_of(urdf, base, tip, true)
+}
+
+/// The UR5 of [`vendor_planner`] as it was before keep-out geometry: its throws go through its
+/// table and all fly 0.41-0.52 s, landings alike enough that a crosswind looks like a camera's
+/// offset and a slower release like drag — the scenarios of the diagnosis tests that use it.
+pub(crate) fn ur5_through_its_table() -> Planner {
+    planner_of("robots/ur5.urdf", "base", "tool0", false)
+}
+
+fn planner_of(urdf: &str, base: &str, tip: &str, table: bool) -> Planner {
+    let (model, forward, found) = found(urdf, base, tip, table);
     let config = PlannerConfig {
         region: Some(found.region.clone()),
+        keep_out: keep_out(table),
         ..PlannerConfig::default()
     };
     Planner::new(model.clone(), forward.clone(), found.source.clone(), config)
@@ -114,7 +141,7 @@ fn exploration_throws_of_a_ur5_whose_source_sits_at_its_limits_land_in_its_regio
 /// templates it found: at least 20 targets, 95 % of them planned within 1 mm and feasible with
 /// the planner's defaults.
 fn plans_across_the_region(urdf: &str, base: &str, tip: &str) {
-    let (_, _, found) = found(urdf, base, tip);
+    let (_, _, found) = found(urdf, base, tip, true);
     let region = found.region.clone();
     assert!(
         region.validate().is_ok() && region.area() > 0.5,

@@ -8,6 +8,7 @@ mod effects;
 mod fann_reference;
 mod first_throw;
 mod fk_reference;
+mod keep_out;
 mod kinematics_props;
 mod online;
 mod planner;

@@ -53,6 +53,14 @@ pub struct ForwardData {
     pub(crate) points: Vec<(Vector3<f64>, Vector3<f64>)>,
 }
 
+impl ForwardData {
+    /// The commanded joint motions of the throw last loaded by a prediction, in chain order
+    /// (e.g. to check the arm's clearance along the same throw without decoding it again).
+    pub fn motions(&self) -> &[JointMotion] {
+        &self.motions
+    }
+}
+
 /// A throw's commanded motion and its planned release, computed once ([`ForwardModel::prepare`])
 /// so that the same throw can be predicted under many effect parameters
 /// ([`ForwardModel::predict_prepared`]) without searching for the release again: what a fitter

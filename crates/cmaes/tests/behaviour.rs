@@ -472,7 +472,7 @@ fn check_covariance_until_stop(es: &mut Cmaes, f: impl Fn(&[f64]) -> f64, seed: 
             }
         }
         // C as it was decomposed (between decompositions it only feeds the diagonal tests).
-        if g % gap == 0 {
+        if g.is_multiple_of(gap) {
             assert!(
                 positive_definite(c, n),
                 "C not positive definite at generation {g}"

@@ -130,12 +130,24 @@ pub enum Error {
         link: String,
     },
     /// The base or tip link named by the caller does not exist.
-    #[error("unknown {role} link {link:?}")]
+    #[error("unknown {role} link {link:?}{}", suggest(suggestions))]
     UnknownLink {
         /// `"base"` or `"tip"`.
         role: &'static str,
         /// The name asked for.
         link: String,
+        /// The URDF's links whose names are closest to it, closest first (at most five).
+        suggestions: Vec<String>,
+    },
+    /// A `<collision>` or `<visual>` primitive with a size that is negative or not finite.
+    #[error("{element}: {field} {value} must be finite and ≥ 0")]
+    InvalidGeometry {
+        /// Where (`link "forearm" collision`).
+        element: String,
+        /// Which value (`radius`, `length`, `size`).
+        field: &'static str,
+        /// The value.
+        value: f64,
     },
     /// The tip is not a descendant of the base.
     #[error("no kinematic path from base {base:?} down to tip {tip:?}")]
@@ -234,4 +246,13 @@ pub enum Error {
         /// The entry.
         index: usize,
     },
+}
+
+/// ` (did you mean "a", "b"?)` for a non-empty list of names.
+fn suggest(names: &[String]) -> String {
+    if names.is_empty() {
+        return String::new();
+    }
+    let quoted: Vec<String> = names.iter().map(|n| format!("{n:?}")).collect();
+    format!(" (did you mean {}?)", quoted.join(", "))
 }

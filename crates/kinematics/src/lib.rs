@@ -7,7 +7,8 @@
 //! [`point_acceleration`], [`link_poses`]) write
 //! into without allocating. Poses are in the base link's frame even when the base is not the
 //! URDF's root. A tool frame fixed to the tip ([`Model::with_tool`]) moves the evaluated point,
-//! e.g. to the centre of a ball held in the hand.
+//! e.g. to the centre of a ball held in the hand. Each link carries [`Capsule`]s bounding its
+//! URDF collision (or visual) primitives, for clearance checks such as a table below the arm.
 //!
 //! It does not do inverse kinematics, dynamics, collision checking or xacro expansion, and it
 //! refuses what it would model wrongly (floating/planar/spherical or mimic joints in the chain,
@@ -48,6 +49,7 @@
 //!   the task-space trajectory).
 
 mod error;
+mod geometry;
 mod kernel;
 mod model;
 mod pose;
@@ -59,6 +61,7 @@ mod urdf;
 pub mod strategies;
 
 pub use error::Error;
+pub use geometry::{Capsule, GeometrySource};
 pub use model::{
     ChainJoint, ChainLink, Data, JointKind, JointLimits, MAX_REACH, Model, PointAcceleration,
     PointVelocity, forward, forward_with_jacobian, jacobian_at_point, link_poses,

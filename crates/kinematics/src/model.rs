@@ -3,6 +3,7 @@
 use nalgebra::{Matrix3, Matrix6xX, Point3, Vector3};
 
 use crate::error::Error;
+use crate::geometry::{Capsule, GeometrySource};
 use crate::kernel::{Frame, Step};
 use crate::pose::Pose;
 
@@ -146,12 +147,35 @@ pub struct ChainLink {
     /// Index of the moving joint whose body frame carries the link; `None` for the base frame.
     pub(crate) body: Option<usize>,
     pub(crate) body_from_link: Pose,
+    pub(crate) capsules: Vec<Capsule>,
+    pub(crate) geometry: GeometrySource,
 }
 
 impl ChainLink {
     /// The URDF link name.
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// Capsules bounding the link's primitive geometry, in the link's frame (empty when the URDF
+    /// gives it none, or meshes only); place them with the link's pose from [`link_poses`].
+    pub fn capsules(&self) -> &[Capsule] {
+        &self.capsules
+    }
+
+    /// Which of the URDF's elements [`Self::capsules`] bound.
+    pub fn geometry(&self) -> GeometrySource {
+        self.geometry
+    }
+
+    /// True when the link is fixed to the base (no moving joint before it).
+    pub fn is_fixed_to_base(&self) -> bool {
+        self.body.is_none()
+    }
+
+    /// Index of the moving joint whose motion carries the link (`None`: fixed to the base).
+    pub fn carrying_joint(&self) -> Option<usize> {
+        self.body
     }
 }
 

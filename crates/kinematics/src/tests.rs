@@ -1110,3 +1110,123 @@ fn byte_order_mark_and_crlf_load() {
     );
     assert_eq!(Model::from_urdf_str(&u, "a", "b").unwrap().dof(), 1);
 }
+
+#[test]
+fn unknown_links_suggest_the_closest_names() {
+    let u = r#"<robot name="ur"><link name="base_link"/><link name="base"/><link name="shoulder_link"/>
+      <link name="tool0"/>
+      <joint name="a" type="fixed"><parent link="base_link"/><child link="base"/></joint>
+      <joint name="b" type="revolute"><parent link="base_link"/><child link="shoulder_link"/>
+        <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+      <joint name="c" type="fixed"><parent link="shoulder_link"/><child link="tool0"/></joint>
+    </robot>"#;
+    match chain_err(u, "base_lnk", "tool0") {
+        Error::UnknownLink {
+            role: "base",
+            suggestions,
+            ..
+        } => assert_eq!(suggestions, ["base_link", "base"]),
+        other => panic!("{other:?}"),
+    }
+    let e = chain_err(u, "base", "Tool0x");
+    assert!(e.to_string().contains(r#"did you mean "tool0"?"#), "{e}");
+    // Nothing alike: no suggestion, and the message says only what is unknown.
+    let e = chain_err(u, "base", "zzzzzzzz");
+    assert_eq!(e.to_string(), r#"unknown tip link "zzzzzzzz""#);
+}
+
+/// A link with a box, a cylinder, a sphere and a capsule, and one with a mesh and a visual
+/// sphere: collision primitives are preferred, visuals are the fallback, meshes are skipped.
+const SHAPES: &str = r#"<robot name="shapes">
+  <link name="base"/>
+  <link name="body">
+    <collision><origin xyz="0 0 0.5"/><geometry><box size="0.2 0.4 1.0"/></geometry></collision>
+    <collision><origin xyz="1 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.1" length="0.6"/></geometry></collision>
+    <collision><origin xyz="0 2 0"/><geometry><sphere radius="0.3"/></geometry></collision>
+    <collision><geometry><capsule radius="0.05" length="0.2"/></geometry></collision>
+    <visual><geometry><sphere radius="9"/></geometry></visual>
+  </link>
+  <link name="hand">
+    <collision><geometry><mesh filename="package://x/hand.stl"/></geometry></collision>
+    <visual><origin xyz="0 0 0.1"/><geometry><sphere radius="0.04"/></geometry></visual>
+  </link>
+  <link name="tip"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="body"/>
+    <axis xyz="0 1 0"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="body"/><child link="hand"/>
+    <origin xyz="0 0 1"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+  <joint name="j3" type="fixed"><parent link="hand"/><child link="tip"/></joint>
+</robot>"#;
+
+#[test]
+fn link_capsules_bound_the_urdf_primitives() {
+    let m = Model::from_urdf_str(SHAPES, "base", "tip").unwrap();
+    let links = m.links();
+    assert_eq!(links.len(), 4);
+    assert_eq!(links[0].geometry(), GeometrySource::FrameOnly);
+    assert!(links[0].is_fixed_to_base());
+    let body = &links[1];
+    assert_eq!(body.geometry(), GeometrySource::Collision);
+    assert_eq!(body.carrying_joint(), Some(0));
+    let c = body.capsules();
+    assert_eq!(c.len(), 4);
+    let close = |p: Point3<f64>, q: [f64; 3]| (p - Point3::from(q)).norm() < 1e-12;
+    // The box: along its longest side (z, 1 m), radius to its corners.
+    assert!(
+        close(c[0].a, [0.0, 0.0, 0.0]) && close(c[0].b, [0.0, 0.0, 1.0]),
+        "{:?}",
+        c[0]
+    );
+    assert_relative_eq!(c[0].radius, 0.1f64.hypot(0.2), epsilon = 1e-15);
+    // The cylinder turned onto x: from x = 0.7 to 1.3.
+    assert!(
+        close(c[1].a, [0.7, 0.0, 0.0]) && close(c[1].b, [1.3, 0.0, 0.0]),
+        "{:?}",
+        c[1]
+    );
+    assert_eq!(c[1].radius, 0.1);
+    // The sphere: a capsule of no length.
+    assert!(close(c[2].a, [0.0, 2.0, 0.0]) && c[2].a == c[2].b && c[2].radius == 0.3);
+    // The capsule's cylindrical part, along z.
+    assert!(close(c[3].a, [0.0, 0.0, -0.1]) && close(c[3].b, [0.0, 0.0, 0.1]));
+    // Mesh only in collision: the visual sphere instead.
+    let hand = &links[2];
+    assert_eq!(hand.geometry(), GeometrySource::Visual);
+    assert_eq!(hand.capsules().len(), 1);
+    assert!(close(hand.capsules()[0].a, [0.0, 0.0, 0.1]));
+    assert_eq!(links[3].geometry(), GeometrySource::FrameOnly);
+
+    // Every point of the box is inside its capsule; placed by the link's pose, its lowest point
+    // along a normal is the lowest corner's (the capsule's bound is conservative, not below it).
+    let box_capsule = c[0];
+    let mut data = m.make_data();
+    let poses = link_poses(&m, &mut data, &[0.4, -0.3]).unwrap();
+    let n = Vector3::new(0.3, -0.2, 0.9).normalize();
+    let lowest = box_capsule.lowest_along(&poses[1], &n);
+    let mut corner_min = f64::INFINITY;
+    for sx in [-0.1, 0.1] {
+        for sy in [-0.2, 0.2] {
+            for sz in [0.0, 1.0] {
+                let p = poses[1].transform_point(&Point3::new(sx, sy, sz));
+                corner_min = corner_min.min(n.dot(&p.coords));
+            }
+        }
+    }
+    assert!(lowest <= corner_min + 1e-12, "{lowest} > {corner_min}");
+    assert!(
+        corner_min - lowest < 0.25,
+        "{lowest} far below {corner_min}"
+    );
+}
+
+#[test]
+fn bad_geometry_is_refused_with_the_link() {
+    let bad = SHAPES.replace(r#"radius="0.3""#, r#"radius="-0.3""#);
+    match chain_err(&bad, "base", "tip") {
+        Error::InvalidGeometry { element, field, .. } => {
+            assert_eq!(element, r#"link "body" collision"#);
+            assert_eq!(field, "radius");
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -6,6 +6,7 @@ use std::path::Path;
 use nalgebra::Vector3;
 
 use crate::error::Error;
+use crate::geometry::link_capsules;
 use crate::model::{ChainJoint, ChainLink, JointKind, JointLimits, Model};
 use crate::pose::Pose;
 
@@ -163,17 +164,23 @@ impl Urdf {
         &self.robot
     }
 
+    /// The index of link `name`, or [`Error::UnknownLink`] with the closest names.
+    fn link_index(&self, role: &'static str, name: &str) -> Result<usize, Error> {
+        if let Some(&i) = self.links.get(name) {
+            return Ok(i);
+        }
+        Err(Error::UnknownLink {
+            role,
+            link: name.to_owned(),
+            suggestions: closest_names(name, self.link_names()),
+        })
+    }
+
     /// The serial chain from `base` down to `tip`, as a validated [`Model`] whose poses are in the
     /// base link's frame (whether or not the base is the URDF's root).
     pub fn chain(&self, base: &str, tip: &str) -> Result<Model, Error> {
-        let base_i = *self.links.get(base).ok_or_else(|| Error::UnknownLink {
-            role: "base",
-            link: base.to_owned(),
-        })?;
-        let tip_i = *self.links.get(tip).ok_or_else(|| Error::UnknownLink {
-            role: "tip",
-            link: tip.to_owned(),
-        })?;
+        let base_i = self.link_index("base", base)?;
+        let tip_i = self.link_index("tip", tip)?;
         // Walk up from the tip to the base, collecting joints.
         let mut path = Vec::new();
         let mut cur = tip_i;
@@ -190,10 +197,13 @@ impl Urdf {
         path.reverse();
 
         let mut joints: Vec<ChainJoint> = Vec::new();
+        let (capsules, geometry) = link_capsules(&self.robot.links[base_i])?;
         let mut links = vec![ChainLink {
             name: base.to_owned(),
             body: None,
             body_from_link: Pose::IDENTITY,
+            capsules,
+            geometry,
         }];
         // Fixed offset accumulated since the last moving joint's body frame (or the base).
         let mut pending = Pose::IDENTITY;
@@ -254,10 +264,13 @@ impl Urdf {
                 });
                 pending = Pose::IDENTITY;
             }
+            let (capsules, geometry) = link_capsules(&self.robot.links[self.links[&j.child.link]])?;
             links.push(ChainLink {
                 name: j.child.link.clone(),
                 body: joints.len().checked_sub(1),
                 body_from_link: pending,
+                capsules,
+                geometry,
             });
         }
         Model::new(
@@ -269,6 +282,46 @@ impl Urdf {
             pending,
         )
     }
+}
+
+/// Up to five of `names` closest to `wanted` by edit distance (case-insensitive), keeping
+/// plausible ones: within half the longer name's length, or containing it or contained in it.
+fn closest_names<'a>(wanted: &str, names: impl Iterator<Item = &'a str>) -> Vec<String> {
+    let w = wanted.to_lowercase();
+    let mut scored: Vec<(usize, &str)> = names
+        .filter_map(|n| {
+            let l = n.to_lowercase();
+            let d = edit_distance(&w, &l);
+            let plausible = l.contains(&w)
+                || w.contains(&l)
+                || d <= w.chars().count().max(l.chars().count()) / 2;
+            plausible.then_some((d, n))
+        })
+        .collect();
+    scored.sort();
+    scored
+        .into_iter()
+        .take(5)
+        .map(|(_, n)| n.to_owned())
+        .collect()
+}
+
+/// Levenshtein distance between two strings, by characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let above = row[j + 1];
+            row[j + 1] = (above + 1)
+                .min(row[j] + 1)
+                .min(diagonal + usize::from(ca != cb));
+            diagonal = above;
+        }
+    }
+    row[b.len()]
 }
 
 fn unsupported(j: &urdf_rs::Joint, kind: &'static str) -> Error {

@@ -47,7 +47,7 @@ impl<T: Float> Dataset<T> {
         if n_inputs == 0 || n_outputs == 0 {
             return Err(Error::InvalidLayers(vec![n_inputs, n_outputs]));
         }
-        if inputs.len() % n_inputs != 0 {
+        if !inputs.len().is_multiple_of(n_inputs) {
             return Err(Error::DimensionMismatch {
                 what: "inputs (not a multiple of n_inputs)",
                 expected: n_inputs.saturating_mul(inputs.len() / n_inputs + 1),

@@ -4,6 +4,7 @@ use ballistic_fwd::{EncodingConfig, PenaltyWeights};
 use serde::{Deserialize, Serialize};
 
 use crate::error::PlanError;
+use crate::keep_out::KeepOutConfig;
 use crate::region::Region;
 
 /// The highest control rate a plan is sampled at \[Hz\]: 1 MHz, far above any robot's.
@@ -235,6 +236,9 @@ pub struct PlannerConfig {
     /// Plan throws that forgive the hand's opening-time jitter ([`RobustConfig`]). Default: off
     /// (the paper's planner: the first throw that hits).
     pub robust: Option<RobustConfig>,
+    /// What the arm keeps clear of over the whole throw: by default the table a mounted arm
+    /// stands on ([`KeepOutConfig`]).
+    pub keep_out: KeepOutConfig,
 }
 
 impl Default for PlannerConfig {
@@ -256,6 +260,7 @@ impl Default for PlannerConfig {
             control_rate_hz: 500.0,
             opening_delay: 0.0,
             robust: None,
+            keep_out: KeepOutConfig::default(),
         }
     }
 }
@@ -368,6 +373,7 @@ impl PlannerConfig {
                 format!("{} s must be in [0, 10]", self.opening_delay),
             ));
         }
+        self.keep_out.validate()?;
         if let Some(r) = &self.robust {
             if !(0.0..=0.2).contains(&r.release_jitter) {
                 return Err(invalid(

@@ -90,6 +90,18 @@ pub enum PlanError {
         /// What limits it, as a sentence (may be empty).
         hint: String,
     },
+    /// A throw configuration given to the planner (its source) starts with the arm inside a
+    /// keep-out plane's margin ([`crate::KeepOutConfig`]): a real arm would stand in its table.
+    #[error(
+        "the {what} starts with {} {:.3} m from the {} (at least {} m needed): move its start clear, or set keep_out",
+        clearance.link, clearance.distance, clearance.plane, clearance.margin
+    )]
+    KeepOut {
+        /// Which configuration (`"source configuration"`).
+        what: &'static str,
+        /// Where it comes nearest.
+        clearance: crate::keep_out::Clearance,
+    },
     /// A planner configuration that is not valid JSON or not of the right shape (an unknown
     /// field, a wrong type): serde's error, with its line and column.
     #[error("planner configuration: {0}")]

@@ -42,6 +42,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{DEFAULT_POSITION_MARGIN, PlannerConfig, ReleaseBounds, invalid};
 use crate::error::PlanError;
+use crate::keep_out::{KeepOut, KeepOutConfig, KeepOutData};
 use crate::planner::Planner;
 use crate::region::Region;
 use crate::templates::TemplateLibrary;
@@ -64,6 +65,8 @@ const STILL: f64 = 0.02;
 const UNBOUNDED_HALF_RANGE: f64 = std::f64::consts::PI;
 /// A reach search that gains less than this over its history window restarts \[m\].
 const STALL: f64 = 1e-3;
+/// Clearance the reach searches keep beyond the keep-out margin \[m\].
+const SEARCH_CLEARANCE: f64 = 0.002;
 /// The reduced curves' inner control times.
 const INNER_TIMES: [f64; 4] = [0.2, 0.4, 0.6, 0.8];
 
@@ -104,6 +107,10 @@ pub struct FirstThrowConfig {
     pub max_evaluations: u64,
     /// Seed of every random choice.
     pub seed: u64,
+    /// What the arm keeps clear of in every throw searched, the source and the region's
+    /// templates: by default the table a mounted arm stands on (as the planner's
+    /// [`PlannerConfig::keep_out`]).
+    pub keep_out: KeepOutConfig,
 }
 
 impl Default for FirstThrowConfig {
@@ -120,6 +127,7 @@ impl Default for FirstThrowConfig {
             margin: 0.1,
             max_evaluations: 40_000,
             seed: 0,
+            keep_out: KeepOutConfig::default(),
         }
     }
 }
@@ -180,6 +188,7 @@ impl FirstThrowConfig {
                 format!("{} must be in [0, 0.4]", self.margin),
             ));
         }
+        self.keep_out.validate()?;
         if !(1000..=100_000_000).contains(&self.max_evaluations) {
             return Err(invalid(
                 "max_evaluations",
@@ -253,6 +262,8 @@ struct Family {
     rest: Vec<f64>,
     rest_tip: Pose,
     rest_jacobian: Matrix6xX<f64>,
+    /// What the arm keeps clear of (`None`: nothing).
+    keep_out: Option<KeepOut>,
 }
 
 /// How hard one reach search tries: its step size (a fraction of each range), evaluation
@@ -287,7 +298,7 @@ impl Family {
     /// The reach objective of `z` along the unit direction `u`, and the landing.
     fn score(
         &self,
-        data: &mut ForwardData,
+        (data, kd): (&mut ForwardData, &mut Option<KeepOutData>),
         x: &mut [f64],
         z: &[f64],
         u: [f64; 2],
@@ -299,7 +310,13 @@ impl Family {
             return (FAILED + penalty, None);
         };
         let r = &p.release;
-        let off_elevation = self.release.violation(r.position, r.velocity);
+        let mut off_elevation = self.release.violation(r.position, r.velocity);
+        if let (Some(k), Some(kd)) = (&self.keep_out, kd.as_mut()) {
+            // The arm into its table counts like a release outside its bounds.
+            off_elevation += k
+                .violation(self.forward.model(), kd, data.motions())
+                .unwrap_or(FAILED);
+        }
         // The flight's horizontal progress along the ray.
         let carry = (p.landing[0] - r.position[0]) * u[0] + (p.landing[1] - r.position[1]) * u[1];
         let rel = [p.landing[0] - self.origin[0], p.landing[1] - self.origin[1]];
@@ -365,6 +382,10 @@ impl Family {
             ..CmaesConfig::default()
         };
         let mut data = self.forward.make_data();
+        let mut kd = self
+            .keep_out
+            .as_ref()
+            .map(|k| k.make_data(self.forward.model()));
         let mut x = vec![0.0; self.encoding.len()];
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let report = cmaes::minimize_with_restarts(
@@ -376,13 +397,13 @@ impl Family {
                 factor: 2.0,
             },
             &mut rng,
-            |z| self.score(&mut data, &mut x, z, u, goal).0,
+            |z| self.score((&mut data, &mut kd), &mut x, z, u, goal).0,
         )?;
         // CMA-ES returns the best point it sampled, which can be worse than where it started (a
         // reach optimum sits on the penalty's edge, and a ray starts from its neighbour's): keep
         // the start then, so that a ray never reaches less than its neighbour turned towards it.
-        let start = self.score(&mut data, &mut x, z0, u, goal);
-        let best = self.score(&mut data, &mut x, &report.best_x, u, goal);
+        let start = self.score((&mut data, &mut kd), &mut x, z0, u, goal);
+        let best = self.score((&mut data, &mut kd), &mut x, &report.best_x, u, goal);
         let evaluations = report.evaluations + 1;
         if start.0 < best.0 {
             return Ok((z0.to_vec(), start.1, evaluations));
@@ -551,6 +572,7 @@ pub fn first_throw(
         // The source rises as the searched throws do.
         release: family.release,
         seed: config.seed,
+        keep_out: config.keep_out.clone(),
         ..PlannerConfig::default()
     };
     let planner = Planner::new(model.clone(), forward_config, rough, planner_config)?;
@@ -882,6 +904,15 @@ fn family(
         rest: q,
         rest_tip: tip,
         rest_jacobian: jac,
+        // The reach searches' best throws sit on their penalty's edge: 2 mm more clearance
+        // there keeps the margin in the throws the planner then starts from.
+        keep_out: KeepOut::new(
+            model,
+            &KeepOutConfig {
+                margin: config.keep_out.margin + SEARCH_CLEARANCE,
+                ..config.keep_out.clone()
+            },
+        )?,
     })
 }
 

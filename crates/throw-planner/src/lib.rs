@@ -18,6 +18,9 @@
 //! - **A first throw (beyond the paper).** [`first_throw`] finds a new robot's source throw
 //!   from its chain's limits alone, and the [`Region`] of the floor it can reach, which
 //!   [`PlannerConfig::region`] makes the operating range.
+//! - **Keep-out geometry (beyond the paper).** A mounted arm keeps clear of its table over the
+//!   whole throw, and of any further planes ([`KeepOutConfig`]): a constraint of the search
+//!   (Eq. 10's penalty), checked at every control tick of the plan ([`Feasibility::clearance`]).
 //! - **Templates (§6).** A [`TemplateLibrary`] of earlier throws, searched by landing point,
 //!   persisted as JSON and grown from logs.
 //!
@@ -46,6 +49,7 @@ mod correction;
 mod error;
 mod files;
 mod first_throw;
+mod keep_out;
 mod log;
 mod plan;
 mod planner;
@@ -62,6 +66,9 @@ pub use correction::{
 };
 pub use error::{DataError, PlanError};
 pub use first_throw::{FirstThrow, FirstThrowConfig, Reach, first_throw};
+pub use keep_out::{
+    Clearance, KeepOutConfig, KeepOutPlane, MAX_KEEP_OUT_PLANES, MAX_KEEP_OUT_SAMPLES,
+};
 pub use log::{EncoderTrace, LOG_VERSION, LogEntry, ReleaseObservation, ThrowLog};
 pub use plan::{Feasibility, JointMargins, LimitKind, OPEN_HAND, Start, ThrowPlan};
 #[allow(deprecated)]

@@ -61,6 +61,10 @@ pub struct Feasibility {
     /// The Eq. 10 penalty of the throw in the planner's encoding (0: every parameter in range and
     /// every constraint met).
     pub penalty: f64,
+    /// How close the arm comes to the keep-out planes at any control tick (`None`: nothing to
+    /// keep clear of, [`crate::KeepOutConfig`]).
+    #[serde(default)]
+    pub clearance: Option<crate::keep_out::Clearance>,
 }
 
 /// Which limit of a joint binds.

@@ -15,6 +15,7 @@ use rprop_mlp::MlpData;
 use crate::config::{PlannerConfig, RobustConfig, SearchConfig, matches};
 use crate::correction::{Correction, distance2};
 use crate::error::PlanError;
+use crate::keep_out::{Clearance, KeepOut, KeepOutData};
 use crate::plan::{Feasibility, JointMargins, Start, ThrowPlan, relative};
 use crate::residual::ResidualCorrection;
 use crate::templates::TemplateLibrary;
@@ -54,6 +55,8 @@ pub struct Planner {
     /// Which coordinates CMA-ES varies from the source and from a template.
     free: Vec<bool>,
     template_free: Vec<bool>,
+    /// What the arm keeps clear of (`None`: nothing).
+    keep_out: Option<KeepOut>,
 }
 
 /// Old name of [`PlannerData`].
@@ -68,6 +71,7 @@ pub type Scratch = PlannerData;
 pub struct PlannerData {
     data: ForwardData,
     ws: Option<MlpData>,
+    keep_out: Option<KeepOutData>,
 }
 
 /// What the Eq. 10 objective found for one parameter vector.
@@ -193,6 +197,22 @@ impl Planner {
             &defaults.template_free,
             &names,
         )?;
+        let keep_out = KeepOut::new(forward.model(), &config.keep_out)?;
+        // The arm stands at the source's start before it throws: that pose must keep clear.
+        if let Some(k) = &keep_out {
+            let trajectory = source.trajectory()?;
+            let start = k.at_start(
+                forward.model(),
+                &mut k.make_data(forward.model()),
+                trajectory.joints(),
+            )?;
+            if !start.is_clear() {
+                return Err(PlanError::KeepOut {
+                    what: "source configuration",
+                    clearance: start,
+                });
+            }
+        }
         Ok(Planner {
             forward,
             encoding,
@@ -207,6 +227,7 @@ impl Planner {
             scale,
             free,
             template_free,
+            keep_out,
         })
     }
 
@@ -419,7 +440,10 @@ impl Planner {
                             closest_x.extend_from_slice(es.candidate(k));
                             closest_restart = restart;
                         }
-                        if sc.miss2 <= tol2 && hit.is_none_or(|h| sc.f < scores[h].f) {
+                        if sc.miss2 <= tol2
+                            && hit.is_none_or(|h| sc.f < scores[h].f)
+                            && self.clear_at_ticks(es.candidate(k))?
+                        {
                             hit = Some(k);
                         }
                     }
@@ -518,11 +542,56 @@ impl Planner {
             .iter()
             .map(|j| j.relative_margin)
             .fold(f64::INFINITY, f64::min);
+        let clearance = self.clearance(configuration)?;
         Ok(Feasibility {
             joints,
             min_relative_margin,
             penalty,
+            clearance,
         })
+    }
+
+    /// How close `configuration` comes to the keep-out planes ([`PlannerConfig::keep_out`]) at
+    /// any tick of the control rate, from its start to its end; `None` when there is nothing
+    /// to keep clear of. [`Clearance::is_clear`] says whether it keeps the margin.
+    pub fn clearance(
+        &self,
+        configuration: &ThrowConfiguration,
+    ) -> Result<Option<Clearance>, PlanError> {
+        let Some(k) = &self.keep_out else {
+            return Ok(None);
+        };
+        let model = self.forward.model();
+        let trajectory = configuration.trajectory()?;
+        let c = k.at_ticks(
+            model,
+            &mut k.make_data(model),
+            trajectory.joints(),
+            self.config.control_rate_hz,
+        )?;
+        Ok(Some(c))
+    }
+
+    /// [`Self::clearance`] of [`Self::check_clearance`]'s kind for a configuration given to the
+    /// planner: [`PlanError::KeepOut`] when it comes nearer to a plane than the margin.
+    pub fn check_clearance(&self, configuration: &ThrowConfiguration) -> Result<(), PlanError> {
+        match self.clearance(configuration)? {
+            Some(c) if !c.is_clear() => Err(PlanError::KeepOut {
+                what: "throw configuration",
+                clearance: c,
+            }),
+            _ => Ok(()),
+        }
+    }
+
+    /// True when the throw `x` keeps clear of the keep-out at every control tick (always, with
+    /// nothing to keep clear of). Allocates: called for hits only.
+    fn clear_at_ticks(&self, x: &[f64]) -> Result<bool, PlanError> {
+        if self.keep_out.is_none() {
+            return Ok(true);
+        }
+        let configuration = self.encoding.decode(x)?;
+        Ok(self.clearance(&configuration)?.is_none_or(|c| c.is_clear()))
     }
 
     /// Old name of [`Self::make_data`].
@@ -539,6 +608,10 @@ impl Planner {
         PlannerData {
             data: self.forward.make_data(),
             ws: self.correction.as_ref().map(Correction::make_data),
+            keep_out: self
+                .keep_out
+                .as_ref()
+                .map(|k| k.make_data(self.forward.model())),
         }
     }
 
@@ -607,6 +680,15 @@ impl Planner {
             .violation(p.release.position, p.release.velocity)
     }
 
+    /// How deep the throw last loaded into `scratch` goes into the keep-out's margin \[m\] (0
+    /// without a keep-out).
+    fn keep_out_violation(&self, scratch: &mut PlannerData) -> Result<f64, PlanError> {
+        match (&self.keep_out, &mut scratch.keep_out) {
+            (Some(k), Some(d)) => k.violation(self.forward.model(), d, scratch.data.motions()),
+            _ => Ok(0.0),
+        }
+    }
+
     /// Scores candidate `x`: Eq. 10 with the corrected landing.
     fn score(
         &self,
@@ -622,7 +704,8 @@ impl Planner {
             Ok(p) => {
                 let landing = self.correct(&mut scratch.ws, &p)?;
                 let miss2 = distance2(landing, target);
-                let penalty = penalty + self.release_violation(&p);
+                let penalty =
+                    penalty + self.release_violation(&p) + self.keep_out_violation(scratch)?;
                 Ok(Score {
                     f: miss2 + penalty,
                     miss2,
@@ -702,7 +785,9 @@ impl Planner {
                     // E|g′·δ + ½g″·δ²|² for δ ~ N(0, σ²): σ²|g′|² + ¾σ⁴|g″|².
                     let spread2 = var * (d[0] * d[0] + d[1] * d[1])
                         + 0.75 * var * var * (c[0] * c[0] + c[1] * c[1]);
-                    let penalty = penalty + self.release_violation(&p);
+                    let penalty = penalty
+                        + self.release_violation(&p)
+                        + self.keep_out_violation(&mut scratch)?;
                     Ok((spread2, distance2(landing, target), penalty))
                 }
                 Err(e) if e.is_failed_throw() => Ok((f64::INFINITY, f64::INFINITY, penalty)),
@@ -726,7 +811,11 @@ impl Planner {
                 } else {
                     FAILED_THROW + penalty
                 };
-                if penalty == 0.0 && miss2 <= tol2 && s2 < best_spread {
+                if penalty == 0.0
+                    && miss2 <= tol2
+                    && s2 < best_spread
+                    && self.clear_at_ticks(es.candidate(k))?
+                {
                     best_spread = s2;
                     best.clear();
                     best.extend_from_slice(es.candidate(k));
