@@ -763,7 +763,7 @@ fn aiming_joint(model: &Model, jac: &Matrix6xX<f64>) -> Option<usize> {
 }
 
 /// Every joint in the middle of its limits (0 without limits).
-fn rest_posture(model: &Model) -> Vec<f64> {
+pub(crate) fn rest_posture(model: &Model) -> Vec<f64> {
     model
         .joints()
         .iter()

@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::invalid;
 use crate::error::PlanError;
+use crate::first_throw::rest_posture;
 
 /// The most planes a configuration may list.
 pub const MAX_KEEP_OUT_PLANES: usize = 16;
@@ -461,18 +462,7 @@ fn duration_of(motions: &[JointMotion]) -> f64 {
 fn first_lowering_joint(model: &Model, normal: &Vector3<f64>) -> Result<usize, PlanError> {
     // Axes in the world at the middle of the limits: the joints before the first lowering one
     // turn about the normal, which keeps the later axes' angle to it.
-    let q: Vec<f64> = model
-        .joints()
-        .iter()
-        .map(|j| {
-            let l = j.limits();
-            if l.lower.is_finite() && l.upper.is_finite() {
-                0.5 * (l.lower + l.upper)
-            } else {
-                0.0
-            }
-        })
-        .collect();
+    let q = rest_posture(model);
     let mut data = model.make_data();
     let (_, jacobian) = forward_with_jacobian(model, &mut data, &q)?;
     for (i, joint) in model.joints().iter().enumerate() {
@@ -504,21 +494,22 @@ mod tests {
 
     use super::*;
 
-    /// A pitch joint 0.3 m above a table at z = 1, swinging a 0.5 m link with the ball at its end.
+    /// A pitch joint 0.3 m above its base, swinging a 0.5 m link.
+    const PENDULUM: &str = r#"<robot name="p"><link name="base"/><link name="arm"/>
+        <joint name="pitch" type="revolute"><parent link="base"/><child link="arm"/>
+          <origin xyz="0 0 0.3"/><axis xyz="0 1 0"/>
+          <limit lower="-3" upper="3" velocity="8" effort="1"/></joint></robot>"#;
+
+    /// [`PENDULUM`] on a table at z = 1, the ball at the link's end.
     fn pendulum() -> Model {
-        Urdf::from_text(
-            r#"<robot name="p"><link name="base"/><link name="arm"/>
-            <joint name="pitch" type="revolute"><parent link="base"/><child link="arm"/>
-              <origin xyz="0 0 0.3"/><axis xyz="0 1 0"/>
-              <limit lower="-3" upper="3" velocity="8" effort="1"/></joint></robot>"#,
-        )
-        .unwrap()
-        .chain("base", "arm")
-        .unwrap()
-        .with_tool(Pose::from_xyz_rpy([0.0, 0.0, 0.5], [0.0; 3]))
-        .unwrap()
-        .with_base(Pose::from_xyz_rpy([0.0, 0.0, 1.0], [0.0; 3]))
-        .unwrap()
+        Urdf::from_text(PENDULUM)
+            .unwrap()
+            .chain("base", "arm")
+            .unwrap()
+            .with_tool(Pose::from_xyz_rpy([0.0, 0.0, 0.5], [0.0; 3]))
+            .unwrap()
+            .with_base(Pose::from_xyz_rpy([0.0, 0.0, 1.0], [0.0; 3]))
+            .unwrap()
     }
 
     fn swing(start: f64, end: f64, p2: f64, p3: f64, duration: f64) -> Vec<JointMotion> {
@@ -585,15 +576,10 @@ mod tests {
 
     #[test]
     fn an_unmounted_arm_has_nothing_to_keep_clear_of_unless_told() {
-        let model = Urdf::from_text(
-            r#"<robot name="p"><link name="base"/><link name="arm"/>
-            <joint name="pitch" type="revolute"><parent link="base"/><child link="arm"/>
-              <origin xyz="0 0 0.3"/><axis xyz="0 1 0"/>
-              <limit lower="-3" upper="3" velocity="8" effort="1"/></joint></robot>"#,
-        )
-        .unwrap()
-        .chain("base", "arm")
-        .unwrap();
+        let model = Urdf::from_text(PENDULUM)
+            .unwrap()
+            .chain("base", "arm")
+            .unwrap();
         assert!(
             KeepOut::new(&model, &KeepOutConfig::default())
                 .unwrap()
