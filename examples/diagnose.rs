@@ -24,7 +24,8 @@
 //! says at the end what the truth was; with `--observe` its log also holds what an instrumented
 //! lab records (encoder traces at 500 Hz, release observations); `--save-logs DIR` writes the
 //! logs there (`train.jsonl`, `test.jsonl`), to diagnose again as a file. For another robot,
-//! give what `first_throw` wrote for it: `--source`, and `--region` and `--templates`, so that
+//! give what `first_throw` wrote for it — its `--cell` alone, or `--source`, `--region` and
+//! `--templates` with the robot options — so that
 //! the exploration throws land in its reachable region and spread from near to far (without
 //! them they land in the default operating range, 1-2.5 m ahead). `--config` reads a
 //! `sim2real::DiagnosisConfig` (JSON; e.g. `{"noise": {"release_jitter": 0.005}}` for a hand
@@ -61,6 +62,7 @@ struct Args {
     robot: robot::RobotArgs,
     model: Option<PathBuf>,
     source: PathBuf,
+    source_given: bool,
     config: Option<PathBuf>,
     json: bool,
     plots: Option<PathBuf>,
@@ -72,6 +74,7 @@ struct Args {
     save_logs: Option<PathBuf>,
     region: Option<PathBuf>,
     templates: Option<PathBuf>,
+    cell: Option<PathBuf>,
 }
 
 fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
@@ -81,6 +84,7 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
         robot: robot::RobotArgs::default(),
         model: None,
         source: root.join("robots/throwbot_source.json"),
+        source_given: false,
         config: None,
         json: false,
         plots: None,
@@ -92,6 +96,7 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
         save_logs: None,
         region: None,
         templates: None,
+        cell: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -102,7 +107,10 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
         match flag.as_str() {
             "--test" => a.test = Some(value()?.into()),
             "--model" => a.model = Some(value()?.into()),
-            "--source" => a.source = value()?.into(),
+            "--source" => {
+                a.source = value()?.into();
+                a.source_given = true;
+            }
             "--config" => a.config = Some(value()?.into()),
             "--json" => a.json = true,
             "--plots" => a.plots = Some(value()?.into()),
@@ -114,12 +122,13 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
             "--save-logs" => a.save_logs = Some(value()?.into()),
             "--region" => a.region = Some(value()?.into()),
             "--templates" => a.templates = Some(value()?.into()),
+            "--cell" => a.cell = Some(value()?.into()),
             "-h" | "--help" => {
                 println!(
                     "usage: diagnose TRAIN.jsonl [--test TEST.jsonl] {} [--model MODEL.json] \
                      [--source CONFIG.json] [--config DIAGNOSIS.json] [--json] [--plots DIR]\n       diagnose --virtual PRESET [--throws N] \
                      [--test-throws N] [--observe] [--seed N] [--save-logs DIR] [--region REGION.json] \
-                     [--templates LIBRARY.json] [--json] [--plots DIR]",
+                     [--templates LIBRARY.json] [--cell CELL.json] [--json] [--plots DIR]",
                     robot::USAGE
                 );
                 std::process::exit(0);
@@ -140,7 +149,20 @@ fn main() -> anyhow::Result<()> {
             "--region and --templates place the virtual robot's exploration throws: only with --virtual"
         );
     }
-    let (model, robot_forward) = args.robot.build(root)?;
+    // A cell holds the robot with its source, region and templates.
+    let cell = match &args.cell {
+        Some(p) => {
+            if args.region.is_some() || args.templates.is_some() || args.source_given {
+                bail!("--cell holds the source, the region and the templates: give it alone");
+            }
+            Some(args.robot.cell(p)?)
+        }
+        None => None,
+    };
+    let (model, robot_forward) = match &cell {
+        Some(c) => c.robot.build(c.bin_height)?,
+        None => args.robot.build(root)?,
+    };
     let config = match &args.config {
         Some(p) => serde_json::from_str::<DiagnosisConfig>(
             &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
@@ -172,7 +194,10 @@ fn main() -> anyhow::Result<()> {
     let paper = ForwardModel::new(model.clone(), model_config)?;
     let (train, test, truth) = match (&args.virtual_preset, &args.train) {
         (Some(name), _) => {
-            let source = ThrowConfiguration::from_file(&args.source)?;
+            let source = match &cell {
+                Some(c) => c.source.clone(),
+                None => ThrowConfiguration::from_file(&args.source)?,
+            };
             let preset = Preset::named(name, &source)?;
             let mut robot = VirtualRobot::new(model.clone(), scene.clone(), preset.truth.clone())?;
             if args.observe {
@@ -192,9 +217,15 @@ fn main() -> anyhow::Result<()> {
                 }
                 planner_config.region = Some(region);
             }
+            if let Some(c) = &cell {
+                planner_config = c.planner_config(planner_config);
+            }
             let mut planner = Planner::new(model.clone(), scene, source, planner_config)?;
             if let Some(p) = &args.templates {
                 planner.set_templates(TemplateLibrary::load(p)?)?;
+            }
+            if let Some(c) = &cell {
+                planner.set_templates(c.templates.clone())?;
             }
             let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
             let campaign = CampaignConfig {

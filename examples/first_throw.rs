@@ -21,7 +21,10 @@
 //! `DIR/region.json` (`throw_planner::Region`: `{"version": 1, "polygon": [[x, y], …],
 //! "bin_height": h, "origin": [x, y]}`, counter-clockwise, world frame) and
 //! `DIR/templates.json` (a template library: the source and each ray's nearest and farthest
-//! throw, so that `throw_at --templates` starts every plan from the one nearest its target).
+//! throw, so that `throw_at --templates` starts every plan from the one nearest its target),
+//! and `DIR/cell.json`, all of these with the robot they were found for (`throw_planner::ThrowCell`:
+//! the URDF, base, tip, mount, ball and aperture, the bin height, the release bounds and the
+//! keep-out), which `throw_at --cell DIR/cell.json` and `diagnose --cell` take alone.
 //! With `--json` it prints `{"reachable": true, "best_distance": m, "landing": [x, y],
 //! "aiming_joint": name, "active_joints": [...], "region": {"polygon": [[x, y], …]},
 //! "templates": n, "evaluations": n, "seconds": s}`.
@@ -40,7 +43,7 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use ballistic_fwd::JointRole;
 use serde::Serialize;
-use throw_planner::{FirstThrowConfig, PlanError, first_throw};
+use throw_planner::{FirstThrowConfig, PlanError, ThrowCell, first_throw};
 
 #[derive(Serialize)]
 struct JsonRegion<'a> {
@@ -131,6 +134,13 @@ fn main() -> anyhow::Result<()> {
         .with_context(|| format!("writing {}", source_path.display()))?;
     found.region.save(out.join("region.json"))?;
     found.templates.save(out.join("templates.json"))?;
+    // The cell: all of it with the robot it was found for (the URDF by its absolute path, so
+    // that the cell works from any folder).
+    let mut setup = robot.setup(root)?;
+    setup.urdf = std::fs::canonicalize(&setup.urdf)
+        .with_context(|| format!("resolving {}", setup.urdf.display()))?;
+    let cell_path = out.join("cell.json");
+    ThrowCell::new(setup, &found, &config).save(&cell_path)?;
 
     let active: Vec<&str> = found
         .source
@@ -219,11 +229,12 @@ fn main() -> anyhow::Result<()> {
         found.evaluations, seconds
     );
     println!(
-        "next              cargo run --release --example throw_at -- <the same robot options> \
-         --source {} --region {} --templates {} --x X --y Y",
-        source_path.display(),
-        out.join("region.json").display(),
-        out.join("templates.json").display()
+        "cell              robot, mount, ball, source, region, templates -> {}",
+        cell_path.display()
+    );
+    println!(
+        "next              cargo run --release --example throw_at -- --cell {} --x X --y Y",
+        cell_path.display()
     );
     Ok(())
 }

@@ -7,12 +7,14 @@
 //!     [--correction CORRECTION.json] [--templates LIBRARY.json] [--robust] [--plan-out PLAN.json]
 //!     [--urdf FILE --base LINK --tip LINK] [--mount X,Y,Z,ROLL,PITCH,YAW] [--ball X,Y,Z]
 //!     [--aperture X,Y,Z] [--bin-height H] [--source SOURCE.json] [--region REGION.json]
+//!     [--cell CELL.json]
 //! ```
 //!
 //! Plans for `robots/throwbot.urdf` (chain `base_link` → `ball`, the ball in the hand) from
 //! the source configuration `robots/throwbot_source.json`, or for any robot with the options of
 //! `first_throw` and the `--source` (and `--region`, which becomes the operating range) it
-//! wrote; prints the plan summary (landing
+//! wrote — or, in one option, the `--cell` it wrote (robot, mount, ball, source, region,
+//! templates, release bounds and keep-out; robot options given with it must agree); prints the plan summary (landing
 //! error, release speed and angle, when to send the open command, limit margins, time taken) and
 //! writes the trajectory (`time,<joint>.q,<joint>.qd,<joint>.qdd,…,open_hand`) to `FILE.csv`
 //! (default `target/throw_at_trajectory.csv`).
@@ -98,6 +100,7 @@ struct Args {
     robot: robot::RobotArgs,
     source: Option<PathBuf>,
     region: Option<PathBuf>,
+    cell: Option<PathBuf>,
 }
 
 fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
@@ -116,6 +119,7 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
         robot: robot::RobotArgs::default(),
         source: None,
         region: None,
+        cell: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -126,6 +130,7 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
         match flag.as_str() {
             "--source" => a.source = Some(value()?.into()),
             "--region" => a.region = Some(value()?.into()),
+            "--cell" => a.cell = Some(value()?.into()),
             "--x" => a.x = Some(value()?.parse().context("--x: not a number")?),
             "--y" => a.y = Some(value()?.parse().context("--y: not a number")?),
             "--json" => a.json = true,
@@ -142,7 +147,7 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
                     "usage: throw_at --x M --y M [--json] [--out FILE.csv] [--seed N] \
                      [--config PLANNER.json] [--correction FILE.json] [--templates FILE.json] [--robust] \
                      [--plan-out PLAN.json] [--ros2-out GOAL.json] {} [--source SOURCE.json] \
-                     [--region REGION.json]",
+                     [--region REGION.json] [--cell CELL.json]",
                     robot::USAGE
                 );
                 std::process::exit(0);
@@ -200,6 +205,34 @@ fn main() -> anyhow::Result<()> {
 
 /// The planner the options describe: robot, source, settings, region, correction, templates.
 fn build_planner(args: &Args, root: &std::path::Path) -> anyhow::Result<Planner> {
+    let mut config = match &args.config {
+        Some(p) => PlannerConfig::from_json(
+            &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
+        )?,
+        None => PlannerConfig::default(),
+    };
+    if let Some(seed) = args.seed {
+        config.seed = seed;
+    }
+    if args.robust && config.robust.is_none() {
+        config.robust = Some(RobustConfig::default());
+    }
+    if let Some(path) = &args.cell {
+        if args.source.is_some() || args.region.is_some() {
+            bail!("--cell holds the source and the region: give it without --source and --region");
+        }
+        let cell = args.robot.cell(path)?;
+        let mut planner = cell
+            .planner(config)
+            .with_context(|| format!("the planner of the cell {}", path.display()))?;
+        if let Some(p) = &args.correction {
+            planner.set_correction(Some(Correction::load(p)?));
+        }
+        if let Some(p) = &args.templates {
+            planner.set_templates(TemplateLibrary::load(p)?)?;
+        }
+        return Ok(planner);
+    }
     let (model, forward) = args.robot.build(root)?;
     let source = match (&args.source, args.robot.urdf.is_some()) {
         (Some(p), _) => ThrowConfiguration::from_file(p)?,
@@ -208,12 +241,6 @@ fn build_planner(args: &Args, root: &std::path::Path) -> anyhow::Result<Planner>
             "--urdf needs --source SOURCE.json: a throw configuration for that robot \
              (`first_throw` writes one)"
         ),
-    };
-    let mut config = match &args.config {
-        Some(p) => PlannerConfig::from_json(
-            &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
-        )?,
-        None => PlannerConfig::default(),
     };
     if let Some(h) = args.robot.bin_height {
         config.bin_height = h;
@@ -229,12 +256,6 @@ fn build_planner(args: &Args, root: &std::path::Path) -> anyhow::Result<Planner>
             );
         }
         config.region = Some(region);
-    }
-    if let Some(seed) = args.seed {
-        config.seed = seed;
-    }
-    if args.robust && config.robust.is_none() {
-        config.robust = Some(RobustConfig::default());
     }
     let mut planner = Planner::new(model, forward, source, config)?;
     if let Some(p) = &args.correction {

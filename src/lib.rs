@@ -97,7 +97,8 @@ pub mod prelude {
     pub use sim2real::{Diagnosis, DiagnosisConfig, diagnose};
     pub use throw_planner::{
         Correction, FirstThrow, FirstThrowConfig, LogEntry, PlanError, Planner, PlannerConfig,
-        Region, ResidualCorrection, TemplateLibrary, ThrowLog, ThrowPlan, first_throw,
+        Region, ResidualCorrection, RobotSetup, TemplateLibrary, ThrowCell, ThrowLog, ThrowPlan,
+        first_throw,
     };
 }
 

@@ -4,7 +4,7 @@
 use ballistic_fwd::ForwardModelConfig;
 use kinematics::{Model, Pose, Urdf};
 use throw_planner::{
-    FirstThrow, FirstThrowConfig, KeepOutConfig, PlanError, Planner, PlannerConfig, Region,
+    FirstThrow, FirstThrowConfig, PlanError, Planner, PlannerConfig, Region, RobotSetup, ThrowCell,
     first_throw,
 };
 
@@ -59,23 +59,18 @@ type Found = (Model, ForwardModelConfig, FirstThrow);
 
 /// A vendor's arm [`mounted`] on a table and what `first_throw` finds for it (seed 1), found
 /// once per test binary: several tests start from the same arm, and each search takes seconds.
-/// `table`: keep clear of the table (the default); without it, the UR5's throws swing through
-/// the table and all fly alike, the scenario of some diagnosis tests.
-fn found(urdf: &str, base: &str, tip: &str, table: bool) -> &'static Found {
+fn found(urdf: &str, base: &str, tip: &str) -> &'static Found {
     static UR5: OnceLock<Found> = OnceLock::new();
-    static UR5_THROUGH_TABLE: OnceLock<Found> = OnceLock::new();
     static PANDA: OnceLock<Found> = OnceLock::new();
-    let cell = match (urdf, base, tip, table) {
-        ("robots/ur5.urdf", "base", "tool0", true) => &UR5,
-        ("robots/ur5.urdf", "base", "tool0", false) => &UR5_THROUGH_TABLE,
-        ("robots/panda.urdf", "panda_link0", "panda_link8", true) => &PANDA,
+    let cell = match (urdf, base, tip) {
+        ("robots/ur5.urdf", "base", "tool0") => &UR5,
+        ("robots/panda.urdf", "panda_link0", "panda_link8") => &PANDA,
         _ => panic!("no cached first throw for {urdf} {base}..{tip}"),
     };
     cell.get_or_init(|| {
         let (model, forward) = mounted(&std::fs::read_to_string(repo(urdf)).unwrap(), base, tip);
         let config = FirstThrowConfig {
             seed: 1,
-            keep_out: keep_out(table),
             ..FirstThrowConfig::default()
         };
         let found = first_throw(&model, &forward, &config).unwrap();
@@ -83,36 +78,29 @@ fn found(urdf: &str, base: &str, tip: &str, table: bool) -> &'static Found {
     })
 }
 
-fn keep_out(table: bool) -> KeepOutConfig {
-    KeepOutConfig {
-        table,
-        ..KeepOutConfig::default()
-    }
-}
-
 /// The planner of a vendor's arm [`mounted`] on a table, from the source throw, region and
 /// templates `first_throw` finds for it (seed 1).
 pub(crate) fn vendor_planner(urdf: &str, base: &str, tip: &str) -> Planner {
-    planner_of(urdf, base, tip, true)
-}
-
-/// The UR5 of [`vendor_planner`] as it was before keep-out geometry: its throws go through its
-/// table and all fly 0.41-0.52 s, landings alike enough that a crosswind looks like a camera's
-/// offset and a slower release like drag — the scenarios of the diagnosis tests that use it.
-pub(crate) fn ur5_through_its_table() -> Planner {
-    planner_of("robots/ur5.urdf", "base", "tool0", false)
-}
-
-fn planner_of(urdf: &str, base: &str, tip: &str, table: bool) -> Planner {
-    let (model, forward, found) = found(urdf, base, tip, table);
+    let (model, forward, found) = found(urdf, base, tip);
     let config = PlannerConfig {
         region: Some(found.region.clone()),
-        keep_out: keep_out(table),
         ..PlannerConfig::default()
     };
     Planner::new(model.clone(), forward.clone(), found.source.clone(), config)
         .unwrap()
         .with_templates(found.templates.clone())
+        .unwrap()
+}
+
+/// The UR5 of [`vendor_planner`] as `first_throw` found it (seed 1) before keep-out geometry,
+/// kept as a cell file (`tests/fixtures/ur5_through_table_cell.json`, from 3f429fa): its throws
+/// go through its table and all fly 0.41-0.52 s, landings alike enough that a crosswind looks
+/// like a camera's offset and a slower release like drag — the scenarios of the diagnosis tests
+/// that use it, which stay these throws whatever `first_throw` finds today.
+pub(crate) fn ur5_through_its_table() -> Planner {
+    ThrowCell::load(repo("tests/fixtures/ur5_through_table_cell.json"))
+        .unwrap()
+        .planner(PlannerConfig::default())
         .unwrap()
 }
 
@@ -141,7 +129,7 @@ fn exploration_throws_of_a_ur5_whose_source_sits_at_its_limits_land_in_its_regio
 /// templates it found: at least 20 targets, 95 % of them planned within 1 mm and feasible with
 /// the planner's defaults.
 fn plans_across_the_region(urdf: &str, base: &str, tip: &str) {
-    let (_, _, found) = found(urdf, base, tip, true);
+    let (_, _, found) = found(urdf, base, tip);
     let region = found.region.clone();
     assert!(
         region.validate().is_ok() && region.area() > 0.5,
@@ -243,6 +231,43 @@ fn a_slow_arm_cannot_throw_and_says_how_far_it_gets() {
                 "{best_distance}"
             );
             assert!(e.to_string().contains("cannot throw"), "{e}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn an_arm_that_only_drops_the_ball_cannot_throw_and_is_told_so() {
+    // The Panda at 30 % of its velocity limits on a 2 m post: its farthest "throw" lands about
+    // a metre out, but only because the ball falls 2 m; the hand lets it go at under 0.5 m/s.
+    let text = std::fs::read_to_string(repo("robots/panda.urdf")).unwrap();
+    let model = Urdf::from_text(&text)
+        .unwrap()
+        .chain("panda_link0", "panda_link8")
+        .unwrap()
+        .with_tool(Pose::from_xyz_rpy([0.0, 0.0, 0.12], [0.0; 3]))
+        .unwrap()
+        .with_base(Pose::from_xyz_rpy([0.0, 0.0, 2.0], [0.0; 3]))
+        .unwrap();
+    let forward = ForwardModelConfig {
+        aperture_axis: [0.0, 0.0, 1.0],
+        ..ForwardModelConfig::default()
+    };
+    let config = FirstThrowConfig {
+        velocity_scale: 0.3,
+        max_evaluations: 20_000,
+        ..FirstThrowConfig::default()
+    };
+    match first_throw(&model, &forward, &config) {
+        Err(e @ PlanError::CannotThrow { carry, .. }) => {
+            // Its carry meets the minimum (within the search's slack), which alone would let it
+            // pass as a 1 m throw: the speed is what is missing, and the message says so.
+            assert!(carry >= 0.3 - 1e-3, "{carry}: {e}");
+            let text = e.to_string();
+            assert!(
+                text.contains("drops the ball") && text.contains("1.5 m/s"),
+                "{text}"
+            );
         }
         other => panic!("{other:?}"),
     }
@@ -397,4 +422,73 @@ fn a_robot_standing_behind_the_world_origin_finds_its_region_around_itself() {
         let plan = planner.plan(target).unwrap();
         assert!(plan.landing_error() <= 1e-3, "{target:?}");
     }
+}
+
+#[test]
+fn a_cell_holds_the_robot_with_its_region_and_plans_from_any_folder() {
+    let (_, _, found) = found("robots/ur5.urdf", "base", "tool0");
+    let setup = RobotSetup {
+        urdf: std::fs::canonicalize(repo("robots/ur5.urdf")).unwrap(),
+        base: "base".into(),
+        tip: "tool0".into(),
+        mount: [0.0, 0.0, 0.8, 0.0, 0.0, 0.0],
+        ball: [0.0, 0.0, 0.12],
+        aperture: [0.0, 0.0, 1.0],
+    };
+    let config = FirstThrowConfig {
+        seed: 1,
+        ..FirstThrowConfig::default()
+    };
+    let cell = ThrowCell::new(setup.clone(), found, &config);
+    // Saved with the URDF relative to the cell's folder, read back from another folder.
+    let dir = std::env::temp_dir().join(format!("throwkit_cell_{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("robot")).unwrap();
+    std::fs::copy(repo("robots/ur5.urdf"), dir.join("robot/ur5.urdf")).unwrap();
+    let relative = ThrowCell {
+        robot: RobotSetup {
+            urdf: "robot/ur5.urdf".into(),
+            ..setup.clone()
+        },
+        ..cell.clone()
+    };
+    relative.save(dir.join("cell.json")).unwrap();
+    let back = ThrowCell::load(dir.join("cell.json")).unwrap();
+    assert_eq!(back.robot.urdf, dir.join("robot/ur5.urdf"));
+    assert_eq!(
+        ThrowCell {
+            robot: setup.clone(),
+            ..back.clone()
+        },
+        cell,
+        "everything but the resolved path round-trips"
+    );
+    // Its planner plans in the region, clear of the table, with the release bounds first_throw
+    // kept to (no throw downwards).
+    let planner = back.planner(PlannerConfig::default()).unwrap();
+    let target = found.landing;
+    let plan = planner.plan([target[0] + 0.2, target[1] + 0.1]).unwrap();
+    let v = plan.prediction.release.velocity;
+    assert!(v[2] >= -1e-9, "{v:?}");
+    assert!(plan.feasibility.clearance.as_ref().unwrap().is_clear());
+    assert_eq!(planner.config().release.elevation, Some(config.elevation));
+    std::fs::remove_dir_all(&dir).ok();
+    // The same robot elsewhere is another robot, and says where it differs.
+    let on_the_floor = RobotSetup {
+        mount: [0.0; 6],
+        ..setup.clone()
+    };
+    let d = on_the_floor.differences(&setup);
+    assert_eq!(d.len(), 1, "{d:?}");
+    assert!(d[0].starts_with("mount"), "{d:?}");
+    assert!(setup.differences(&setup).is_empty());
+    // A broken cell file is a typed error.
+    let json = cell.to_json().unwrap();
+    let bad = json.replacen("\"version\": 1", "\"version\": 9", 1);
+    assert!(matches!(
+        ThrowCell::from_json(&bad),
+        Err(throw_planner::DataError::UnsupportedFileVersion {
+            what: "throw cell",
+            ..
+        })
+    ));
 }

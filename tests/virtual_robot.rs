@@ -346,3 +346,41 @@ fn the_residual_and_effects_methods_leave_a_right_model_alone_and_fix_a_late_han
     assert!(report.miss_rms < 0.01, "{}", report.miss_rms);
     assert_eq!(report.success_rate, 1.0);
 }
+
+#[test]
+fn too_few_exploration_throws_say_how_many_were_found_and_what_to_try() {
+    // An operating range of 2 cm square far to the side: hardly a draw lands in it.
+    let planner = throw_planner::Planner::new(
+        throwbot(),
+        ForwardModelConfig::default(),
+        source(),
+        throw_planner::PlannerConfig {
+            range: throw_planner::OperatingRange {
+                x: [1.0, 1.02],
+                y: [0.98, 1.0],
+            },
+            ..throw_planner::PlannerConfig::default()
+        },
+    )
+    .unwrap();
+    match sim2real::explore(&planner, 3, &mut rng(1)) {
+        Err(e @ sim2real::Error::TooFewExplorationThrows { .. }) => {
+            let sim2real::Error::TooFewExplorationThrows {
+                found,
+                wanted,
+                draws,
+                ..
+            } = &e
+            else {
+                unreachable!()
+            };
+            assert!(*found < 3 && *wanted == 3 && *draws == 3000, "{e}");
+            let text = e.to_string();
+            assert!(
+                text.contains("operating range") && text.contains("templates"),
+                "{text}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use ballistic_fwd::ForwardModelConfig;
-use kinematics::{Model, Pose, Urdf};
+use kinematics::Model;
+use throw_planner::{RobotSetup, ThrowCell};
 
 /// `--urdf FILE --base LINK --tip LINK [--mount X,Y,Z,ROLL,PITCH,YAW] [--ball X,Y,Z]
 /// [--aperture X,Y,Z] [--bin-height H]`; without `--urdf`, the shipped robot. `--tool X,Y,Z` is
@@ -69,15 +70,14 @@ impl RobotArgs {
         self.bin_height.unwrap_or(0.34)
     }
 
-    /// The chain (ball as its tool frame, mounted) and the forward-model settings (aperture
-    /// axis in the ball frame, which is parallel to the tip link's frame; bin height).
+    /// The robot the options describe, as a [`RobotSetup`].
     ///
     /// The shipped robot: `robots/throwbot.urdf`, `base_link` → `ball` (the ball's link in the
     /// hand), aperture +x (the palm normal). Another URDF: `--base` and `--tip` are
     /// needed; the ball defaults to the tip link's origin and the aperture to +z (the ROS
     /// `tool0` convention: z is the approach axis, out of the gripper).
-    pub(crate) fn build(&self, root: &Path) -> anyhow::Result<(Model, ForwardModelConfig)> {
-        let (urdf, base, tip, ball, aperture) = match &self.urdf {
+    pub(crate) fn setup(&self, root: &Path) -> anyhow::Result<RobotSetup> {
+        let (urdf, base, tip, aperture) = match &self.urdf {
             None => {
                 if self.base.is_some() || self.tip.is_some() {
                     bail!("--base and --tip need --urdf");
@@ -86,36 +86,78 @@ impl RobotArgs {
                     root.join("robots/throwbot.urdf"),
                     "base_link".to_string(),
                     "ball".to_string(),
-                    self.ball.unwrap_or([0.0; 3]),
-                    self.aperture.unwrap_or([1.0, 0.0, 0.0]),
+                    [1.0, 0.0, 0.0],
                 )
             }
             Some(path) => {
                 let (Some(base), Some(tip)) = (&self.base, &self.tip) else {
                     bail!("--urdf needs --base LINK and --tip LINK (the throwing chain)");
                 };
-                (
-                    path.clone(),
-                    base.clone(),
-                    tip.clone(),
-                    self.ball.unwrap_or([0.0; 3]),
-                    self.aperture.unwrap_or([0.0, 0.0, 1.0]),
-                )
+                (path.clone(), base.clone(), tip.clone(), [0.0, 0.0, 1.0])
             }
         };
-        let mut model = Urdf::from_file(&urdf)
-            .with_context(|| format!("reading {}", urdf.display()))?
-            .chain(&base, &tip)?
-            .with_tool(Pose::from_xyz_rpy(ball, [0.0; 3]))?;
-        if let Some([x, y, z, roll, pitch, yaw]) = self.mount {
-            model = model.with_base(Pose::from_xyz_rpy([x, y, z], [roll, pitch, yaw]))?;
+        Ok(RobotSetup {
+            urdf,
+            base,
+            tip,
+            mount: self.mount.unwrap_or([0.0; 6]),
+            ball: self.ball.unwrap_or([0.0; 3]),
+            aperture: self.aperture.unwrap_or(aperture),
+        })
+    }
+
+    /// The chain (ball as its tool frame, mounted) and the forward-model settings (aperture
+    /// axis in the ball frame, which is parallel to the tip link's frame; bin height).
+    pub(crate) fn build(&self, root: &Path) -> anyhow::Result<(Model, ForwardModelConfig)> {
+        let setup = self.setup(root)?;
+        setup
+            .build(self.bin_height())
+            .with_context(|| format!("building the robot from {}", setup.urdf.display()))
+    }
+
+    /// True when any robot option was given.
+    #[allow(dead_code)] // not every example takes a cell
+    pub(crate) fn any(&self) -> bool {
+        self.urdf.is_some()
+            || self.base.is_some()
+            || self.tip.is_some()
+            || self.mount.is_some()
+            || self.ball.is_some()
+            || self.aperture.is_some()
+            || self.bin_height.is_some()
+    }
+
+    /// The throwing cell at `path`, checked against the robot options given with it: each one
+    /// given must agree with the cell's (a region found for a robot on a table is no region
+    /// for the same robot on the floor).
+    #[allow(dead_code)] // not every example takes a cell
+    pub(crate) fn cell(&self, path: &Path) -> anyhow::Result<ThrowCell> {
+        let cell = ThrowCell::load(path)?;
+        if !self.any() {
+            return Ok(cell);
         }
-        let forward = ForwardModelConfig {
-            aperture_axis: aperture,
-            bin_height: self.bin_height(),
-            ..ForwardModelConfig::default()
+        let given = RobotSetup {
+            urdf: self.urdf.clone().unwrap_or_else(|| cell.robot.urdf.clone()),
+            base: self.base.clone().unwrap_or_else(|| cell.robot.base.clone()),
+            tip: self.tip.clone().unwrap_or_else(|| cell.robot.tip.clone()),
+            mount: self.mount.unwrap_or(cell.robot.mount),
+            ball: self.ball.unwrap_or(cell.robot.ball),
+            aperture: self.aperture.unwrap_or(cell.robot.aperture),
         };
-        forward.validate()?;
-        Ok((model, forward))
+        let mut differences = given.differences(&cell.robot);
+        if let Some(h) = self.bin_height
+            && (h - cell.bin_height).abs() > 1e-9
+        {
+            differences.push(format!("bin height {h} here, {} there", cell.bin_height));
+        }
+        if !differences.is_empty() {
+            bail!(
+                "the robot options given differ from the cell {} was found for ({}, the cell's \
+                 second): give --cell alone, or run first_throw again for this robot",
+                path.display(),
+                differences.join("; ")
+            );
+        }
+        Ok(cell)
     }
 }

@@ -32,6 +32,27 @@ pub enum Error {
         /// What it must satisfy.
         reason: &'static str,
     },
+    /// Exploration ([`crate::explore`]) found fewer feasible throws landing where the planner
+    /// takes targets than asked for.
+    #[error(
+        "only {found} of the {wanted} exploration throws asked for were found in {draws} random \
+         draws around {around}: the others broke a joint limit, went into a keep-out plane or \
+         landed outside the {area}. Ask for fewer throws{hint}"
+    )]
+    TooFewExplorationThrows {
+        /// Throws found.
+        found: usize,
+        /// Throws asked for.
+        wanted: usize,
+        /// Draws made.
+        draws: usize,
+        /// What the draws were made around (`"the source"`, `"the source and its 19 templates"`).
+        around: String,
+        /// `"reachable region"` or `"operating range"`.
+        area: &'static str,
+        /// What else to try, starting with `", "` (may be empty).
+        hint: &'static str,
+    },
     /// A campaign or experiment without targets.
     #[error("{what}: no targets given")]
     NoTargets {

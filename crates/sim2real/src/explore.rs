@@ -66,7 +66,8 @@ pub fn explore<R: Rng + ?Sized>(
     let mut scratch = planner.make_data();
     let mut out = Vec::with_capacity(n);
     let mut x = bases[0].clone();
-    for _ in 0..1000 * n.max(1) {
+    let draws = 1000 * n.max(1);
+    for _ in 0..draws {
         if out.len() == n {
             break;
         }
@@ -103,10 +104,23 @@ pub fn explore<R: Rng + ?Sized>(
         }
     }
     if out.len() < n {
-        return Err(Error::InvalidSetting {
-            what: "exploration throws found",
-            value: out.len() as f64,
-            reason: "too few feasible throws land in the operating range around the source",
+        let templates = bases.len() - 1;
+        return Err(Error::TooFewExplorationThrows {
+            found: out.len(),
+            wanted: n,
+            draws,
+            around: match templates {
+                0 => "the source".to_string(),
+                k => format!("the source and its {k} templates"),
+            },
+            area: match planner.config().region {
+                Some(_) => "reachable region",
+                None => "operating range",
+            },
+            hint: match templates {
+                0 => ", or give the planner templates that land across it (first_throw's)",
+                _ => ", or draw around the source alone (without the templates)",
+            },
         });
     }
     Ok(out)

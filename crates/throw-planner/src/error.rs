@@ -74,10 +74,7 @@ pub enum PlanError {
     },
     /// The robot cannot throw: the farthest landing the search for a first throw found
     /// ([`crate::first_throw`]) carries the ball less than the required distance.
-    #[error(
-        "this robot cannot throw: its best throw lands {best_distance:.3} m from {origin:?}, carrying the ball {carry:.3} m beyond its release point (at least {min_carry} m needed){}",
-        hint
-    )]
+    #[error("this robot cannot throw: {reason}{hint}")]
     CannotThrow {
         /// The farthest landing from the region's origin \[m\].
         best_distance: f64,
@@ -87,6 +84,9 @@ pub enum PlanError {
         min_carry: f64,
         /// Where the distance is measured from \[m\].
         origin: [f64; 2],
+        /// Why its farthest throw is no throw, in words: it drops the ball, carries it too
+        /// little, breaks a limit, goes into the table or lands off to the side.
+        reason: String,
         /// What limits it, as a sentence (may be empty).
         hint: String,
     },

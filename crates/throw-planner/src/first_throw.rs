@@ -90,6 +90,9 @@ pub struct FirstThrowConfig {
     /// this cannot throw, and the region's nearest landings are this far ahead of the release.
     /// Default: 0.3.
     pub min_carry: f64,
+    /// The slowest release that counts as a throw \[m/s\]: an arm whose farthest throw lets the
+    /// ball go slower only drops it. Default: 1.5.
+    pub min_release_speed: f64,
     /// Half-width of the region's fan of directions about +x \[rad\], in `(0, π/2]`. Default:
     /// 1.2 (±69°).
     pub max_azimuth: f64,
@@ -101,10 +104,14 @@ pub struct FirstThrowConfig {
     /// Fraction of each ray's span the region keeps clear at both ends, in `[0, 0.4]`.
     /// Default: 0.1.
     pub margin: f64,
-    /// Evaluation budget of the search for the farthest throw; the nearest along +x gets a
-    /// quarter of it, each search of a ray (its farthest, its nearest) a twentieth.
-    /// Default: 40 000.
+    /// Evaluation budget of the search for the farthest throw, in `[1000, 10⁸]`. Default:
+    /// 120 000 (with 40 000 the farthest throw found depended on the seed: the UR5's 2.0-2.8 m
+    /// over seeds 0-4, 2.85-2.86 m with 120 000).
     pub max_evaluations: u64,
+    /// Evaluation budget of each search of a ray (its farthest throw, its nearest), in
+    /// `[100, 10⁷]`; the nearest throw along +x and the source get five times as much.
+    /// Default: 2000.
+    pub ray_evaluations: u64,
     /// Seed of every random choice.
     pub seed: u64,
     /// What the arm keeps clear of in every throw searched, the source and the region's
@@ -121,11 +128,13 @@ impl Default for FirstThrowConfig {
             position_margin: DEFAULT_POSITION_MARGIN,
             elevation: [0.0, 1.2],
             min_carry: 0.3,
+            min_release_speed: 1.5,
             max_azimuth: 1.2,
             rays: 9,
             nominal: 0.5,
             margin: 0.1,
-            max_evaluations: 40_000,
+            max_evaluations: 120_000,
+            ray_evaluations: 2000,
             seed: 0,
             keep_out: KeepOutConfig::default(),
         }
@@ -167,6 +176,12 @@ impl FirstThrowConfig {
                 format!("{} must be ≥ 0", self.min_carry),
             ));
         }
+        if !(self.min_release_speed.is_finite() && self.min_release_speed >= 0.0) {
+            return Err(invalid(
+                "min_release_speed",
+                format!("{} m/s must be ≥ 0", self.min_release_speed),
+            ));
+        }
         if !(self.max_azimuth > 0.0 && self.max_azimuth <= half_pi) {
             return Err(invalid(
                 "max_azimuth",
@@ -189,6 +204,12 @@ impl FirstThrowConfig {
             ));
         }
         self.keep_out.validate()?;
+        if !(100..=10_000_000).contains(&self.ray_evaluations) {
+            return Err(invalid(
+                "ray_evaluations",
+                format!("{} must be in [100, 10^7]", self.ray_evaluations),
+            ));
+        }
         if !(1000..=100_000_000).contains(&self.max_evaluations) {
             return Err(invalid(
                 "max_evaluations",
@@ -248,6 +269,9 @@ struct Family {
     weights: PenaltyWeights,
     /// Encoding index ← reduced index or constant.
     map: Vec<Source>,
+    /// The reduced indices holding each revolute joint's positions whose range spans more than
+    /// a full turn (the aim, or a swing's start and end): such a joint can be turned by 2π.
+    turns: Vec<Vec<usize>>,
     lower: Vec<f64>,
     upper: Vec<f64>,
     /// Reduced index of the aim angle, and the sign of the aiming axis along +z.
@@ -286,6 +310,24 @@ enum Goal {
 }
 
 impl Family {
+    /// `z` with every joint that can turn by a full turn moved by whole turns towards the middle
+    /// of its range (the same poses, so the same throw): a throw found near a ±2π limit would
+    /// otherwise have no room to aim or swing on that side.
+    fn centred(&self, mut z: Vec<f64>) -> Vec<f64> {
+        use std::f64::consts::TAU;
+        for slots in &self.turns {
+            let centre = slots.iter().map(|&k| z[k]).sum::<f64>() / slots.len() as f64;
+            let (lo, hi) = (self.lower[slots[0]], self.upper[slots[0]]);
+            let shift = TAU * ((0.5 * (lo + hi) - centre) / TAU).round();
+            if shift != 0.0 && slots.iter().all(|&k| (lo..=hi).contains(&(z[k] + shift))) {
+                for &k in slots {
+                    z[k] += shift;
+                }
+            }
+        }
+        z
+    }
+
     fn expand(&self, z: &[f64], x: &mut [f64]) {
         for (xi, s) in x.iter_mut().zip(&self.map) {
             *xi = match *s {
@@ -310,13 +352,13 @@ impl Family {
             return (FAILED + penalty, None);
         };
         let r = &p.release;
-        let mut off_elevation = self.release.violation(r.position, r.velocity);
-        if let (Some(k), Some(kd)) = (&self.keep_out, kd.as_mut()) {
-            // The arm into its table counts like a release outside its bounds.
-            off_elevation += k
+        let off_elevation = self.release.violation(r.position, r.velocity);
+        let into_table = match (&self.keep_out, kd.as_mut()) {
+            (Some(k), Some(kd)) => k
                 .violation(self.forward.model(), kd, data.motions())
-                .unwrap_or(FAILED);
-        }
+                .unwrap_or(FAILED),
+            _ => 0.0,
+        };
         // The flight's horizontal progress along the ray.
         let carry = (p.landing[0] - r.position[0]) * u[0] + (p.landing[1] - r.position[1]) * u[1];
         let rel = [p.landing[0] - self.origin[0], p.landing[1] - self.origin[1]];
@@ -334,14 +376,21 @@ impl Family {
             Goal::Nearest => along,
             Goal::At(d) => (along - d).abs(),
         };
-        let f = miss + WEIGHT * sideways + BOUND_WEIGHT * (penalty + off_elevation + short);
+        // The arm into its table counts like a release outside its bounds.
+        let bounds = penalty + off_elevation + into_table + short;
+        let f = miss + WEIGHT * sideways + BOUND_WEIGHT * bounds;
         // An optimum of an exact penalty sits on the boundary, within rounding of it.
-        let clean = penalty + off_elevation + short <= SLACK;
+        let clean = bounds <= SLACK;
+        let [vx, vy, vz] = r.velocity;
         let landing = Landing {
             along,
             sideways,
             carry,
             clean,
+            speed: vx.hypot(vy).hypot(vz),
+            limits: penalty,
+            elevation: off_elevation,
+            into_table,
         };
         (f, Some(landing))
     }
@@ -478,8 +527,16 @@ struct Landing {
     along: f64,
     sideways: f64,
     carry: f64,
-    /// Within the velocity margin, the elevation bounds and the shortest carry.
+    /// Within the velocity margin, the elevation bounds, the keep-out and the shortest carry.
     clean: bool,
+    /// The release speed \[m/s\].
+    speed: f64,
+    /// The Eq. 10 penalty (joint limits, timing).
+    limits: f64,
+    /// How far the release lies outside the elevation bounds \[rad\].
+    elevation: f64,
+    /// How deep the arm goes into the keep-out's margin \[m\].
+    into_table: f64,
 }
 
 /// Finds a source throw for `model` (tool frame at the ball's centre; mounted with
@@ -514,22 +571,25 @@ pub fn first_throw(
             seed: config.seed,
         },
     )?;
+    // Away from ±2π limits: the same throw, with room to aim to both sides.
+    let far_z = family.centred(far_z);
     let best_distance = far.map_or(0.0, |l| l.along);
     match far {
-        Some(l) if l.clean && l.sideways < 0.01 => {}
+        Some(l) if l.clean && l.sideways < 0.01 && l.speed >= config.min_release_speed => {}
         _ => {
             return Err(PlanError::CannotThrow {
                 best_distance,
                 carry: far.map_or(0.0, |l| l.carry),
                 min_carry: config.min_carry,
                 origin: family.origin,
+                reason: cannot_throw_reason(far, family.origin, config),
                 hint: cannot_throw_hint(model, family.aim_joint, config),
             });
         }
     }
-    // The other searches along +x start from the farthest throw, with a quarter of its budget.
+    // The other searches along +x start from the farthest throw, with five rays' budgets.
     let from_far = |goal, sigma, seed| {
-        let budget = (budget / 4).max(1000);
+        let budget = 5 * config.ray_evaluations;
         let effort = Effort {
             sigma,
             budget,
@@ -597,7 +657,7 @@ pub fn first_throw(
     let centre = (0..config.rays)
         .min_by(|&a, &b| azimuths[a].abs().total_cmp(&azimuths[b].abs()))
         .unwrap_or(0);
-    let ray_budget = (budget / 20).max(500);
+    let ray_budget = config.ray_evaluations;
     // A ray's reach and the throws that reach it, if its searches found both ends on it.
     let ray = |k: usize, start: &Start| -> Result<(Option<(Reach, Start)>, u64), PlanError> {
         let azimuth = azimuths[k];
@@ -848,6 +908,11 @@ fn family(
     let forward_model = ForwardModel::new(model.clone(), forward.clone())?;
     let encoding = Encoding::new(model, &template, &encoding_config)?;
     let (mut map, mut lower, mut upper) = (Vec::new(), Vec::new(), Vec::new());
+    let mut turns = Vec::new();
+    let full_turn = |j: &kinematics::ChainJoint| {
+        let l = j.limits();
+        j.kind() == JointKind::Revolute && l.upper - l.lower > std::f64::consts::TAU
+    };
     let mut aim_slot = None;
     let mut push = |lo: f64, hi: f64| {
         lower.push(lo);
@@ -861,9 +926,15 @@ fn family(
             let k = push(lo, hi);
             map.push(Source::Reduced(k));
             aim_slot = Some(k);
+            if full_turn(j) {
+                turns.push(vec![k]);
+            }
             continue;
         }
         let (s, e, d) = (push(lo, hi), push(lo, hi), push(dmin, dmax));
+        if full_turn(j) {
+            turns.push(vec![s, e]);
+        }
         // start, end, t1, t2, p2, t3, p3, t4, duration (the encoding's order).
         map.extend([
             Source::Reduced(s),
@@ -891,6 +962,7 @@ fn family(
         encoding,
         weights: PenaltyWeights::default(),
         map,
+        turns,
         lower,
         upper,
         aim: aim_slot,
@@ -978,6 +1050,60 @@ fn initial_throw(model: &Model, family: &Family) -> Vec<f64> {
     z
 }
 
+/// Why the farthest throw found is no throw, in the user's terms.
+fn cannot_throw_reason(
+    far: Option<Landing>,
+    origin: [f64; 2],
+    config: &FirstThrowConfig,
+) -> String {
+    let Some(l) = far else {
+        return "no throw searched brings the ball down through the bin's height".to_string();
+    };
+    let lands = format!(
+        "its farthest throw lands {:.3} m from ({:.3}, {:.3})",
+        l.along, origin[0], origin[1]
+    );
+    if l.speed < config.min_release_speed {
+        return format!(
+            "{lands} but lets the ball go at only {:.2} m/s: it drops the ball rather than \
+             throws it (a throw needs at least {} m/s)",
+            l.speed, config.min_release_speed
+        );
+    }
+    if l.carry < config.min_carry {
+        return format!(
+            "{lands}, carrying the ball {:.3} m beyond its release point (at least {} m needed)",
+            l.carry, config.min_carry
+        );
+    }
+    if l.limits > SLACK {
+        return format!(
+            "{lands} only by breaking a joint's position or velocity limit (penalty {:.3}): \
+             no throw within the limits was found",
+            l.limits
+        );
+    }
+    if l.into_table > SLACK {
+        return format!(
+            "{lands} only by swinging {:.3} m into the table's keep-out margin: no throw above \
+             the table was found",
+            l.into_table
+        );
+    }
+    if l.elevation > SLACK {
+        return format!(
+            "{lands} only by releasing {:.1}° outside the elevation bounds [{:.1}°, {:.1}°]",
+            l.elevation.to_degrees(),
+            config.elevation[0].to_degrees(),
+            config.elevation[1].to_degrees()
+        );
+    }
+    format!(
+        "{lands} but {:.3} m off to the side of straight ahead: the arm cannot aim its throw along +x",
+        l.sideways
+    )
+}
+
 /// What limits a robot that cannot throw, in a sentence.
 fn cannot_throw_hint(model: &Model, aim: Option<usize>, config: &FirstThrowConfig) -> String {
     let fastest = model
@@ -1025,6 +1151,60 @@ mod tests {
             ..ForwardModelConfig::default()
         };
         family(&model, &forward, &FirstThrowConfig::default()).unwrap()
+    }
+
+    /// A joint that can turn more than a full turn is moved by whole turns towards the middle
+    /// of its range (the same poses, so the same landing); one that cannot is left alone.
+    #[test]
+    fn a_throw_near_a_full_turn_limit_is_turned_back_by_whole_turns() {
+        let tau = std::f64::consts::TAU;
+        let text = ARM
+            .replacen(
+                r#"lower="-2.5" upper="2.5""#,
+                r#"lower="-6.3" upper="6.3""#,
+                1,
+            )
+            .replacen(
+                r#"lower="-2" upper="2" velocity="5""#,
+                r#"lower="-6.3" upper="6.3" velocity="5""#,
+                1,
+            );
+        let model = Urdf::from_text(&text)
+            .unwrap()
+            .chain("base", "l3")
+            .unwrap()
+            .with_tool(Pose::from_xyz_rpy([0.0, 0.0, 0.4], [0.0; 3]))
+            .unwrap();
+        let forward = ForwardModelConfig {
+            aperture_axis: [1.0, 0.0, 0.0],
+            ..ForwardModelConfig::default()
+        };
+        let family = family(&model, &forward, &FirstThrowConfig::default()).unwrap();
+        // Reduced order: yaw (aim), shoulder (start, end, duration), elbow (start, end, duration).
+        assert_eq!(family.turns, vec![vec![0], vec![4, 5]]);
+        let z = vec![5.9, -0.5, 0.4, 0.6, 5.8, 5.2, 0.5];
+        let centred = family.centred(z.clone());
+        let expected = [5.9 - tau, -0.5, 0.4, 0.6, 5.8 - tau, 5.2 - tau, 0.5];
+        for (c, e) in centred.iter().zip(expected) {
+            assert!((c - e).abs() < 1e-12, "{centred:?}");
+        }
+        let mut data = family.forward.make_data();
+        let mut x = vec![0.0; family.encoding.len()];
+        let land = |z: &[f64], data: &mut ForwardData, x: &mut [f64]| {
+            family.expand(z, x);
+            family
+                .forward
+                .predict_encoded(data, &family.encoding, x)
+                .unwrap()
+                .landing
+        };
+        let (a, b) = (
+            land(&z, &mut data, &mut x),
+            land(&centred, &mut data, &mut x),
+        );
+        assert!((a[0] - b[0]).hypot(a[1] - b[1]) < 1e-9, "{a:?} vs {b:?}");
+        // Already in the middle: unchanged.
+        assert_eq!(family.centred(centred.clone()), centred);
     }
 
     /// A search never returns a throw worse than the one it started from, however small its

@@ -44,6 +44,7 @@
 //! - `rayon`: [`SearchConfig::parallel`] evaluates each generation's candidates on rayon's
 //!   thread pool; plans are bit-identical to serial ones.
 
+mod cell;
 mod config;
 mod correction;
 mod error;
@@ -57,6 +58,7 @@ mod region;
 mod residual;
 mod templates;
 
+pub use cell::{CELL_VERSION, RobotSetup, ThrowCell};
 pub use config::{
     DEFAULT_POSITION_MARGIN, DEFAULT_VELOCITY_SCALE, MAX_CONTROL_RATE_HZ, MAX_POPULATION,
     OperatingRange, PlannerConfig, ReleaseBounds, RobustConfig, SearchConfig,

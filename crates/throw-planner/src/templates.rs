@@ -122,21 +122,27 @@ impl TemplateLibrary {
     /// Reads a library written by [`Self::to_json`].
     pub fn from_json(text: &str) -> Result<TemplateLibrary, DataError> {
         let lib: TemplateLibrary = serde_json::from_str(text)?;
-        if lib.version != LIBRARY_VERSION {
+        lib.validate()?;
+        Ok(lib)
+    }
+
+    /// Checks a library read from a file: its version, and finite landings.
+    pub(crate) fn validate(&self) -> Result<(), DataError> {
+        if self.version != LIBRARY_VERSION {
             return Err(DataError::UnsupportedFileVersion {
                 what: "template library",
-                version: lib.version,
+                version: self.version,
                 supported: LIBRARY_VERSION,
             });
         }
-        for t in &lib.templates {
+        for t in &self.templates {
             if !t.landing.iter().all(|v| v.is_finite()) {
                 return Err(DataError::NonFinite {
                     what: "template landing".to_string(),
                 });
             }
         }
-        Ok(lib)
+        Ok(())
     }
 
     /// Writes the library to a JSON file.
