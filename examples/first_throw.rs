@@ -5,7 +5,7 @@
 //! ```text
 //! cargo run --release --example first_throw -- --urdf FILE --base LINK --tip LINK
 //!     [--mount X,Y,Z,ROLL,PITCH,YAW] [--ball X,Y,Z] [--aperture X,Y,Z] [--bin-height H]
-//!     --out DIR [--json] [--seed N] [--velocity-scale S] [--max-evaluations N]
+//!     --out DIR [--json] [--plot FILE.svg] [--seed N] [--velocity-scale S] [--max-evaluations N]
 //! ```
 //!
 //! With `--features rayon` the searches of the region's two sides, and each ray's nearest and
@@ -25,6 +25,8 @@
 //! and `DIR/cell.json`, all of these with the robot they were found for (`throw_planner::ThrowCell`:
 //! the URDF, base, tip, mount, ball and aperture, the bin height, the release bounds and the
 //! keep-out), which `throw_at --cell DIR/cell.json` and `diagnose --cell` take alone.
+//! `--plot FILE.svg` draws the region seen from above: its polygon, each direction's nearest and
+//! farthest landing, the templates' landings, the source's and the robot.
 //! With `--json` it prints `{"reachable": true, "best_distance": m, "landing": [x, y],
 //! "aiming_joint": name, "active_joints": [...], "region": {"polygon": [[x, y], …]},
 //! "templates": n, "evaluations": n, "seconds": s}`.
@@ -75,6 +77,7 @@ fn main() -> anyhow::Result<()> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut robot = robot::RobotArgs::default();
     let (mut out, mut json) = (None::<PathBuf>, false);
+    let mut plot = None::<PathBuf>;
     let mut config = FirstThrowConfig::default();
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -85,6 +88,7 @@ fn main() -> anyhow::Result<()> {
         match flag.as_str() {
             "--out" => out = Some(value()?.into()),
             "--json" => json = true,
+            "--plot" => plot = Some(value()?.into()),
             "--seed" => config.seed = value()?.parse().context("--seed: not an integer")?,
             "--velocity-scale" => {
                 config.velocity_scale = value()?.parse().context("--velocity-scale")?;
@@ -94,8 +98,8 @@ fn main() -> anyhow::Result<()> {
             }
             "-h" | "--help" => {
                 println!(
-                    "usage: first_throw {} --out DIR [--json] [--seed N] [--velocity-scale S] \
-                     [--max-evaluations N]",
+                    "usage: first_throw {} --out DIR [--json] [--plot FILE.svg] [--seed N] \
+                     [--velocity-scale S] [--max-evaluations N]",
                     robot::USAGE
                 );
                 return Ok(());
@@ -141,6 +145,10 @@ fn main() -> anyhow::Result<()> {
         .with_context(|| format!("resolving {}", setup.urdf.display()))?;
     let cell_path = out.join("cell.json");
     ThrowCell::new(setup, &found, &config).save(&cell_path)?;
+    if let Some(p) = &plot {
+        std::fs::write(p, sim2real::plots::region_svg(&found)?)
+            .with_context(|| format!("writing {}", p.display()))?;
+    }
 
     let active: Vec<&str> = found
         .source

@@ -25,7 +25,12 @@ fn log(preset: &str, n: usize, seed: u64) -> ThrowLog {
         .train
 }
 
-fn case(preset: &str, throws: usize, test_throws: usize, seed: u64) -> (StudyCase, Diagnosis) {
+pub(crate) fn case(
+    preset: &str,
+    throws: usize,
+    test_throws: usize,
+    seed: u64,
+) -> (StudyCase, Diagnosis) {
     case_with(
         preset,
         throws,

@@ -55,11 +55,11 @@ pub(crate) fn mounted(urdf: &str, base: &str, tip: &str) -> (Model, ForwardModel
     (model, forward)
 }
 
-type Found = (Model, ForwardModelConfig, FirstThrow);
+pub(crate) type Found = (Model, ForwardModelConfig, FirstThrow);
 
 /// A vendor's arm [`mounted`] on a table and what `first_throw` finds for it (seed 1), found
 /// once per test binary: several tests start from the same arm, and each search takes seconds.
-fn found(urdf: &str, base: &str, tip: &str) -> &'static Found {
+pub(crate) fn found(urdf: &str, base: &str, tip: &str) -> &'static Found {
     static UR5: OnceLock<Found> = OnceLock::new();
     static PANDA: OnceLock<Found> = OnceLock::new();
     let cell = match (urdf, base, tip) {

@@ -12,6 +12,7 @@ mod keep_out;
 mod kinematics_props;
 mod online;
 mod planner;
+mod plots;
 mod residual;
 mod robots;
 mod robust;

@@ -44,8 +44,8 @@ macro_rules! tryp {
 }
 
 /// The landings around each bin: the bin's rim (radius `bin_radius`), the true landings with the
-/// corrected planner (filled) and the uncorrected one (open), the bin centre and where the
-/// vision system located it.
+/// corrected planner (filled) and the uncorrected one (open), each tied to its bin by a faint
+/// line, the bin centre and where the vision system located it.
 pub fn landings_svg(report: &ExperimentReport, bin_radius: f64) -> Result<String, Error> {
     const WHAT: &str = "landings";
     let mut svg = String::new();
@@ -90,6 +90,24 @@ pub fn landings_svg(report: &ExperimentReport, bin_radius: f64) -> Result<String
                 .y_desc("x (ahead) [m]")
                 .draw()
         );
+        // Each landing tied to its bin by a faint line: a throw far from every bin still shows
+        // which bin it was aimed at.
+        for (targets, colour) in [
+            (&report.targets, RGBColor(150, 150, 255)),
+            (&report.targets_uncorrected, RGBColor(255, 160, 160)),
+        ] {
+            for t in targets {
+                for l in &t.landings {
+                    tryp!(
+                        WHAT,
+                        chart.draw_series(LineSeries::new(
+                            [(l[1], l[0]), (t.target[1], t.target[0])],
+                            colour.stroke_width(1)
+                        ))
+                    );
+                }
+            }
+        }
         for t in &report.targets {
             let rim = (0..=72).map(|k| {
                 let a = std::f64::consts::TAU * k as f64 / 72.0;
@@ -417,16 +435,45 @@ fn residual_map_svg(d: &Diagnosis) -> Result<String, Error> {
     Ok(svg)
 }
 
+/// A candidate's bar label: its name, and for a form with fewer parameters than another of the
+/// same name among `shown` which parameters it fits (`joint_offset (r_elbow)`, `drag (nothing
+/// fitted)`), so that forms of one effect are told apart.
+fn form_label(
+    e: &crate::diagnosis::CandidateResult,
+    shown: &[crate::diagnosis::CandidateResult],
+) -> String {
+    let fullest = shown
+        .iter()
+        .filter(|o| o.name == e.name)
+        .map(|o| o.parameters.len())
+        .max()
+        .unwrap_or(0);
+    if e.parameters.len() >= fullest {
+        return e.name.clone();
+    }
+    if e.parameters.is_empty() {
+        return format!("{} (nothing fitted)", e.name);
+    }
+    let short: Vec<&str> = e
+        .parameters
+        .keys()
+        .map(|k| {
+            let k = k.rsplit('.').next().unwrap_or(k);
+            match (k.find('['), k.strip_suffix(']')) {
+                (Some(i), Some(inner)) => &inner[i + 1..],
+                _ => k,
+            }
+        })
+        .collect();
+    format!("{} ({})", e.name, short.join(", "))
+}
+
 fn candidates_svg(d: &Diagnosis) -> Result<String, Error> {
     const WHAT: &str = "candidates";
+    let shown = &d.effects[..d.effects.len().min(14)];
     let rows: Vec<(String, f64)> =
         std::iter::once(("paper's model".to_string(), d.baseline_held_out_rms))
-            .chain(
-                d.effects
-                    .iter()
-                    .take(14)
-                    .map(|e| (e.name.clone(), e.held_out_rms)),
-            )
+            .chain(shown.iter().map(|e| (form_label(e, shown), e.held_out_rms)))
             .collect();
     let top = rows
         .iter()
@@ -434,18 +481,24 @@ fn candidates_svg(d: &Diagnosis) -> Result<String, Error> {
         .chain([d.noise_floor])
         .fold(0.0, f64::max)
         * 1.1;
+    // The verdict and, unless it is `none`, the effect it names (the best candidate).
+    let verdict = format!("{:?}", d.verdict).to_lowercase();
+    let title = match (&d.verdict, d.effects.first()) {
+        (crate::diagnosis::Verdict::None, _) | (_, None) => {
+            format!("held-out RMS per candidate — verdict: {verdict}")
+        }
+        (_, Some(best)) => format!("held-out RMS per candidate — {verdict}: {}", best.name),
+    };
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (760, 480)).into_drawing_area();
-        tryp!(WHAT, root.fill(&WHITE));
         let n = rows.len();
+        let height = (120 + 30 * n as u32).max(320);
+        let root = SVGBackend::with_string(&mut svg, (760, height)).into_drawing_area();
+        tryp!(WHAT, root.fill(&WHITE));
         let mut chart = tryp!(
             WHAT,
             ChartBuilder::on(&root)
-                .caption(
-                    format!("held-out RMS per candidate (verdict: {:?})", d.verdict),
-                    ("sans-serif", 18),
-                )
+                .caption(title, ("sans-serif", 18))
                 .margin(12)
                 .x_label_area_size(40)
                 .y_label_area_size(190)
@@ -456,21 +509,21 @@ fn candidates_svg(d: &Diagnosis) -> Result<String, Error> {
             chart
                 .configure_mesh()
                 .disable_y_mesh()
-                .y_labels(n)
-                .y_label_formatter(&|y| {
-                    let k = n as isize - 1 - (*y - 0.5).round() as isize;
-                    rows.get(k.max(0) as usize)
-                        .map_or(String::new(), |r| r.0.clone())
-                })
-                .x_desc("held-out RMS [m]")
+                .y_labels(0)
+                .x_desc("held-out RMS [m]  (black line: the noise floor)")
                 .draw()
         );
-        for (k, (_, v)) in rows.iter().enumerate() {
+        // Every bar labelled at its own height, in the label area left of the axis.
+        let label_x = |px: i32| chart.backend_coord(&(0.0, 0.0)).0 - px;
+        let x0 = label_x(8);
+        for (k, (name, v)) in rows.iter().enumerate() {
             let y = (n - 1 - k) as f64;
-            let colour = if k == 0 {
-                RGBColor(120, 120, 120)
-            } else {
-                BLUE
+            let (colour, weight) = match k {
+                0 => (RGBColor(120, 120, 120), FontStyle::Normal),
+                1 if d.verdict != crate::diagnosis::Verdict::None => {
+                    (RGBColor(0, 140, 60), FontStyle::Bold)
+                }
+                _ => (BLUE, FontStyle::Normal),
             };
             tryp!(
                 WHAT,
@@ -479,6 +532,16 @@ fn candidates_svg(d: &Diagnosis) -> Result<String, Error> {
                     colour.filled()
                 )])
             );
+            let (_, py) = chart.backend_coord(&(0.0, y + 0.5));
+            let font = ("sans-serif", 14)
+                .into_font()
+                .style(weight)
+                .color(&BLACK)
+                .pos(plotters::style::text_anchor::Pos::new(
+                    plotters::style::text_anchor::HPos::Right,
+                    plotters::style::text_anchor::VPos::Center,
+                ));
+            tryp!(WHAT, root.draw_text(name, &font, (x0, py)));
         }
         tryp!(
             WHAT,
@@ -711,6 +774,156 @@ pub fn learning_curve_svg(curves: &[LearningCurve]) -> Result<String, Error> {
                 chart.draw_series(mean.iter().map(|&p| Circle::new(p, 4, colour.filled())))
             );
         }
+        tryp!(WHAT, root.present());
+    }
+    Ok(svg)
+}
+
+/// The reachable region `first_throw` found, seen from above: the region's polygon, each ray
+/// from the origin with its nearest and farthest landing, the templates' landings and the
+/// source's, and the robot's base (the origin of the rays).
+pub fn region_svg(found: &throw_planner::FirstThrow) -> Result<String, Error> {
+    const WHAT: &str = "region";
+    let region = &found.region;
+    let o = region.origin;
+    let ends = |r: &throw_planner::Reach| {
+        let (s, c) = r.azimuth.sin_cos();
+        (
+            [o[0] + r.nearest * c, o[1] + r.nearest * s],
+            [o[0] + r.farthest * c, o[1] + r.farthest * s],
+        )
+    };
+    let points = region
+        .polygon
+        .iter()
+        .copied()
+        .chain([o, found.landing])
+        .chain(found.reach.iter().flat_map(|r| {
+            let (a, b) = ends(r);
+            [a, b]
+        }))
+        .chain(found.templates.templates().iter().map(|t| t.landing));
+    let (lo, hi) = extent(points);
+    let mut svg = String::new();
+    {
+        let (ys, xs) = floor_ranges(lo, hi, 0.2);
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        tryp!(WHAT, root.fill(&WHITE));
+        let mut chart = tryp!(
+            WHAT,
+            ChartBuilder::on(&root)
+                .caption(
+                    format!(
+                        "reachable region: {:.2} m², farthest throw {:.2} m, bin at {:.2} m",
+                        region.area(),
+                        found.best_distance,
+                        region.bin_height
+                    ),
+                    ("sans-serif", 18),
+                )
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(50)
+                .build_cartesian_2d(ys, xs)
+        );
+        tryp!(
+            WHAT,
+            chart
+                .configure_mesh()
+                .x_desc("y (left) [m]")
+                .y_desc("x (ahead) [m]")
+                .draw()
+        );
+        tryp!(
+            WHAT,
+            chart.draw_series([Polygon::new(
+                region
+                    .polygon
+                    .iter()
+                    .map(|p| (p[1], p[0]))
+                    .collect::<Vec<_>>(),
+                RGBColor(200, 230, 200).filled()
+            )])
+        );
+        let outline = region
+            .polygon
+            .iter()
+            .chain(region.polygon.first())
+            .map(|p| (p[1], p[0]));
+        tryp!(
+            WHAT,
+            chart
+                .draw_series(LineSeries::new(
+                    outline,
+                    RGBColor(0, 120, 40).stroke_width(2)
+                ))
+                .map(
+                    |s| s.label("region (shrunk by the margin)").legend(|(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 16, y)], RGBColor(0, 120, 40))
+                    })
+                )
+        );
+        for r in &found.reach {
+            let (a, b) = ends(r);
+            tryp!(
+                WHAT,
+                chart.draw_series(LineSeries::new(
+                    [(o[1], o[0]), (b[1], b[0])],
+                    RGBColor(170, 170, 170).stroke_width(1)
+                ))
+            );
+            tryp!(
+                WHAT,
+                chart.draw_series([a, b].map(|p| Cross::new((p[1], p[0]), 4, BLACK)))
+            );
+        }
+        tryp!(
+            WHAT,
+            chart
+                .draw_series(found.templates.templates().iter().map(|t| Circle::new(
+                    (t.landing[1], t.landing[0]),
+                    4,
+                    BLUE.filled()
+                )))
+                .map(
+                    |s| s.label("templates' landings").legend(|(x, y)| Circle::new(
+                        (x, y),
+                        4,
+                        BLUE.filled()
+                    ))
+                )
+        );
+        tryp!(
+            WHAT,
+            chart
+                .draw_series([Circle::new(
+                    (found.landing[1], found.landing[0]),
+                    7,
+                    RED.stroke_width(2)
+                )])
+                .map(|s| s.label("source's landing").legend(|(x, y)| Circle::new(
+                    (x, y),
+                    6,
+                    RED.stroke_width(2)
+                )))
+        );
+        tryp!(
+            WHAT,
+            chart
+                .draw_series([TriangleMarker::new((o[1], o[0]), 8, BLACK.filled())])
+                .map(|s| s
+                    .label("the robot (the rays' origin)")
+                    .legend(|(x, y)| TriangleMarker::new((x, y), 6, BLACK.filled())))
+        );
+        tryp!(
+            WHAT,
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()
+        );
         tryp!(WHAT, root.present());
     }
     Ok(svg)
