@@ -20,7 +20,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use kinematics::Urdf;
 
 fn root(path: &str) -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+    std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join(path)
 }
 
 fn bench(c: &mut Criterion) {

@@ -60,7 +60,8 @@ fn bench(c: &mut Criterion) {
     });
 
     let text = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/throwbot_throw.json"),
+        std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+            .join("robots/throwbot_throw.json"),
     )
     .expect("shipped motion");
     let throw: Trajectory = serde_json::from_str(&text).expect("valid motion");

@@ -46,7 +46,7 @@ use sim2real::{
 use throw_planner::{FirstThrowConfig, Planner, PlannerConfig, first_throw};
 
 fn root(path: &str) -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+    std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join(path)
 }
 
 /// The verdict's column in the confusion matrix.

@@ -35,7 +35,7 @@ const ROBOTS: [(&str, &str, &str, &str, &str); 2] = [
 ];
 
 fn repo(path: &str) -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+    std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join(path)
 }
 
 /// 64 seeded configurations within the joint limits.

@@ -33,7 +33,7 @@ use sim2real::{
 use throw_planner::{Planner, PlannerConfig};
 
 fn root(path: &str) -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+    std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join(path)
 }
 
 fn shipped() -> (Model, ThrowConfiguration) {

@@ -37,7 +37,7 @@ fn planner(parallel: bool) -> Planner {
 }
 
 fn planner_with(parallel: bool, robust: bool) -> Planner {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
     let model = Urdf::from_file(root.join("robots/throwbot.urdf"))
         .expect("shipped URDF")
         .chain("base_link", "ball")
@@ -45,8 +45,10 @@ fn planner_with(parallel: bool, robust: bool) -> Planner {
     let source =
         ThrowConfiguration::from_file(root.join("robots/throwbot_source.json")).expect("source");
     let mut config = match std::env::var("THROW_PLANNER_CONFIG") {
-        Ok(path) => PlannerConfig::from_json(&std::fs::read_to_string(path).expect("config file"))
-            .expect("valid planner configuration"),
+        Ok(path) => PlannerConfig::from_json(
+            &std::fs::read_to_string(root.join(path)).expect("config file"),
+        )
+        .expect("valid planner configuration"),
         Err(_) => PlannerConfig::default(),
     };
     config.search.parallel = parallel;
