@@ -55,6 +55,19 @@ pub(crate) fn mounted(urdf: &str, base: &str, tip: &str) -> (Model, ForwardModel
     (model, forward)
 }
 
+/// The shipped Panda mounted at `world_from_base`, the ball 12 cm out along its flange's z.
+fn panda_on(world_from_base: Pose) -> Model {
+    let text = std::fs::read_to_string(repo("robots/panda.urdf")).unwrap();
+    Urdf::from_text(&text)
+        .unwrap()
+        .chain("panda_link0", "panda_link8")
+        .unwrap()
+        .with_tool(Pose::from_xyz_rpy([0.0, 0.0, 0.12], [0.0; 3]))
+        .unwrap()
+        .with_base(world_from_base)
+        .unwrap()
+}
+
 pub(crate) type Found = (Model, ForwardModelConfig, FirstThrow);
 
 /// A vendor's arm [`mounted`] on a table and what `first_throw` finds for it (seed 1), found
@@ -240,15 +253,7 @@ fn a_slow_arm_cannot_throw_and_says_how_far_it_gets() {
 fn an_arm_that_only_drops_the_ball_cannot_throw_and_is_told_so() {
     // The Panda at 30 % of its velocity limits on a 2 m post: its farthest "throw" lands about
     // a metre out, but only because the ball falls 2 m; the hand lets it go at under 0.5 m/s.
-    let text = std::fs::read_to_string(repo("robots/panda.urdf")).unwrap();
-    let model = Urdf::from_text(&text)
-        .unwrap()
-        .chain("panda_link0", "panda_link8")
-        .unwrap()
-        .with_tool(Pose::from_xyz_rpy([0.0, 0.0, 0.12], [0.0; 3]))
-        .unwrap()
-        .with_base(Pose::from_xyz_rpy([0.0, 0.0, 2.0], [0.0; 3]))
-        .unwrap();
+    let model = panda_on(Pose::from_xyz_rpy([0.0, 0.0, 2.0], [0.0; 3]));
     let forward = ForwardModelConfig {
         aperture_axis: [0.0, 0.0, 1.0],
         ..ForwardModelConfig::default()
@@ -374,15 +379,7 @@ fn chains_without_what_a_first_throw_needs_are_refused_with_the_reason() {
 fn a_robot_standing_behind_the_world_origin_finds_its_region_around_itself() {
     // The Panda 2.5 m behind and 1 m left of the world's origin, turned 0.5 rad: its throws
     // land at negative x, where the planner's default box range would refuse every target.
-    let text = std::fs::read_to_string(repo("robots/panda.urdf")).unwrap();
-    let model = Urdf::from_text(&text)
-        .unwrap()
-        .chain("panda_link0", "panda_link8")
-        .unwrap()
-        .with_tool(Pose::from_xyz_rpy([0.0, 0.0, 0.12], [0.0; 3]))
-        .unwrap()
-        .with_base(Pose::from_xyz_rpy([-2.5, 1.0, 0.8], [0.0, 0.0, 0.5]))
-        .unwrap();
+    let model = panda_on(Pose::from_xyz_rpy([-2.5, 1.0, 0.8], [0.0, 0.0, 0.5]));
     let forward = ForwardModelConfig {
         aperture_axis: [0.0, 0.0, 1.0],
         ..ForwardModelConfig::default()

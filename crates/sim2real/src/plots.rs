@@ -43,6 +43,42 @@ macro_rules! tryp {
     };
 }
 
+/// The floor seen from above on `root` (filled white): y to the left, x up the page over
+/// `ranges` (from [`floor_ranges`]), with `caption` and both axes drawn.
+fn floor_chart<'a, 'b>(
+    root: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    what: &'static str,
+    caption: String,
+    (ys, xs): (std::ops::Range<f64>, std::ops::Range<f64>),
+) -> Result<
+    ChartContext<
+        'a,
+        SVGBackend<'b>,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    Error,
+> {
+    tryp!(what, root.fill(&WHITE));
+    let mut chart = tryp!(
+        what,
+        ChartBuilder::on(root)
+            .caption(caption, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(ys, xs)
+    );
+    tryp!(
+        what,
+        chart
+            .configure_mesh()
+            .x_desc("y (left) [m]")
+            .y_desc("x (ahead) [m]")
+            .draw()
+    );
+    Ok(chart)
+}
+
 /// The landings around each bin: the bin's rim (radius `bin_radius`), the true landings with the
 /// corrected planner (filled) and the uncorrected one (open), each tied to its bin by a faint
 /// line, the bin centre and where the vision system located it.
@@ -62,34 +98,14 @@ pub fn landings_svg(report: &ExperimentReport, bin_radius: f64) -> Result<String
                 hi[k] = hi[k].max(p[k]);
             }
         }
-        let (ys, xs) = floor_ranges(lo, hi, bin_radius + 0.1);
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        tryp!(WHAT, root.fill(&WHITE));
-        let mut chart = tryp!(
-            WHAT,
-            ChartBuilder::on(&root)
-                .caption(
-                    format!(
-                        "{}: landings around the bins (hits {:.0} % corrected, {:.0} % uncorrected)",
-                        report.preset,
-                        100.0 * report.success_rate,
-                        100.0 * report.success_rate_uncorrected
-                    ),
-                    ("sans-serif", 18),
-                )
-                .margin(12)
-                .x_label_area_size(40)
-                .y_label_area_size(50)
-                .build_cartesian_2d(ys, xs)
+        let caption = format!(
+            "{}: landings around the bins (hits {:.0} % corrected, {:.0} % uncorrected)",
+            report.preset,
+            100.0 * report.success_rate,
+            100.0 * report.success_rate_uncorrected
         );
-        tryp!(
-            WHAT,
-            chart
-                .configure_mesh()
-                .x_desc("y (left) [m]")
-                .y_desc("x (ahead) [m]")
-                .draw()
-        );
+        let mut chart = floor_chart(&root, WHAT, caption, floor_ranges(lo, hi, bin_radius + 0.1))?;
         // Each landing tied to its bin by a faint line: a throw far from every bin still shows
         // which bin it was aimed at.
         for (targets, colour) in [
@@ -806,34 +822,14 @@ pub fn region_svg(found: &throw_planner::FirstThrow) -> Result<String, Error> {
     let (lo, hi) = extent(points);
     let mut svg = String::new();
     {
-        let (ys, xs) = floor_ranges(lo, hi, 0.2);
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        tryp!(WHAT, root.fill(&WHITE));
-        let mut chart = tryp!(
-            WHAT,
-            ChartBuilder::on(&root)
-                .caption(
-                    format!(
-                        "reachable region: {:.2} m², farthest throw {:.2} m, bin at {:.2} m",
-                        region.area(),
-                        found.best_distance,
-                        region.bin_height
-                    ),
-                    ("sans-serif", 18),
-                )
-                .margin(12)
-                .x_label_area_size(40)
-                .y_label_area_size(50)
-                .build_cartesian_2d(ys, xs)
+        let caption = format!(
+            "reachable region: {:.2} m², farthest throw {:.2} m, bin at {:.2} m",
+            region.area(),
+            found.best_distance,
+            region.bin_height
         );
-        tryp!(
-            WHAT,
-            chart
-                .configure_mesh()
-                .x_desc("y (left) [m]")
-                .y_desc("x (ahead) [m]")
-                .draw()
-        );
+        let mut chart = floor_chart(&root, WHAT, caption, floor_ranges(lo, hi, 0.2))?;
         tryp!(
             WHAT,
             chart.draw_series([Polygon::new(
