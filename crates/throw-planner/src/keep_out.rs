@@ -556,8 +556,10 @@ mod tests {
     }
 
     proptest! {
-        /// The search's depth is a depth the throw reaches (never more than the deepest point at
-        /// 20 kHz), and within a millimetre of it.
+        /// The search's depth is a depth the throw reaches, and within a millimetre of the
+        /// deepest point at 20 kHz. The 20 kHz samples are no exact maximum either: between two
+        /// ticks 50 µs apart the depth can exceed theirs by ⅛·|z̈|·(50 µs)² < 10⁻⁶ m, so the
+        /// search, which evaluates times between ticks, may find up to that much more.
         #[test]
         fn the_search_finds_the_deepest_point(
             start in -2.8f64..2.8, end in -2.8f64..2.8, p2 in -2.8f64..2.8, p3 in -2.8f64..2.8,
@@ -569,7 +571,7 @@ mod tests {
             let mut data = k.make_data(&model);
             let depth = k.violation(&model, &mut data, &motions).unwrap();
             let dense = dense_depth(&k, &model, &motions);
-            prop_assert!(depth <= dense + 1e-9, "{} > {}", depth, dense);
+            prop_assert!(depth <= dense + 1e-6, "{} > {}", depth, dense);
             prop_assert!(dense - depth < 1e-3, "{} vs {}", depth, dense);
         }
     }
