@@ -197,14 +197,14 @@ impl ThrowCell {
             .validate()
             .map_err(|reason| DataError::InvalidRegion { reason })?;
         cell.templates.validate()?;
-        let numbers = cell
+        let mut numbers = cell
             .robot
             .mount
             .iter()
             .chain(&cell.robot.ball)
             .chain(&cell.robot.aperture)
             .chain(std::iter::once(&cell.bin_height));
-        if !numbers.into_iter().all(|v| v.is_finite()) {
+        if !numbers.all(|v| v.is_finite()) {
             return Err(DataError::NonFinite {
                 what: "throw cell's robot set-up or bin height".to_string(),
             });

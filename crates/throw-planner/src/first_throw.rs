@@ -1140,7 +1140,12 @@ mod tests {
     </robot>"#;
 
     fn arm_family() -> Family {
-        let model = Urdf::from_text(ARM)
+        family_of(ARM)
+    }
+
+    /// The family of the arm in URDF text `urdf` (chain `base` → `l3`, the ball 0.4 m out).
+    fn family_of(urdf: &str) -> Family {
+        let model = Urdf::from_text(urdf)
             .unwrap()
             .chain("base", "l3")
             .unwrap()
@@ -1169,17 +1174,7 @@ mod tests {
                 r#"lower="-6.3" upper="6.3" velocity="5""#,
                 1,
             );
-        let model = Urdf::from_text(&text)
-            .unwrap()
-            .chain("base", "l3")
-            .unwrap()
-            .with_tool(Pose::from_xyz_rpy([0.0, 0.0, 0.4], [0.0; 3]))
-            .unwrap();
-        let forward = ForwardModelConfig {
-            aperture_axis: [1.0, 0.0, 0.0],
-            ..ForwardModelConfig::default()
-        };
-        let family = family(&model, &forward, &FirstThrowConfig::default()).unwrap();
+        let family = family_of(&text);
         // Reduced order: yaw (aim), shoulder (start, end, duration), elbow (start, end, duration).
         assert_eq!(family.turns, vec![vec![0], vec![4, 5]]);
         let z = vec![5.9, -0.5, 0.4, 0.6, 5.8, 5.2, 0.5];
