@@ -30,7 +30,7 @@
 //!
 //! `DIAGNOSIS_ROBOT` (`throwbot`, the default; `panda`; `ur5`) checks the diagnosis on a vendor's
 //! arm it was not tuned on: mounted on a table, its source throw and region from `first_throw`.
-//! `DIAGNOSIS_TRUTHS=FILE` (a JSON object of named `sim2real::Truth`s, the path from the
+//! `DIAGNOSIS_TRUTHS=FILE` (a JSON object of named `throw_testbed::Truth`s, the path from the
 //! workspace root) runs those truths instead of the presets, e.g.
 //! `testdata/diagnosis/off_preset_truths.json`: effects at sizes and in forms the presets do not
 //! have, and another hand's jitter.
@@ -39,11 +39,9 @@
 
 use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
 use kinematics::{Pose, Urdf};
-use sim2real::{
-    Diagnosis, DiagnosisConfig, PRESET_NAMES, Preset, StudyCase, StudySetup, Truth, Verdict,
-    study_truth,
-};
+use sim2real::{Diagnosis, DiagnosisConfig, Verdict};
 use throw_planner::{FirstThrowConfig, Planner, PlannerConfig, first_throw};
+use throw_testbed::{PRESET_NAMES, Preset, StudyCase, StudySetup, Truth, study_truth};
 
 fn root(path: &str) -> std::path::PathBuf {
     std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join(path)

@@ -26,11 +26,9 @@ use criterion::Criterion;
 use kinematics::{Model, Urdf};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use sim2real::{
-    CampaignConfig, DiagnosisConfig, OnlineConfig, OnlineLearner, Preset, VirtualRobot, diagnose,
-    exploration_logs, refit_effects,
-};
+use sim2real::{DiagnosisConfig, OnlineConfig, OnlineLearner, diagnose, refit_effects};
 use throw_planner::{Planner, PlannerConfig};
+use throw_testbed::{CampaignConfig, Preset, VirtualRobot, exploration_logs};
 
 fn root(path: &str) -> std::path::PathBuf {
     std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join(path)

@@ -20,7 +20,7 @@
 //! `--bin-height`) — and fits every effect of the catalogue to it
 //! (`docs/effects.md`); prints the report (`docs/diagnosis.md`). With `--virtual PRESET` it first
 //! throws `--throws` (default 40) exploration throws with a virtual robot whose truth is the
-//! preset (`sim2real::PRESET_NAMES`), and `--test-throws` (default 0) more for a test log, and
+//! preset (`throw_testbed::PRESET_NAMES`), and `--test-throws` (default 0) more for a test log, and
 //! says at the end what the truth was; with `--observe` its log also holds what an instrumented
 //! lab records (encoder traces at 500 Hz, release observations); `--save-logs DIR` writes the
 //! logs there (`train.jsonl`, `test.jsonl`), to diagnose again as a file. For another robot,
@@ -50,11 +50,9 @@ use anyhow::{Context, bail};
 use ballistic_fwd::{ForwardModel, ForwardModelConfig, ThrowConfiguration};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use sim2real::{
-    CampaignConfig, DiagnosisConfig, ExplorationLogs, Preset, VirtualRobot, diagnose,
-    exploration_logs, report_text,
-};
+use sim2real::{DiagnosisConfig, diagnose, report_text};
 use throw_planner::{Planner, PlannerConfig, Region, TemplateLibrary, ThrowLog};
+use throw_testbed::{CampaignConfig, ExplorationLogs, Preset, VirtualRobot, exploration_logs};
 
 struct Args {
     train: Option<PathBuf>,

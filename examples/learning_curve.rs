@@ -9,7 +9,7 @@
 //! The shipped robot (`robots/throwbot.urdf`) is the virtual robot with the hidden truth of the
 //! preset (default `paper_like`). For each seed (default 1-5; `--seeds 3`, `1-10` or `1,4,9`)
 //! both methods throw at the same random training targets with the same noise
-//! (`sim2real::learning_curve`): the paper's plans them with its uncorrected model and trains
+//! (`throw_testbed::learning_curve`): the paper's plans them with its uncorrected model and trains
 //! its network on the first N; ours plans each throw to forgive the hand's 14 ms jitter with
 //! what the throws before it taught (`sim2real::OnlineLearner`). After each checkpoint's N
 //! both are evaluated on the same 5 bins × 10 throws, which teach neither.
@@ -18,7 +18,7 @@
 //! reaches the paper's 0.46 and 0.9, and writes the plot (`--svg`, default
 //! `target/learning_curve/learning_curve.svg`). With `--json` it prints one object instead:
 //! `{"preset": name, "seeds": [..], "checkpoints": [..], "paper": {"success_rate": [..],
-//! "miss_rms": [..]}, "online": {...}, "runs": [sim2real::LearningCurve, ..]}` (means over the
+//! "miss_rms": [..]}, "online": {...}, "runs": [throw_testbed::LearningCurve, ..]}` (means over the
 //! seeds; SI units) and writes the plot only if `--svg` is given. `--jobs N` runs N seeds at once (default 1).
 
 #[path = "common/pipe.rs"]
@@ -31,7 +31,7 @@ use anyhow::{Context, bail};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use sim2real::{CurveConfig, LearningCurve, PRESET_NAMES, learning_curve};
+use throw_testbed::{CurveConfig, LearningCurve, PRESET_NAMES, learning_curve};
 
 #[path = "common/virtual_robot.rs"]
 mod virtual_robot;
@@ -131,7 +131,7 @@ fn means(runs: &[LearningCurve], online: bool) -> Means {
         }
     };
     let k = runs.first().map_or(0, |c| points(c).len());
-    let mean = |f: &dyn Fn(&sim2real::CurvePoint) -> f64| -> Vec<f64> {
+    let mean = |f: &dyn Fn(&throw_testbed::CurvePoint) -> f64| -> Vec<f64> {
         (0..k)
             .map(|i| runs.iter().map(|c| f(&points(c)[i])).sum::<f64>() / runs.len() as f64)
             .collect()
@@ -253,6 +253,6 @@ fn write_svg(path: &std::path::Path, runs: &[LearningCurve]) -> anyhow::Result<(
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    std::fs::write(path, sim2real::plots::learning_curve_svg(runs)?)
+    std::fs::write(path, throw_testbed::plots::learning_curve_svg(runs)?)
         .with_context(|| format!("writing {}", path.display()))
 }

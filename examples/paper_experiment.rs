@@ -8,7 +8,7 @@
 //! The shipped robot (`robots/throwbot.urdf`, its source throw `robots/throwbot_source.json`)
 //! is the virtual robot, with the hidden truth of the preset (default `paper_like`: a mixture of
 //! effects and noise tuned to the paper's robot; `--preset` takes any of
-//! `sim2real::PRESET_NAMES`). The planner knows only the paper's model. With the seed (default
+//! `throw_testbed::PRESET_NAMES`). The planner knows only the paper's model. With the seed (default
 //! 1) everything is reproducible.
 //!
 //! 1. 17 training throws (`--training-throws`) at random targets over the operating range are
@@ -51,7 +51,7 @@ use anyhow::{Context, bail};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use sim2real::{
+use throw_testbed::{
     CorrectionMethod, ExperimentConfig, ExperimentReport, PRESET_NAMES, TargetResult,
     run_paper_experiment,
 };
@@ -268,7 +268,7 @@ fn main() -> anyhow::Result<()> {
     let plots = [
         (
             "landings.svg",
-            sim2real::plots::landings_svg(&report, args.config.bin_radius)?,
+            throw_testbed::plots::landings_svg(&report, args.config.bin_radius)?,
         ),
         (
             "correction.svg",

@@ -5,8 +5,9 @@
 //! Bézier joint trajectories, Eq. 1-4), [`ballistic_fwd`] (the forward model `g(c)`, Eq. 5-7,
 //! and the catalogue of real-throw effects), [`cmaes`] (CMA-ES), [`rprop_mlp`] (the RPROP
 //! network of the learned correction, Eq. 11-12), [`throw_planner`] (target → throw, Eq. 8-10;
-//! logs, corrections, templates, a new robot's first throw) and [`sim2real`] (the virtual robot
-//! and the diagnosis of the sim-to-real gap). [`prelude`] holds the types a throwing program
+//! logs, corrections, templates, a new robot's first throw), [`sim2real`] (the diagnosis of a
+//! real arm's sim-to-real gap from its throw log, and learning from every throw) and
+//! [`throw_testbed`] (the lab's virtual robots, campaigns and the paper's experiment). [`prelude`] holds the types a throwing program
 //! names.
 //!
 //! A throw of the shipped robot into a bin 1.8 m ahead and 0.4 m to the left:
@@ -38,7 +39,7 @@
 //! use throwkit::prelude::*;
 //! use throwkit::rand::SeedableRng;
 //! use throwkit::rand_chacha::ChaCha8Rng;
-//! use throwkit::sim2real::{CampaignConfig, Truth, VirtualRobot, exploration_logs, run_campaign};
+//! use throwkit::throw_testbed::{CampaignConfig, Truth, VirtualRobot, exploration_logs, run_campaign};
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! let robots = concat!(env!("CARGO_MANIFEST_DIR"), "/robots");
 //! let model = Urdf::from_file(format!("{robots}/throwbot.urdf"))?.chain("base_link", "ball")?;
@@ -73,7 +74,7 @@
 //!
 //! # Features
 //! - `rayon`: parallel CMA-ES generations in the planner and parallel diagnosis candidates.
-//! - `plots`: SVG plots of experiments and diagnoses (`sim2real::plots`).
+//! - `plots`: SVG plots of diagnoses (`sim2real::plots`) and experiments (`throw_testbed::plots`).
 
 pub use ballistic_fwd;
 pub use bezier_traj;
@@ -82,6 +83,7 @@ pub use kinematics;
 pub use rprop_mlp;
 pub use sim2real;
 pub use throw_planner;
+pub use throw_testbed;
 /// The random-number crates whose `Rng` every seeded entry point takes, at throwkit's versions.
 pub use {rand, rand_chacha};
 

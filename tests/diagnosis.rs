@@ -5,10 +5,12 @@ use ballistic_fwd::{ForwardModel, ForwardModelConfig, Stage};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sim2real::{
-    CampaignConfig, Diagnosis, DiagnosisConfig, Error, MIN_THROWS, NoiseSource, Preset, StudyCase,
-    StudySetup, Verdict, VirtualRobot, diagnose, exploration_logs, report_text, study_case,
+    Diagnosis, DiagnosisConfig, Error, MIN_THROWS, NoiseSource, Verdict, diagnose, report_text,
 };
 use throw_planner::{LogEntry, ReleaseObservation, ThrowLog};
+use throw_testbed::{
+    CampaignConfig, Preset, StudyCase, StudySetup, VirtualRobot, exploration_logs, study_case,
+};
 
 use crate::ballistic::{source, throwbot};
 use crate::first_throw::{ur5_through_its_table, vendor_planner};
@@ -376,7 +378,7 @@ fn a_lag_that_a_servo_fits_as_well_is_confounded_with_it_and_traces_are_named() 
 /// The diagnosis under `config` of `throws` exploration throws and `test_throws` test throws of
 /// a robot whose truth is `truth`.
 fn diagnose_truth(
-    truth: sim2real::Truth,
+    truth: throw_testbed::Truth,
     (throws, test_throws): (usize, usize),
     seed: u64,
     config: &DiagnosisConfig,
@@ -397,9 +399,9 @@ fn diagnose_truth(
 /// The diagnosis of `throws` exploration throws (and 50 test throws) of a robot whose truth is
 /// `effects` with the paper's noise.
 fn truth_case(effects: Vec<ballistic_fwd::Effect>, throws: usize, seed: u64) -> Diagnosis {
-    let truth = sim2real::Truth {
+    let truth = throw_testbed::Truth {
         effects,
-        ..sim2real::Truth::default()
+        ..throw_testbed::Truth::default()
     };
     diagnose_truth(truth, (throws, 50), seed, &DiagnosisConfig::default())
 }
@@ -671,8 +673,8 @@ fn jitter_case(jitter: f64, throws: usize, seed: u64) -> Diagnosis {
 }
 
 /// The paper's model with its noise but the hand's opening jitter `jitter` \[s\].
-fn hand_jitter(jitter: f64) -> sim2real::Truth {
-    let mut truth = sim2real::Truth::default();
+fn hand_jitter(jitter: f64) -> throw_testbed::Truth {
+    let mut truth = throw_testbed::Truth::default();
     truth.noise.release_jitter = jitter;
     truth
 }

@@ -124,7 +124,7 @@ fn exploration_throws_of_a_ur5_whose_source_sits_at_its_limits_land_in_its_regio
     // those joints back (and was refused) in every one of 4000 draws.
     let planner = vendor_planner("robots/ur5.urdf", "base", "tool0");
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-    let throws = sim2real::explore(&planner, 40, &mut rng).unwrap();
+    let throws = throw_testbed::explore(&planner, 40, &mut rng).unwrap();
     let region = planner.config().region.clone().unwrap();
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for c in &throws {

@@ -5,10 +5,12 @@ use ballistic_fwd::{Effect, ForwardModelConfig, ReleaseDelay};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sim2real::{
-    CampaignConfig, CurveConfig, DiagnosisConfig, Error, NoiseParameters, OnlineConfig,
-    OnlineLearner, Preset, VirtualRobot, diagnose, exploration_logs, learning_curve, refit_effects,
+    DiagnosisConfig, Error, NoiseParameters, OnlineConfig, OnlineLearner, diagnose, refit_effects,
 };
 use throw_planner::{LogEntry, ResidualConfig, ResidualCorrection, TemplateLibrary, ThrowLog};
+use throw_testbed::{
+    CampaignConfig, CurveConfig, Preset, VirtualRobot, exploration_logs, learning_curve,
+};
 
 use crate::ballistic::{source, throwbot};
 use crate::planner::planner;
@@ -347,6 +349,6 @@ fn the_learning_curve_measures_both_methods_on_the_same_throws() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     assert!(matches!(
         learning_curve("x", &planner(), &robot, &bad, &mut rng),
-        Err(Error::InvalidSetting { .. })
+        Err(throw_testbed::Error::InvalidSetting { .. })
     ));
 }

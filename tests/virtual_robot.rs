@@ -4,12 +4,12 @@
 use ballistic_fwd::{ForwardModel, ForwardModelConfig};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use sim2real::{
+use throw_planner::ThrowLog;
+use throw_testbed::{
     CampaignConfig, CorrectionMethod, Error, ExperimentConfig, HIDDEN_NAMES, NoiseModel,
     PRESET_NAMES, Preset, Truth, VirtualRobot, hit_fraction, noise_ceiling, run_campaign,
     run_paper_experiment,
 };
-use throw_planner::ThrowLog;
 
 use crate::ballistic::{source, throwbot};
 use crate::planner::planner;
@@ -363,9 +363,9 @@ fn too_few_exploration_throws_say_how_many_were_found_and_what_to_try() {
         },
     )
     .unwrap();
-    match sim2real::explore(&planner, 3, &mut rng(1)) {
-        Err(e @ sim2real::Error::TooFewExplorationThrows { .. }) => {
-            let sim2real::Error::TooFewExplorationThrows {
+    match throw_testbed::explore(&planner, 3, &mut rng(1)) {
+        Err(e @ throw_testbed::Error::TooFewExplorationThrows { .. }) => {
+            let throw_testbed::Error::TooFewExplorationThrows {
                 found,
                 wanted,
                 draws,

@@ -5,8 +5,8 @@ use std::path::Path;
 
 use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
 use kinematics::Urdf;
-use sim2real::{Preset, VirtualRobot};
 use throw_planner::{Planner, PlannerConfig};
+use throw_testbed::{Preset, VirtualRobot};
 
 /// The shipped robot under `preset`'s truth.
 pub(crate) struct Shipped {

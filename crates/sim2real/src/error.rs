@@ -1,11 +1,11 @@
 //! The crate's error type.
 
-/// Everything that can go wrong building a virtual robot, throwing with it, running a campaign or
-/// an experiment.
+/// Everything that can go wrong diagnosing a throw log, refitting effects, learning online or
+/// drawing a diagnosis.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// The forward model (of the truth, or the user's) refused an input.
+    /// The forward model refused an input.
     #[error(transparent)]
     Model(#[from] ballistic_fwd::Error),
     /// Planning a throw failed.
@@ -14,15 +14,7 @@ pub enum Error {
     /// A throw log, correction or template library could not be read, written or trained.
     #[error(transparent)]
     Data(#[from] throw_planner::DataError),
-    /// A preset name the testbed does not know.
-    #[error("unknown preset {name:?} (the presets are: {known})")]
-    UnknownPreset {
-        /// The name given.
-        name: String,
-        /// The known names, comma-separated.
-        known: String,
-    },
-    /// A noise or hidden-effect setting that is not finite or outside its range.
+    /// A diagnosis or learner setting that is not finite or outside its range.
     #[error("{what} = {value} is invalid: {reason}")]
     InvalidSetting {
         /// Which setting.
@@ -32,40 +24,11 @@ pub enum Error {
         /// What it must satisfy.
         reason: &'static str,
     },
-    /// Exploration ([`crate::explore`]) found fewer feasible throws landing where the planner
-    /// takes targets than asked for.
-    #[error(
-        "only {found} of the {wanted} exploration throws asked for were found in {draws} random \
-         draws around {around}: the others broke a joint limit, went into a keep-out plane or \
-         landed outside the {area}. Ask for fewer throws{hint}"
-    )]
-    TooFewExplorationThrows {
-        /// Throws found.
-        found: usize,
-        /// Throws asked for.
-        wanted: usize,
-        /// Draws made.
-        draws: usize,
-        /// What the draws were made around (`"the source"`, `"the source and its 19 templates"`).
-        around: String,
-        /// `"reachable region"` or `"operating range"`.
-        area: &'static str,
-        /// What else to try, starting with `", "` (may be empty).
-        hint: &'static str,
-    },
-    /// A campaign or experiment without targets.
-    #[error("{what}: no targets given")]
-    NoTargets {
+    /// A list that must not be empty is (the candidates a diagnosis scores).
+    #[error("{what}: none given")]
+    Empty {
         /// Which list.
         what: &'static str,
-    },
-    /// A preset needs joints the robot's source configuration does not have.
-    #[error("preset {preset:?}: {reason}")]
-    PresetDoesNotFit {
-        /// The preset.
-        preset: String,
-        /// Why.
-        reason: String,
     },
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
@@ -75,8 +38,8 @@ pub enum Error {
         /// The cause.
         source: std::io::Error,
     },
-    /// A truth file or string is not valid JSON for its type.
-    #[error("parsing a virtual robot's truth: {0}")]
+    /// A JSON document is not valid for its type.
+    #[error("parsing JSON: {0}")]
     Json(#[from] serde_json::Error),
     /// A diagnosis was given too few throws.
     #[error(

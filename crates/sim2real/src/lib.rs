@@ -1,27 +1,24 @@
-//! The sim-to-real gap of robot throwing: a virtual robot whose truth is known, to throw with.
+//! Closing the sim-to-real gap of a throwing robot from its throw log.
 //!
-//! A [`VirtualRobot`] is the forward model (`ballistic_fwd`) with a hidden [`Truth`]: catalogue
-//! effects (`ballistic_fwd::Effect`: lags, offsets, delays, drag, a biased camera), effects
-//! deliberately outside the catalogue ([`HiddenEffect`]: a crosswind, a swaying base) and seeded
-//! noise ([`NoiseModel`]: the hand's opening-time jitter, release repeatability, measurement
-//! noise). It executes a throw configuration or a `throw_planner::ThrowPlan` as a real robot
-//! would and returns the measured landing, with what an instrumented lab would also record (the
-//! encoders' trace, an observation of the release). [`Preset`]s name the truths the tests and
-//! examples use; [`run_campaign`] plans and throws a list of targets into a `ThrowLog`;
-//! [`run_paper_experiment`] reproduces the paper's experiment (§7.3-7.4, Table 1) on it, with
-//! the noise ceiling beside the success rate. [`diagnose`] tells from a throw log what makes a
-//! robot miss; [`OnlineLearner`] learns from every throw (the diagnosed effects refitted, the
-//! residual and the templates updated, the next throw planned with them) and
-//! [`learning_curve`] measures it against the paper's method.
+//! A roboticist with a real arm logs its throws (`throw_planner::ThrowLog`: the planned throw
+//! and where the ball landed) and asks this crate what makes the robot miss. [`diagnose`]
+//! tells where along the chain (tracking, release, flight, measuring) and where in the
+//! workspace the model and the robot disagree, which effect of the catalogue
+//! (`ballistic_fwd::Effect`) explains it, how much of the gap it explains on held-out throws,
+//! and what to do ([`Diagnosis::recommended_effects`], [`report_text`]). [`refit_effects`]
+//! refits chosen effects to a log; [`OnlineLearner`] learns from every throw (the diagnosed
+//! effects refitted, the residual and the templates updated, the next throw planned with them).
+//! The `plots` feature draws a diagnosis, a correction, a throw's joint curves and the
+//! reachable region as SVG.
 //!
-//! It does not simulate rigid-body dynamics: the robot's "reality" is the forward model with
-//! effects, which is what makes its truth known.
+//! It depends on no testbed: the virtual robots that test it (hidden truths, presets,
+//! campaigns, the paper's experiment) are the crate `throw-testbed`, built on this one.
 //!
 //! ```
-//! use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
+//! use ballistic_fwd::{Effect, ForwardModel, ForwardModelConfig, ReleaseDelay, ThrowConfiguration};
 //! use kinematics::{Model, Pose};
-//! use rand::SeedableRng;
-//! use sim2real::{Preset, VirtualRobot};
+//! use sim2real::{DiagnosisConfig, Verdict, diagnose};
+//! use throw_planner::{LogEntry, ThrowLog};
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! let urdf = r#"<robot name="catapult"><link name="base"/><link name="arm"/>
 //!   <joint name="swing" type="revolute"><parent link="base"/><child link="arm"/>
@@ -29,46 +26,42 @@
 //!     <limit lower="-3" upper="3" velocity="10" effort="10"/></joint></robot>"#;
 //! let model = Model::from_urdf_str(urdf, "base", "arm")?
 //!     .with_tool(Pose::from_xyz_rpy([0.0, 0.0, -0.5], [0.0; 3]))?;
-//! let throw = ThrowConfiguration::from_json(r#"{"joints": [{"name": "swing", "active":
-//!     {"start": 0.5, "end": -1.5, "t1": 0.2, "t2": 0.4, "p2": 0.2, "t3": 0.6, "p3": -1.2,
-//!      "t4": 0.8, "duration": 0.8}}]}"#)?;
-//! let preset = Preset::named("release_delay", &throw)?;
-//! let robot = VirtualRobot::new(model, ForwardModelConfig::default(), preset.truth)?;
-//! let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-//! let mut data = robot.make_data();
-//! let t = robot.throw(&mut data, &throw, &mut rng)?;
-//! // The hand opened 25 ms late, give or take this throw's jitter.
-//! assert!((t.true_release.time - t.planned_release_time - 0.025 - t.opening_error).abs() < 1e-12);
+//! let fm = ForwardModel::new(model.clone(), ForwardModelConfig::default())?;
+//! // The "real" robot of this example: its hand opens 30 ms late.
+//! let late = Effect::ReleaseDelay(ReleaseDelay { delay: 0.03 });
+//! let real = ForwardModel::new(model, ForwardModelConfig { effects: vec![late], ..Default::default() })?;
+//! let mut log = ThrowLog::new();
+//! for k in 0..16 {
+//!     let (p3, duration) = (-0.6 - 0.08 * k as f64, 0.7 + 0.01 * (k % 5) as f64);
+//!     let throw = ThrowConfiguration::from_json(&format!(r#"{{"joints": [{{"name": "swing",
+//!         "active": {{"start": 0.5, "end": -1.5, "t1": 0.2, "t2": 0.4, "p2": 0.2, "t3": 0.55,
+//!          "p3": {p3}, "t4": {duration}, "duration": {duration}}}}}]}}"#))?;
+//!     let predicted = fm.predict(&throw)?.landing;
+//!     let measured = real.predict(&throw)?.landing; // where it really landed
+//!     log.push(LogEntry::new(measured, throw, predicted, measured));
+//! }
+//! let d = diagnose(&log, None, &fm, &DiagnosisConfig::default())?;
+//! println!("{}", sim2real::report_text(&d)); // the gap, where it lies, which effect, what to do
+//! assert_eq!(d.verdict, Verdict::Identified);
+//! assert_eq!(d.recommended_effects()[0].name(), "release_delay");
 //! # Ok(())
 //! # }
 //! ```
 //!
 //! # Features
-//! - `progress` (default): a progress bar for campaigns that take longer than a second.
 //! - `plots`: SVG plots (the `plots` module) with plotters.
-//! - `rayon`: parallel evaluation in the planner; the diagnosis fits its candidates in parallel.
+//! - `rayon`: the diagnosis fits its candidates in parallel; parallel evaluation in the planner.
 //!
 //! # References
-//! - `[Paper]` the throwing paper this workspace implements, §7 (the experiment, the hand's
-//!   14 ms jitter, the 0.08 m repeatability, Table 1).
+//! - `[Paper]` the throwing paper this workspace implements, §7 (the hand's 14 ms jitter, the
+//!   0.08 m repeatability).
 
-mod campaign;
-mod curve;
 mod diagnosis;
 mod error;
-mod experiment;
-mod explore;
-mod hidden;
-mod noise;
 mod online;
 #[cfg(feature = "plots")]
 pub mod plots;
-mod preset;
-mod robot;
-mod study;
 
-pub use campaign::{CampaignConfig, CampaignTarget, run_campaign, throw_configurations};
-pub use curve::{CurveConfig, CurvePoint, LearningCurve, learning_curve};
 pub use diagnosis::{
     BallConfig, CandidateResult, ChainGap, Diagnosis, DiagnosisConfig, DiagnosisCorrection,
     FeatureDependence, Gap, JITTER_FACTOR, JITTER_REJECTED, JitterCheck, MIN_THROWS, NoiseFloor,
@@ -76,17 +69,7 @@ pub use diagnosis::{
     Verdict, diagnose, refit_effects, report_text,
 };
 pub use error::Error;
-pub use experiment::{
-    CorrectionMethod, ExperimentConfig, ExperimentReport, TargetResult, hit_fraction,
-    noise_ceiling, run_paper_experiment,
-};
-pub use explore::{ExplorationLogs, exploration_logs, explore};
-pub use hidden::{BaseSway, HIDDEN_NAMES, HiddenEffect, Wind};
-pub use noise::NoiseModel;
 pub use online::{OnlineConfig, OnlineLearner, OnlineUpdate};
-pub use preset::{PRESET_NAMES, Preset};
-pub use robot::{Truth, VirtualRobot, VirtualThrow};
-pub use study::{StudyCase, StudySetup, study_case, study_truth};
 pub use throw_planner::{EncoderTrace, ReleaseObservation};
 /// The crates whose types this one's API exposes, re-exported so that users name them at
 /// matching versions: `sim2real::throw_planner::ThrowLog`.
@@ -100,8 +83,8 @@ mod tests {
 
     #[test]
     fn types_cross_threads() {
-        assert_send_sync::<VirtualRobot>();
-        assert_send_sync::<Truth>();
+        assert_send_sync::<Diagnosis>();
+        assert_send_sync::<OnlineLearner>();
         assert_send_sync::<Error>();
     }
 }

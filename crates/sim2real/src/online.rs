@@ -26,7 +26,6 @@ use crate::diagnosis::{
     Diagnosis, DiagnosisConfig, MIN_THROWS, NoiseParameters, check_noise, diagnose, refit_warm,
 };
 use crate::error::{Error, check_range};
-use crate::experiment::with_effects;
 
 /// How an [`OnlineLearner`] learns.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -290,7 +289,7 @@ impl OnlineLearner {
         let mut planner = if effects.is_empty() {
             base.clone()
         } else {
-            with_effects(base, effects, base.config().robust.clone())?
+            base.with_added_effects(effects)?
         };
         if log.len() >= 3 {
             let residual = ResidualCorrection::fit(

@@ -2,7 +2,7 @@
 //! through the learned correction when there is one (Eq. 12), from the nearest template (§6).
 
 use ballistic_fwd::{
-    Encoding, EncodingConfig, ForwardData, ForwardModel, ForwardModelConfig, Prediction,
+    Effect, Encoding, EncodingConfig, ForwardData, ForwardModel, ForwardModelConfig, Prediction,
     ThrowConfiguration,
 };
 use bezier_traj::{JointMotion, Samples};
@@ -281,6 +281,32 @@ impl Planner {
         }
         self.templates = templates;
         Ok(())
+    }
+
+    /// The same robot and source planned with another forward model and other settings: a new
+    /// planner with `forward` and `config`, this one's templates kept (its correction or
+    /// residual is not: it was fitted to this planner's forward model).
+    pub fn rebuilt(
+        &self,
+        forward: ForwardModelConfig,
+        config: PlannerConfig,
+    ) -> Result<Planner, PlanError> {
+        let mut p = Planner::new(
+            self.forward.model().clone(),
+            forward,
+            self.source.clone(),
+            config,
+        )?;
+        p.set_templates(self.templates.clone())?;
+        Ok(p)
+    }
+
+    /// This planner with `added` effects after its forward model's own (for instance those a
+    /// diagnosis recommends), its settings and templates kept ([`Self::rebuilt`]).
+    pub fn with_added_effects(&self, added: &[Effect]) -> Result<Planner, PlanError> {
+        let mut forward = self.forward.config().clone();
+        forward.effects.extend(added.iter().cloned());
+        self.rebuilt(forward, self.config.clone())
     }
 
     /// The forward model `g`.

@@ -636,7 +636,7 @@ pub fn diagnose(
     let best1 = pass1
         .iter()
         .min_by(|a, b| a.score.total_cmp(&b.score))
-        .ok_or(Error::NoTargets { what: "candidates" })?;
+        .ok_or(Error::Empty { what: "candidates" })?;
     // The isotropic noise the best model leaves (and the jitter, if not known), never below the
     // measurement noise: the noise of pass 2.
     let known = source != NoiseSource::BestModel;

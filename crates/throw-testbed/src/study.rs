@@ -9,11 +9,11 @@ use throw_planner::Planner;
 
 use crate::campaign::CampaignConfig;
 
-use crate::diagnosis::{Diagnosis, DiagnosisConfig, Verdict, diagnose};
 use crate::error::Error;
 use crate::explore::exploration_logs;
 use crate::preset::Preset;
 use crate::robot::{Truth, VirtualRobot};
+use sim2real::{Diagnosis, DiagnosisConfig, Verdict, diagnose};
 
 /// One diagnosis of one virtual robot's logs, scored against its truth.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

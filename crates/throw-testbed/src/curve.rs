@@ -14,8 +14,8 @@ use crate::error::{Error, check_range};
 use crate::experiment::{
     Bins, check_bin, draw_bins, miss_rms, random_target, rate, rebuilt, score,
 };
-use crate::online::{OnlineConfig, OnlineLearner};
 use crate::robot::VirtualRobot;
+use sim2real::{OnlineConfig, OnlineLearner};
 
 /// The learning curve's settings; the evaluation's defaults are the paper's experiment's.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -82,7 +82,7 @@ impl CurveConfig {
             (0.0, 1.0),
             "must be in [0, 1] m",
         )?;
-        self.online.validate()
+        Ok(self.online.validate()?)
     }
 }
 

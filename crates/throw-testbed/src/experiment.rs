@@ -10,13 +10,13 @@ use throw_planner::{
     RobustConfig, TemplateLibrary, ThrowLog, ThrowPlan,
 };
 
-use crate::diagnosis::{DiagnosisConfig, diagnose};
+use sim2real::{DiagnosisConfig, diagnose};
 
 use crate::campaign::{CampaignConfig, CampaignTarget, run_campaign, run_online_campaign};
 use crate::error::{Error, check_range};
 use crate::noise::NoiseModel;
-use crate::online::{OnlineConfig, OnlineLearner};
 use crate::robot::VirtualRobot;
+use sim2real::{OnlineConfig, OnlineLearner};
 
 /// How the experiment corrects the forward model after the training throws.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -582,18 +582,13 @@ fn with_diagnosed_effects(
 
 /// `planner` with `added` effects after its forward model's own, planning robustly with
 /// `robust` (its templates kept).
-pub(crate) fn with_effects(
+fn with_effects(
     planner: &Planner,
     added: &[Effect],
     robust: Option<RobustConfig>,
 ) -> Result<Planner, Error> {
-    let fm = planner.forward_model();
-    let mut effects = fm.config().effects.clone();
-    effects.extend(added.iter().cloned());
-    let forward = ForwardModelConfig {
-        effects,
-        ..fm.config().clone()
-    };
+    let mut forward = planner.forward_model().config().clone();
+    forward.effects.extend(added.iter().cloned());
     rebuilt(planner, forward, robust)
 }
 
@@ -607,12 +602,5 @@ pub(crate) fn rebuilt(
         robust,
         ..planner.config().clone()
     };
-    let mut p = Planner::new(
-        planner.forward_model().model().clone(),
-        forward,
-        planner.source().clone(),
-        config,
-    )?;
-    p.set_templates(planner.templates().clone())?;
-    Ok(p)
+    Ok(planner.rebuilt(forward, config)?)
 }

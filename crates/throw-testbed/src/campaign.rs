@@ -8,8 +8,8 @@ use serde::{Deserialize, Serialize};
 use throw_planner::{LogEntry, PlanError, Planner, ThrowLog, ThrowPlan};
 
 use crate::error::Error;
-use crate::online::OnlineLearner;
 use crate::robot::{VirtualRobot, VirtualThrow};
+use sim2real::OnlineLearner;
 
 /// How a campaign throws.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
