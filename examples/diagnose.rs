@@ -9,6 +9,7 @@
 //! cargo run --release --example diagnose -- --virtual PRESET [--throws N] [--test-throws N]
 //!     [--observe] [--seed N] [--save-logs DIR] [--region REGION.json] [--templates LIBRARY.json]
 //!     [--json] [--plots DIR]
+//! cargo run --release --example diagnose -- --rules
 //! ```
 //!
 //! Reads a throw log (`docs/throw-log.md`) of the robot — by default the shipped one
@@ -36,6 +37,8 @@
 //! `held_out_rms`, …), `confounded_with`, `separating_observations`, `noise_floor`,
 //! `baseline_held_out_rms`, `with_effect_held_out_rms`, `with_correction_held_out_rms`
 //! (SI units; `docs/diagnosis.md`). `--plots DIR` writes `residual_map.svg`, `candidates.svg` and `landings.svg`.
+//! `--rules` prints the rules the diagnosis decides by (`sim2real::DECISION_RULES`) as the table
+//! of `docs/diagnosis.md`.
 
 #[path = "common/pipe.rs"]
 mod pipe;
@@ -121,12 +124,20 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
             "--region" => a.region = Some(value()?.into()),
             "--templates" => a.templates = Some(value()?.into()),
             "--cell" => a.cell = Some(value()?.into()),
+            "--rules" => {
+                // The rules the diagnosis decides by, as docs/diagnosis.md lists them.
+                println!("{}", sim2real::DECISION_RULES_HEADER);
+                for r in sim2real::DECISION_RULES {
+                    println!("{}", r.markdown_row());
+                }
+                std::process::exit(0);
+            }
             "-h" | "--help" => {
                 println!(
                     "usage: diagnose TRAIN.jsonl [--test TEST.jsonl] {} [--model MODEL.json] \
                      [--source CONFIG.json] [--config DIAGNOSIS.json] [--json] [--plots DIR]\n       diagnose --virtual PRESET [--throws N] \
                      [--test-throws N] [--observe] [--seed N] [--save-logs DIR] [--region REGION.json] \
-                     [--templates LIBRARY.json] [--cell CELL.json] [--json] [--plots DIR]",
+                     [--templates LIBRARY.json] [--cell CELL.json] [--json] [--plots DIR]\n       diagnose --rules",
                     robot::USAGE
                 );
                 std::process::exit(0);

@@ -1118,3 +1118,19 @@ fn a_log_entry_with_a_non_finite_landing_is_refused_when_logged() {
     e.measured_landing = [f64::NAN, 0.0];
     assert!(ThrowLog::new().push(e).is_err());
 }
+
+/// docs/diagnosis.md lists the rules the diagnosis decides by exactly as the code holds them
+/// (`diagnose --rules` prints the same table).
+#[test]
+fn the_docs_list_every_decision_rule() {
+    let doc = std::fs::read_to_string(crate::repo("docs/diagnosis.md")).unwrap();
+    let mut table = vec![sim2real::DECISION_RULES_HEADER.to_string()];
+    table.extend(sim2real::DECISION_RULES.iter().map(|r| r.markdown_row()));
+    let table = table.join("\n");
+    assert!(
+        doc.contains(&table),
+        "docs/diagnosis.md's rule table differs from sim2real::DECISION_RULES: replace it with \
+         the output of `cargo run --release --example diagnose -- --rules`"
+    );
+    assert!(sim2real::DECISION_RULES.len() >= 10);
+}

@@ -63,10 +63,11 @@ mod online;
 pub mod plots;
 
 pub use diagnosis::{
-    BallConfig, CandidateResult, ChainGap, Diagnosis, DiagnosisConfig, DiagnosisCorrection,
-    FeatureDependence, Gap, JITTER_FACTOR, JITTER_REJECTED, JitterCheck, MIN_THROWS, NoiseFloor,
-    NoiseParameters, NoisePrior, NoiseSource, ReleaseGap, ResidualPoint, Structure, TrackingGap,
-    Verdict, diagnose, refit_effects, report_text,
+    BallConfig, CandidateResult, ChainGap, DECISION_RULES, DECISION_RULES_HEADER, DecisionRule,
+    Diagnosis, DiagnosisConfig, DiagnosisCorrection, FeatureDependence, Gap, JITTER_FACTOR,
+    JITTER_REJECTED, JitterCheck, MIN_THROWS, NoiseFloor, NoiseParameters, NoisePrior, NoiseSource,
+    ReleaseGap, ResidualPoint, Structure, TrackingGap, Verdict, diagnose, refit_effects,
+    report_text,
 };
 pub use error::Error;
 pub use online::{OnlineConfig, OnlineLearner, OnlineUpdate};

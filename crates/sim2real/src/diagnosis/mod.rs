@@ -17,12 +17,14 @@
 //!    observation that would separate them), `identified` otherwise.
 
 mod candidates;
-mod engine;
 mod fit;
 mod noise;
 mod observations;
+mod pipeline;
 mod refit;
 mod report;
+mod rules;
+mod scoring;
 mod workspace;
 
 use std::collections::BTreeMap;
@@ -32,12 +34,13 @@ use serde::{Deserialize, Serialize};
 use throw_planner::{CorrectionConfig, ResidualConfig};
 
 use crate::error::Error;
-pub use engine::diagnose;
 pub use noise::{JITTER_FACTOR, JITTER_REJECTED, JitterCheck, NoiseParameters};
 pub use observations::{ChainGap, ReleaseGap, TrackingGap};
+pub use pipeline::diagnose;
 pub use refit::refit_effects;
 pub(crate) use refit::{check_noise, refit_warm};
 pub use report::text as report_text;
+pub use rules::{DECISION_RULES, DECISION_RULES_HEADER, DecisionRule};
 pub use workspace::{FeatureDependence, ResidualPoint};
 
 /// The fewest throws a diagnosis accepts.

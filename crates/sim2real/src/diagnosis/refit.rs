@@ -5,8 +5,9 @@ use ballistic_fwd::{Effect, Effects, ForwardModel};
 use throw_planner::ThrowLog;
 
 use super::candidates::form_of;
-use super::engine::{Model, moving_joints, prepare};
 use super::fit::{FIT_ITERATIONS, Problem, refit};
+use super::pipeline::{moving_joints, prepare};
+use super::scoring::Model;
 use super::{DiagnosisConfig, MIN_THROWS, NoiseParameters};
 use crate::error::{Error, check_range};
 

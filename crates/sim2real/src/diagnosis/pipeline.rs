@@ -1,0 +1,82 @@
+//! The diagnosis as a pipeline of named stages, each in its own module:
+//!
+//! 1. [`prepare`] the log: check it, re-predict every throw with the user's model;
+//! 2. estimate the [`noise`]: the floor from repeats or the configuration;
+//! 3. [`fit`] the candidates: every effect in each form (two passes, the second under the noise
+//!    the best leaves), one joint's own lag when a servo stands in for it, the pairs of the best;
+//! 4. what the [`observed`] releases and encoder traces rule out and measure, then [`rank`];
+//! 5. [`decide`]: the verdict, by the rules of [`decide::VERDICT_RULES`];
+//! 6. measure how far the gap [`shrink`]s, with the effect and with a [`correction`] on top;
+//! 7. the report's [`figures`] and the advice (`report::advice`).
+//!
+//! The rules these stages decide by are listed, with why and what measured them, in
+//! [`crate::DECISION_RULES`].
+
+mod correction;
+mod decide;
+mod figures;
+mod fit;
+mod noise;
+mod observed;
+mod prepare;
+mod rank;
+mod shrink;
+
+use ballistic_fwd::ForwardModel;
+use throw_planner::ThrowLog;
+
+#[cfg(test)]
+pub(super) use decide::VERDICT_RULES;
+pub(super) use prepare::{moving_joints, prepare};
+
+use super::scoring::Context;
+use super::{Diagnosis, DiagnosisConfig, report};
+use crate::error::Error;
+
+/// Diagnoses the gap between `model` (the user's forward model; its own effects are kept) and
+/// the robot that produced `log`. With `test`, the held-out figures are measured on it (the
+/// candidates are fitted on `log` only).
+pub fn diagnose(
+    log: &ThrowLog,
+    test: Option<&ThrowLog>,
+    model: &ForwardModel,
+    config: &DiagnosisConfig,
+) -> Result<Diagnosis, Error> {
+    let (train, test_throws) = prepare::prepare_logs(log, test, model, config)?;
+    let ctx = Context {
+        model,
+        train: &train,
+        test: test_throws.as_ref(),
+        config,
+    };
+    let groups = prepare::repeat_groups(log);
+    let mut noise = noise::noise_floor(&ctx, &groups);
+    let fit::Fitted {
+        baseline,
+        mut scored,
+    } = fit::fit_candidates(&ctx, log, &mut noise)?;
+    let chain = observed::observe(&ctx, log, &mut scored, &noise.fitted)?;
+    rank::rank(&mut scored, config);
+    let mut decision = decide::decide(&ctx, &baseline, &scored, &noise)?;
+    let chosen = shrink::chosen(decision.verdict, &scored);
+    let shrink = shrink::shrink(&ctx, log, &baseline, chosen, &noise)?;
+    let gap = figures::the_gap(&train, chosen, &noise, &mut decision, &shrink);
+    let mut d = Diagnosis {
+        verdict: decision.verdict,
+        effects: figures::results(model, &train, &scored)?,
+        structure: figures::structure(&decision),
+        confounded_with: decision.confounded_with,
+        separating_observations: decision.separating_observations,
+        noise_floor: shrink.held_out_floor,
+        baseline_held_out_rms: shrink.baseline_held_out_rms,
+        with_effect_held_out_rms: shrink.with_effect_held_out_rms,
+        with_correction_held_out_rms: shrink.with_correction_held_out_rms,
+        correction_form: shrink.correction_form,
+        tested_on_separate_log: test.is_some(),
+        gap,
+        chain,
+        advice: Vec::new(),
+    };
+    d.advice = report::advice(&d, groups.len());
+    Ok(d)
+}

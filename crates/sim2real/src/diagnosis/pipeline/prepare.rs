@@ -1,0 +1,98 @@
+//! Stage 1, prepare the log: check it is a log a diagnosis can use, and re-predict every logged
+//! configuration with the user's forward model (the logged `predicted_landing` is not used).
+
+use ballistic_fwd::{ForwardModel, JointRole};
+use throw_planner::{LogEntry, ThrowLog};
+
+use crate::diagnosis::scoring::Throws;
+use crate::diagnosis::workspace::Features;
+use crate::diagnosis::{DiagnosisConfig, MIN_THROWS};
+use crate::error::Error;
+
+/// The training log's and the test log's throws, prepared, after checking the configuration
+/// and the logs' sizes.
+pub(super) fn prepare_logs(
+    log: &ThrowLog,
+    test: Option<&ThrowLog>,
+    model: &ForwardModel,
+    config: &DiagnosisConfig,
+) -> Result<(Throws, Option<Throws>), Error> {
+    config.validate()?;
+    if log.len() < MIN_THROWS {
+        return Err(Error::TooFewThrows {
+            got: log.len(),
+            need: MIN_THROWS,
+        });
+    }
+    if test.is_some_and(ThrowLog::is_empty) {
+        return Err(Error::TooFewThrows { got: 0, need: 1 });
+    }
+    let train = prepare(model, log, "training log")?;
+    let test = test.map(|t| prepare(model, t, "test log")).transpose()?;
+    Ok((train, test))
+}
+
+pub(in crate::diagnosis) fn prepare(
+    model: &ForwardModel,
+    log: &ThrowLog,
+    which: &'static str,
+) -> Result<Throws, Error> {
+    let mut data = model.make_data();
+    let n = log.len();
+    let mut t = Throws {
+        prepared: Vec::with_capacity(n),
+        measured: Vec::with_capacity(n),
+        targets: Vec::with_capacity(n),
+        predicted: Vec::with_capacity(n),
+        features: Vec::with_capacity(n),
+    };
+    for (i, e) in log.entries().iter().enumerate() {
+        let wrap = |source: ballistic_fwd::Error| Error::LogEntry {
+            log: which,
+            entry: i + 1,
+            source,
+        };
+        let p = model.prepare(&mut data, &e.configuration).map_err(wrap)?;
+        let pred = model
+            .predict_prepared(&mut data, &p, model.effects())
+            .map_err(wrap)?;
+        t.prepared.push(p);
+        t.measured.push(e.measured_landing);
+        t.targets.push(e.target);
+        t.predicted.push(pred.landing);
+        t.features.push(Features::of(&pred));
+    }
+    Ok(t)
+}
+
+/// The joints that move or aim in any logged configuration, in chain order.
+pub(in crate::diagnosis) fn moving_joints(model: &ForwardModel, log: &ThrowLog) -> Vec<String> {
+    model
+        .model()
+        .joints()
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| {
+            log.entries().iter().any(|e: &LogEntry| {
+                !matches!(e.configuration.joints()[*k].role, JointRole::Fixed(_))
+            })
+        })
+        .map(|(_, j)| j.name().to_string())
+        .collect()
+}
+
+/// Groups of identical configurations, by index, with two or more throws.
+pub(super) fn repeat_groups(log: &ThrowLog) -> Vec<Vec<usize>> {
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for (i, e) in log.entries().iter().enumerate() {
+        match groups
+            .iter_mut()
+            .find(|g| log.entries()[g[0]].configuration == e.configuration)
+        {
+            Some(g) => g.push(i),
+            None => groups.push(vec![i]),
+        }
+    }
+    groups.retain(|g| g.len() > 1);
+    groups
+}
