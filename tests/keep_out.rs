@@ -86,13 +86,34 @@ fn keeps_clear_of_the_table(urdf: &str, base: &str, tip: &str, n: usize) {
     assert!(planned as f64 >= 0.95 * n as f64, "{planned} of {n}");
 }
 
+/// Random targets per arm in the everyday suite; the slow tests below plan the 100 of issue #30
+/// (the same seed: these are their first 25).
+const EVERYDAY_TARGETS: usize = 25;
+
 #[test]
 fn a_table_mounted_ur5_keeps_clear_of_its_table_on_random_targets() {
-    keeps_clear_of_the_table("robots/ur5.urdf", "base", "tool0", 100);
+    keeps_clear_of_the_table("robots/ur5.urdf", "base", "tool0", EVERYDAY_TARGETS);
 }
 
 #[test]
 fn a_table_mounted_panda_keeps_clear_of_its_table_on_random_targets() {
+    keeps_clear_of_the_table(
+        "robots/panda.urdf",
+        "panda_link0",
+        "panda_link8",
+        EVERYDAY_TARGETS,
+    );
+}
+
+#[test]
+#[ignore = "slow (about 1 min): CI runs it, `cargo test --test integration -- --ignored`"]
+fn a_table_mounted_ur5_keeps_clear_of_its_table_on_100_random_targets() {
+    keeps_clear_of_the_table("robots/ur5.urdf", "base", "tool0", 100);
+}
+
+#[test]
+#[ignore = "slow (about 2 min): CI runs it, `cargo test --test integration -- --ignored`"]
+fn a_table_mounted_panda_keeps_clear_of_its_table_on_100_random_targets() {
     keeps_clear_of_the_table("robots/panda.urdf", "panda_link0", "panda_link8", 100);
 }
 
