@@ -6,8 +6,9 @@
 //!
 //! `T` is one of `urdf`, `config` (throw configuration JSON), `log` (throw log lines), `correction`
 //! (the paper's network), `residual` (the residual correction), `templates` (template library
-//! JSON), `planner` (planner configuration JSON), `plan` (a saved plan) or `region` (a reachable
-//! region). Each input is a
+//! JSON), `planner` (planner configuration JSON), `plan` (a saved plan), `region` (a reachable
+//! region) or `diagnose` (a `DiagnosisConfig` line and a throw log, diagnosed: a typed error or
+//! finite figures, in at most 10 s). Each input is a
 //! seed-corpus file (`testdata/urdf/`, `testdata/fuzz/`, the shipped robots and configurations)
 //! changed by one to eight random mutations: bit flips, byte changes, deletions, duplications,
 //! splices with another corpus file, truncations, and tokens or numbers chosen to break readers
@@ -39,7 +40,7 @@ use throw_planner::{
 /// Longest time one input may take.
 const HANG: Duration = Duration::from_secs(1);
 
-const TARGETS: [&str; 9] = [
+const TARGETS: [&str; 10] = [
     "urdf",
     "config",
     "log",
@@ -49,6 +50,7 @@ const TARGETS: [&str; 9] = [
     "planner",
     "plan",
     "region",
+    "diagnose",
 ];
 
 /// Tokens that break readers: numbers at the edges of f64 and u64, XML and JSON structure.
@@ -192,6 +194,7 @@ fn corpus(root: &Path, target: &str) -> anyhow::Result<Vec<Vec<u8>>> {
         "planner" => vec![root.join("testdata/fuzz/planner.json")],
         "plan" => vec![root.join("testdata/fuzz/plan.json")],
         "region" => vec![root.join("testdata/fuzz/region.json")],
+        "diagnose" => vec![root.join("testdata/fuzz/diagnose.jsonl")],
         _ => unreachable!("checked in parse_args"),
     };
     let mut out = Vec::new();
@@ -314,6 +317,63 @@ fn finite(xs: &[f64]) -> bool {
 
 fn ensure(ok: bool, what: &str) -> Result<(), String> {
     if ok { Ok(()) } else { Err(what.to_owned()) }
+}
+
+/// The paths of `v`'s nulls (serde_json writes a non-finite number as `null`).
+fn nulls(v: &serde_json::Value, path: &str, out: &mut Vec<String>) {
+    match v {
+        serde_json::Value::Null => out.push(path.to_string()),
+        serde_json::Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                nulls(x, &format!("{path}[{i}]"), out);
+            }
+        }
+        serde_json::Value::Object(o) => {
+            for (k, x) in o {
+                nulls(x, &format!("{path}.{k}"), out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// A hostile diagnosis: the input's first line is a `DiagnosisConfig`, the rest a throw log of
+/// the shipped robot. A diagnosis must be a typed error or hold only finite figures (no `null`
+/// but the documented absences: no observations, no test log, no jitter to check, no size
+/// interval), with a report that prints none.
+fn check_diagnose(input: &[u8], fx: &Fixture) -> Result<bool, String> {
+    let cut = input
+        .iter()
+        .position(|&b| b == b'\n')
+        .unwrap_or(input.len());
+    let (first, rest) = input.split_at(cut);
+    let Ok(config) = serde_json::from_slice::<sim2real::DiagnosisConfig>(first) else {
+        return Ok(false);
+    };
+    let Ok(log) = ThrowLog::from_reader(rest) else {
+        return Ok(false);
+    };
+    let Ok(d) = sim2real::diagnose(&log, None, &fx.forward, &config) else {
+        return Ok(false);
+    };
+    let mut missing = Vec::new();
+    let value = serde_json::to_value(&d).map_err(|e| format!("to_value: {e}"))?;
+    nulls(&value, "", &mut missing);
+    missing.retain(|p| {
+        !(p.starts_with(".chain.")
+            || p.ends_with("test_excess_sigmas")
+            || p.ends_with("jitter_check")
+            || p.ends_with("landing_shift_interval"))
+    });
+    ensure(
+        missing.is_empty(),
+        &format!("diagnose: non-finite {missing:?}"),
+    )?;
+    let text = sim2real::report_text(&d);
+    for bad in ["± inf", " inf ", "NaN"] {
+        ensure(!text.contains(bad), &format!("report: {bad:?}"))?;
+    }
+    Ok(true)
 }
 
 /// Runs one input through the target's reader; `Err` describes an `Ok` that does not hold up.
@@ -450,6 +510,7 @@ fn check(target: &str, input: &[u8], fx: &Fixture) -> Result<bool, String> {
             }
             Ok(true)
         }
+        "diagnose" => check_diagnose(input, fx),
         "region" => {
             let Ok(r) = Region::from_json(&text) else {
                 return Ok(false);
@@ -527,6 +588,12 @@ fn main() -> anyhow::Result<()> {
     let (mut accepted, mut refused, mut failures) = (0u64, 0u64, 0u64);
     let mut slowest = Duration::ZERO;
     let started = Instant::now();
+    // A diagnosis fits every effect of the catalogue: 10 s an input (issue #34), a reader 1 s.
+    let hang = if args.target == "diagnose" {
+        Duration::from_secs(10)
+    } else {
+        HANG
+    };
     for i in 0..args.iterations {
         let base = &corpus[rng.random_range(0..corpus.len())];
         // Every 64th input is a corpus file unchanged.
@@ -540,7 +607,7 @@ fn main() -> anyhow::Result<()> {
         let took = t0.elapsed();
         slowest = slowest.max(took);
         let failure = match outcome {
-            Ok(Ok(_)) if took > HANG => Some(format!("took {took:?}")),
+            Ok(Ok(_)) if took > hang => Some(format!("took {took:?}")),
             Ok(Ok(true)) => {
                 accepted += 1;
                 None

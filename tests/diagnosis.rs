@@ -692,7 +692,7 @@ fn a_hand_that_opens_less_precisely_than_configured_is_said_to_and_its_jitter_es
         .expect("a configured jitter is checked");
     assert!(c.rejects_configured(), "{c:?}");
     assert!(
-        (c.release_jitter - 0.025).abs() < 3.0 * c.standard_error,
+        (c.release_jitter - 0.025).abs() < 3.0 * c.standard_error.value().unwrap(),
         "{c:?}"
     );
     assert!(matches!(d.verdict, Verdict::Unexplained | Verdict::None));
@@ -740,7 +740,7 @@ fn the_configured_jitter_is_not_rejected_when_it_is_the_hand_s() {
         let c = d.gap.noise_floor.jitter_check.unwrap();
         assert!(!c.rejects_configured(), "seed {seed}: {c:?}");
         assert!(
-            (c.release_jitter - 0.014).abs() < 3.0 * c.standard_error,
+            (c.release_jitter - 0.014).abs() < 3.0 * c.standard_error.value().unwrap(),
             "{c:?}"
         );
         assert!(!d.advice.iter().any(|a| a.contains("noise.release_jitter")));
@@ -1133,4 +1133,230 @@ fn the_docs_list_every_decision_rule() {
          the output of `cargo run --release --example diagnose -- --rules`"
     );
     assert!(sim2real::DECISION_RULES.len() >= 10);
+}
+
+/// Every number of a diagnosis's JSON, with its path: none may be missing as `null` where the
+/// report has a figure (serde_json writes a non-finite f64 as `null`).
+fn nulls(v: &serde_json::Value, path: &str, out: &mut Vec<String>) {
+    match v {
+        serde_json::Value::Null => out.push(path.to_string()),
+        serde_json::Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                nulls(x, &format!("{path}[{i}]"), out);
+            }
+        }
+        serde_json::Value::Object(o) => {
+            for (k, x) in o {
+                nulls(x, &format!("{path}.{k}"), out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// The nulls of `d`'s JSON that are not a documented absence (no observations in the log, no
+/// test log, no jitter configured to check, no size interval).
+fn figures_missing(d: &Diagnosis) -> Vec<String> {
+    let mut out = Vec::new();
+    nulls(&serde_json::to_value(d).unwrap(), "", &mut out);
+    out.retain(|p| {
+        !(p.starts_with(".chain.")
+            || p.ends_with("test_excess_sigmas")
+            || p.ends_with("jitter_check")
+            || p.ends_with("landing_shift_interval"))
+    });
+    out
+}
+
+#[test]
+fn a_log_of_one_throw_repeated_or_with_a_wild_landing_has_no_infinite_figure() {
+    // Ten throws of one configuration, landing 1 cm apart: the jitter's direction is the same
+    // for every throw, so the log cannot tell jitter from isotropic noise.
+    let base = log("paper_noise", 12, 3);
+    let first = &base.entries()[0];
+    let mut same = ThrowLog::new();
+    for k in 0..10 {
+        let dx = 0.01 * (k as f64 - 4.5);
+        let m = [
+            first.measured_landing[0] + dx,
+            first.measured_landing[1] - 0.5 * dx,
+        ];
+        let mut e = first.clone();
+        e.measured_landing = m;
+        same.push(e).unwrap();
+    }
+    // A log with one vision glitch: a landing 100 m away.
+    let mut wild = ThrowLog::new();
+    for (i, e) in base.entries().iter().enumerate() {
+        let mut e = e.clone();
+        if i == 3 {
+            e.measured_landing[0] += 100.0;
+        }
+        wild.push(e).unwrap();
+    }
+    // Every throw thrown again and landing within a nanometre of its first: repeats that measure
+    // no scatter (a log copied with its landings rounded, say).
+    let mut alike = ThrowLog::new();
+    for e in base.entries() {
+        alike.push(e.clone()).unwrap();
+        let mut again = e.clone();
+        again.measured_landing[0] += 1e-9;
+        alike.push(again).unwrap();
+    }
+    for (what, l) in [
+        ("one throw repeated", &same),
+        ("a wild landing", &wild),
+        ("repeats landing alike", &alike),
+    ] {
+        let d = diagnose(l, None, &paper_model(), &DiagnosisConfig::default()).unwrap();
+        assert_eq!(figures_missing(&d), Vec::<String>::new(), "{what}");
+        let text = report_text(&d);
+        assert!(
+            !text.contains("inf") && !text.contains("NaN"),
+            "{what}: {text}"
+        );
+        // What is determined is finite; what is not says why.
+        let nf = &d.gap.noise_floor;
+        for f in [
+            Some(nf.uncertainty),
+            nf.jitter_check.map(|c| c.standard_error),
+        ]
+        .into_iter()
+        .flatten()
+        {
+            if let Some(v) = f.value() {
+                assert!(v.is_finite(), "{what}: {f:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_hand_jitter_of_zero_is_refused_with_what_to_give_instead() {
+    let mut config = DiagnosisConfig::default();
+    config.noise.release_jitter = Some(0.0);
+    let e = diagnose(&log("paper_noise", 10, 1), None, &paper_model(), &config).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            Error::InvalidSetting {
+                what: "noise.release_jitter",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string().contains("0.0005") && e.to_string().contains("null"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_candidate_named_twice_is_refused() {
+    let config = DiagnosisConfig {
+        candidates: vec!["drag".into(), "servo".into(), "drag".into()],
+        ..DiagnosisConfig::default()
+    };
+    let e = diagnose(&log("paper_noise", 10, 1), None, &paper_model(), &config).unwrap_err();
+    assert!(
+        matches!(&e, Error::DuplicateCandidate { name } if name == "drag"),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn a_log_appended_twice_is_diagnosed_as_once_and_said() {
+    let once = log("release_delay", 30, 4);
+    let mut twice = once.clone();
+    for e in once.entries() {
+        twice.push(e.clone()).unwrap();
+    }
+    let model = paper_model();
+    let config = DiagnosisConfig::default();
+    let a = diagnose(&once, None, &model, &config).unwrap();
+    let b = diagnose(&twice, None, &model, &config).unwrap();
+    assert!(a.identical_records.is_empty());
+    assert_eq!(b.identical_records.len(), 30);
+    assert_eq!(
+        (b.identical_records[0].entry, b.identical_records[0].same_as),
+        (31, 1)
+    );
+    // The same diagnosis, and the advice says what was left out.
+    assert_eq!(a.verdict, b.verdict);
+    assert_eq!(a.effects[0].name, b.effects[0].name);
+    assert_eq!(a.gap.noise_floor.source, b.gap.noise_floor.source);
+    assert_eq!(a.gap, b.gap);
+    assert!(
+        b.advice[0].contains("30 records are identical"),
+        "{:?}",
+        b.advice
+    );
+}
+
+#[test]
+fn every_count_of_a_diagnosis_s_settings_is_bounded() {
+    let log = log("paper_noise", 10, 1);
+    let model = paper_model();
+    let refused = |config: DiagnosisConfig| {
+        let start = std::time::Instant::now();
+        let e = diagnose(&log, None, &model, &config).unwrap_err();
+        // Refused before any fit.
+        assert!(start.elapsed().as_secs_f64() < 1.0, "{e}");
+        assert!(matches!(e, Error::InvalidSetting { .. }), "{e:?}");
+    };
+    for epochs in [0, 1_000_000_000, u64::MAX] {
+        let mut c = DiagnosisConfig::default();
+        c.correction.epochs = epochs;
+        refused(c);
+    }
+    let mut c = DiagnosisConfig::default();
+    c.correction.hidden = 10_000;
+    refused(c);
+    refused(DiagnosisConfig {
+        pairs_of_best: sim2real::MAX_PAIRS_OF_BEST + 1,
+        ..DiagnosisConfig::default()
+    });
+    let mut c = DiagnosisConfig::default();
+    c.residual.penalties = vec![1.0; throw_planner::MAX_PENALTIES + 1];
+    refused(c);
+    let online = sim2real::OnlineConfig {
+        refit_iterations: sim2real::MAX_REFIT_ITERATIONS + 1,
+        ..sim2real::OnlineConfig::default()
+    };
+    assert!(matches!(
+        online.validate(),
+        Err(Error::InvalidSetting {
+            what: "refit_iterations",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn a_landing_a_thousand_kilometres_away_is_reported_as_that_log_entry() {
+    let mut far = ThrowLog::new();
+    for (i, e) in log("paper_noise", 10, 1).entries().iter().enumerate() {
+        let mut e = e.clone();
+        if i == 2 {
+            e.measured_landing[0] = 1e6;
+        }
+        far.push(e).unwrap();
+    }
+    let e = diagnose(&far, None, &paper_model(), &DiagnosisConfig::default()).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            Error::LandingOutOfRange {
+                log: "training log",
+                entry: 3,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string().contains("entry 3") && e.to_string().contains("units"),
+        "{e}"
+    );
 }

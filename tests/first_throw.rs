@@ -489,3 +489,29 @@ fn a_cell_holds_the_robot_with_its_region_and_plans_from_any_folder() {
         })
     ));
 }
+
+#[test]
+fn a_joint_that_cannot_move_is_named_not_a_search_setting() {
+    // A shoulder and an elbow, the elbow's limits closed to one angle.
+    let urdf = r#"<robot name="stuck"><link name="base"/><link name="upper"/><link name="fore"/>
+      <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/>
+        <origin xyz="0 0 1"/><axis xyz="0 1 0"/>
+        <limit lower="-2" upper="2" velocity="6" effort="10"/></joint>
+      <joint name="elbow" type="revolute"><parent link="upper"/><child link="fore"/>
+        <origin xyz="0 0 0.4"/><axis xyz="0 1 0"/>
+        <limit lower="0.3" upper="0.3" velocity="6" effort="10"/></joint></robot>"#;
+    let model = Model::from_urdf_str(urdf, "base", "fore")
+        .unwrap()
+        .with_tool(Pose::from_xyz_rpy([0.0, 0.0, 0.4], [0.0; 3]))
+        .unwrap();
+    let forward = ForwardModelConfig {
+        aperture_axis: [1.0, 0.0, 0.0],
+        ..ForwardModelConfig::default()
+    };
+    let e = first_throw(&model, &forward, &FirstThrowConfig::default()).unwrap_err();
+    let text = e.to_string();
+    assert!(
+        text.contains("\"elbow\"") && text.contains("fixed joint") && !text.contains("sigma"),
+        "{text}"
+    );
+}

@@ -50,15 +50,21 @@ impl Camera {
         position: [f64; 3],
         target: [f64; 3],
     ) -> Result<Camera, Error> {
-        let z = Vector3::from(target) - Vector3::from(position);
-        let up = Vector3::z();
-        let x = z.cross(&up);
-        if z.norm() < 1e-9 || x.norm() < 1e-9 * z.norm() {
+        let d = Vector3::from(target) - Vector3::from(position);
+        // Scaled first (kinematics::unit_vector), so that far-apart points do not overflow.
+        let z = kinematics::unit_vector([d.x, d.y, d.z]).filter(|_| {
+            let scale = d.amax();
+            scale * (d / scale).norm() >= 1e-9
+        });
+        let x = z
+            .map(|z| z.cross(&Vector3::z()))
+            .filter(|x| x.norm() >= 1e-9)
+            .map(|x| x.normalize());
+        let (Some(z), Some(x)) = (z, x) else {
             return Err(Error::InvalidCamera {
                 reason: "the optical axis must be non-zero and not vertical",
             });
-        }
-        let (z, x) = (z.normalize(), x.normalize());
+        };
         let y = z.cross(&x);
         let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z]));
         let (roll, pitch, yaw) = r.euler_angles();

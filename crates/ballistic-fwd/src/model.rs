@@ -92,7 +92,11 @@ impl ForwardModel {
     /// A forward model of `model` (tool frame at the ball's centre) with `config`.
     pub fn new(model: Model, config: ForwardModelConfig) -> Result<ForwardModel, Error> {
         config.validate()?;
-        let axis = Vector3::from(config.aperture_axis).normalize();
+        let axis = kinematics::unit_vector(config.aperture_axis).ok_or(Error::InvalidSetting {
+            what: "aperture axis",
+            value: f64::NAN,
+            reason: "must be a nonzero finite vector",
+        })?;
         let effects = Effects::new(&model, config.effects.clone())?;
         Ok(ForwardModel {
             model,

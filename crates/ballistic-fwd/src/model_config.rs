@@ -1,6 +1,5 @@
 //! The forward model's settings: the aperture axis, the bin's height, the release search.
 
-use kinematics::nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::effects::Effect;
@@ -112,8 +111,8 @@ impl ForwardModelConfig {
         for v in self.aperture_axis {
             check_finite("aperture axis", v)?;
         }
-        let norm = Vector3::from(self.aperture_axis).norm();
-        if norm < 1e-9 {
+        let norm = kinematics::vector_length(self.aperture_axis);
+        if norm < 1e-9 || kinematics::unit_vector(self.aperture_axis).is_none() {
             return Err(Error::InvalidSetting {
                 what: "aperture axis length",
                 value: norm,

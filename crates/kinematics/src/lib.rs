@@ -56,6 +56,7 @@ mod pose;
 mod scan;
 mod sincos;
 mod urdf;
+mod vector;
 
 #[cfg(feature = "proptest")]
 pub mod strategies;
@@ -74,6 +75,7 @@ pub use urdf::Urdf;
 /// The URDF parser whose `Robot` [`Urdf::robot`] exposes, re-exported so that users need no
 /// matching version of it.
 pub use urdf_rs;
+pub use vector::{unit_vector, vector_length};
 
 /// Re-exported so users need not depend on nalgebra to name poses and Jacobians.
 pub use nalgebra;

@@ -61,10 +61,32 @@ pub enum Error {
         /// Why.
         source: ballistic_fwd::Error,
     },
+    /// A log entry whose measured landing is farther than [`crate::MAX_LANDING`] from the robot
+    /// along an axis: no throw lands there.
+    #[error(
+        "{log}, entry {entry}: the measured landing ({:.3}, {:.3}) m is more than {} m from the robot: \
+         no throw lands there — a landing in other units (mm?) or a vision glitch; fix or remove \
+         the entry",
+        landing[0], landing[1], crate::MAX_LANDING
+    )]
+    LandingOutOfRange {
+        /// Which log.
+        log: &'static str,
+        /// The entry, 1-based (the line of a log without blank lines).
+        entry: usize,
+        /// Its measured landing \[m\].
+        landing: [f64; 2],
+    },
     /// A name that is not a catalogue effect.
     #[error("unknown effect {name:?} (the catalogue: {})", ballistic_fwd::EFFECT_NAMES.join(", "))]
     UnknownEffect {
         /// The name given.
+        name: String,
+    },
+    /// A candidate effect named twice in a diagnosis's settings.
+    #[error("candidates: {name:?} is given twice (each effect is fitted once, in every form)")]
+    DuplicateCandidate {
+        /// The name given twice.
         name: String,
     },
     /// Drawing a plot failed.

@@ -64,13 +64,13 @@ pub mod plots;
 
 pub use diagnosis::{
     BallConfig, CandidateResult, ChainGap, DECISION_RULES, DECISION_RULES_HEADER, DecisionRule,
-    Diagnosis, DiagnosisConfig, DiagnosisCorrection, FeatureDependence, Gap, JITTER_FACTOR,
-    JITTER_REJECTED, JitterCheck, MIN_THROWS, NoiseFloor, NoiseParameters, NoisePrior, NoiseSource,
-    ReleaseGap, ResidualPoint, Structure, TrackingGap, Verdict, diagnose, refit_effects,
-    report_text,
+    Diagnosis, DiagnosisConfig, DiagnosisCorrection, FeatureDependence, Figure, Gap,
+    IdenticalRecord, JITTER_FACTOR, JITTER_REJECTED, JitterCheck, MAX_LANDING, MAX_PAIRS_OF_BEST,
+    MIN_THROWS, NoiseFloor, NoiseParameters, NoisePrior, NoiseSource, ReleaseGap, ResidualPoint,
+    Structure, TrackingGap, Undetermined, Verdict, diagnose, refit_effects, report_text,
 };
 pub use error::Error;
-pub use online::{OnlineConfig, OnlineLearner, OnlineUpdate};
+pub use online::{MAX_REFIT_ITERATIONS, OnlineConfig, OnlineLearner, OnlineUpdate};
 pub use throw_planner::{EncoderTrace, ReleaseObservation};
 /// The crates whose types this one's API exposes, re-exported so that users name them at
 /// matching versions: `sim2real::throw_planner::ThrowLog`.

@@ -27,6 +27,9 @@ use crate::diagnosis::{
 };
 use crate::error::{Error, check_range};
 
+/// The most Levenberg-Marquardt steps [`OnlineConfig::refit_iterations`] may ask of an update.
+pub const MAX_REFIT_ITERATIONS: usize = 100;
+
 /// How an [`OnlineLearner`] learns.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -42,7 +45,7 @@ pub struct OnlineConfig {
     pub diagnosis_growth: f64,
     /// Start plans from the logged throws (the template library, §6). Default: true.
     pub templates: bool,
-    /// Levenberg-Marquardt steps an update's refit may take (≥ 1): the effects follow the data
+    /// Levenberg-Marquardt steps an update's refit may take (1 to [`MAX_REFIT_ITERATIONS`]): the effects follow the data
     /// a few steps per throw, from where they were, and the next diagnosis fits them fully.
     /// Default: 3 (a one-parameter effect settles in one or two; a servo's three
     /// correlated parameters creep along a valley for 25 and more, tens of milliseconds a step
@@ -74,11 +77,11 @@ impl OnlineConfig {
                 reason: "a diagnosis needs at least MIN_THROWS (8) throws",
             });
         }
-        if self.refit_iterations == 0 {
+        if !(1..=MAX_REFIT_ITERATIONS).contains(&self.refit_iterations) {
             return Err(Error::InvalidSetting {
                 what: "refit_iterations",
-                value: 0.0,
-                reason: "an update needs at least one step",
+                value: self.refit_iterations as f64,
+                reason: "an update takes 1 to 100 steps",
             });
         }
         check_range(
@@ -201,8 +204,20 @@ impl OnlineLearner {
     /// library; the planner is rebuilt with them. No diagnosis.
     ///
     /// Errors: an entry with non-finite values (the log refuses it; the learner is unchanged),
-    /// one whose configuration does not fit the robot.
+    /// one landing farther than [`crate::MAX_LANDING`] (likewise), one whose configuration does
+    /// not fit the robot.
     pub fn update(&mut self, entry: LogEntry) -> Result<OnlineUpdate, Error> {
+        if entry
+            .measured_landing
+            .iter()
+            .any(|v| v.abs() > crate::MAX_LANDING)
+        {
+            return Err(Error::LandingOutOfRange {
+                log: "the learner's log",
+                entry: self.log.len() + 1,
+                landing: entry.measured_landing,
+            });
+        }
         let mut log = self.log.clone();
         log.push(entry.clone())?;
         let mut opening_errors = self.opening_errors.clone();

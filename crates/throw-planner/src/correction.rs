@@ -28,6 +28,12 @@ pub struct EarlyStopping {
     pub patience: u64,
 }
 
+/// The most hidden neurons a [`CorrectionConfig`] may ask for.
+pub const MAX_HIDDEN: usize = 100;
+/// The largest epoch budget a [`CorrectionConfig`] may ask for (one training of 40 throws at
+/// it takes about a second; with `leave_one_out`, one per throw more).
+pub const MAX_EPOCHS: u64 = 100_000;
+
 /// How the correction is trained. Defaults: the paper's network size, initialisation and
 /// training (§7.3: 2-5-2, small random weights, about 500 RPROP epochs on normalised data), but
 /// the network learns the *residual* `m − g` through *linear* outputs, so that `n(g) = g + r(g)`.
@@ -45,9 +51,9 @@ pub struct CorrectionConfig {
     pub residual: bool,
     /// Output activation. Default: linear.
     pub output: OutputActivation,
-    /// Hidden tanh neurons. Default: 5 (2-5-2).
+    /// Hidden tanh neurons, 1 to [`MAX_HIDDEN`]. Default: 5 (2-5-2).
     pub hidden: usize,
-    /// Epoch budget. Default: 500.
+    /// Epoch budget, 1 to [`MAX_EPOCHS`]. Default: 500.
     pub epochs: u64,
     /// Initial weights uniform in `±init_range`. Default: 0.1.
     pub init_range: f64,
@@ -156,10 +162,16 @@ impl Correction {
                 reason: "need at least one hidden neuron",
             });
         }
-        if config.epochs == 0 {
+        if config.hidden > MAX_HIDDEN {
+            return Err(DataError::InvalidConfig {
+                what: "hidden",
+                reason: "at most 100 hidden neurons (the paper's network has 5)",
+            });
+        }
+        if !(1..=MAX_EPOCHS).contains(&config.epochs) {
             return Err(DataError::InvalidConfig {
                 what: "epochs",
-                reason: "must be > 0",
+                reason: "must be in 1 to 100 000 (the paper trains for about 500)",
             });
         }
         if !(config.init_range.is_finite() && config.init_range > 0.0) {

@@ -15,6 +15,10 @@ pub(crate) fn at(path: &Path) -> impl Fn(std::io::Error) -> DataError + '_ {
 }
 
 /// The file's text.
+pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, DataError> {
+    std::fs::read(path).map_err(at(path))
+}
+
 pub(crate) fn read_to_string(path: &Path) -> Result<String, DataError> {
     std::fs::read_to_string(path).map_err(at(path))
 }

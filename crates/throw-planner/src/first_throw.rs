@@ -922,6 +922,20 @@ fn family(
     for (i, j) in model.joints().iter().enumerate() {
         let l = j.limits();
         let [lo, hi] = joint_range(&encoding_config, l.lower, l.upper, q[i]);
+        if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
+            return Err(invalid(
+                "chain",
+                format!(
+                    "joint {:?} cannot move: its limits [{}, {}] leave no range to throw with \
+                     (after the {} % position margin); make it a fixed joint in the URDF, or \
+                     give it a range",
+                    j.name(),
+                    l.lower,
+                    l.upper,
+                    100.0 * config.position_margin
+                ),
+            ));
+        }
         if Some(i) == aim {
             let k = push(lo, hi);
             map.push(Source::Reduced(k));
@@ -1021,7 +1035,9 @@ fn s_curve(start: f64, end: f64, duration: f64) -> ActiveCurve {
 /// about half its velocity limit.
 fn initial_throw(model: &Model, family: &Family) -> Vec<f64> {
     let (q, jac) = (&family.rest, &family.rest_jacobian);
-    let axis = Vector3::from(family.forward.config().aperture_axis).normalize();
+    // The forward model checked the axis; scaled first, so that a huge one does not overflow.
+    let axis =
+        kinematics::unit_vector(family.forward.config().aperture_axis).unwrap_or_else(Vector3::z);
     let a = family.rest_tip.rotation * axis;
     let a = [a.x, a.y, a.z];
     let mut z = vec![0.0; family.lower.len()];

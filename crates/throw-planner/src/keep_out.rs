@@ -109,7 +109,7 @@ impl KeepOutConfig {
             ));
         }
         for (k, p) in self.planes.iter().enumerate() {
-            if unit(p.normal).is_none() || !p.offset.is_finite() {
+            if kinematics::unit_vector(p.normal).is_none() || !p.offset.is_finite() {
                 return Err(invalid(
                     "keep_out.planes",
                     format!(
@@ -138,17 +138,6 @@ impl KeepOutConfig {
         }
         Ok(())
     }
-}
-
-/// `v` made unit length without overflow (scaled by its largest entry first); `None` when it is
-/// zero or not finite.
-fn unit(v: [f64; 3]) -> Option<Vector3<f64>> {
-    let v = Vector3::from(v);
-    let scale = v.amax();
-    if !(scale.is_finite() && scale > 0.0) {
-        return None;
-    }
-    Some((v / scale).normalize())
 }
 
 /// How close a throw's lowest point comes to a keep-out plane.
@@ -242,7 +231,7 @@ impl KeepOut {
         }
         for (k, p) in config.planes.iter().enumerate() {
             // Validated above: every normal is finite and non-zero.
-            let Some(normal) = unit(p.normal) else {
+            let Some(normal) = kinematics::unit_vector(p.normal) else {
                 continue;
             };
             planes.push(Plane {

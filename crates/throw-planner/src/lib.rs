@@ -64,7 +64,8 @@ pub use config::{
     OperatingRange, PlannerConfig, ReleaseBounds, RobustConfig, SearchConfig,
 };
 pub use correction::{
-    CORRECTION_VERSION, Correction, CorrectionConfig, CorrectionReport, EarlyStopping,
+    CORRECTION_VERSION, Correction, CorrectionConfig, CorrectionReport, EarlyStopping, MAX_EPOCHS,
+    MAX_HIDDEN,
 };
 pub use error::{DataError, PlanError};
 pub use first_throw::{FirstThrow, FirstThrowConfig, Reach, first_throw};
@@ -78,7 +79,7 @@ pub use planner::Scratch;
 pub use planner::{Planner, PlannerData, Score};
 pub use region::{MAX_REGION_EXTENT, REGION_VERSION, Region};
 pub use residual::{
-    FEATURE_NAMES, FEATURES, RESIDUAL_VERSION, ResidualCandidate, ResidualConfig,
+    FEATURE_NAMES, FEATURES, MAX_PENALTIES, RESIDUAL_VERSION, ResidualCandidate, ResidualConfig,
     ResidualCorrection, ResidualForm, ResidualReport, features,
 };
 pub use templates::{LIBRARY_VERSION, Template, TemplateLibrary};

@@ -257,23 +257,59 @@ impl ThrowLog {
     }
 
     /// Reads a log file in which records may have been torn by a crash mid-append: a line that
-    /// is a record cut short (its JSON ends early) is left out and reported, with its number, in
-    /// the second value; every other line must be a valid entry (else the error, as
-    /// [`Self::read`]). No complete throw is lost, and the next [`Self::append_to_file`] starts
-    /// on a new line.
+    /// is a record cut short (its JSON ends early, or its bytes end inside a multi-byte
+    /// character) is left out and reported, with its number, in the second value; every other
+    /// line must be a valid entry (else the error, as [`Self::read`]; a line whose bytes are not
+    /// UTF-8 elsewhere is [`DataError::BrokenLine`] too). No complete throw is lost, and the next
+    /// [`Self::append_to_file`] starts on a new line.
     pub fn recover(path: impl AsRef<Path>) -> Result<(ThrowLog, Vec<DataError>), DataError> {
-        let text = files::read_to_string(path.as_ref())?;
+        let bytes = files::read_bytes(path.as_ref())?;
         let (mut log, mut torn) = (ThrowLog::new(), Vec::new());
-        for (i, line) in text.lines().enumerate() {
-            if line.trim().is_empty() {
+        for (i, raw) in bytes.split(|&b| b == b'\n').enumerate() {
+            let number = i + 1;
+            let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
+            // The bytes up to a torn end: a write cut inside a character leaves its first bytes.
+            let (line, cut_inside_a_character) = match std::str::from_utf8(raw) {
+                Ok(line) => (line, false),
+                Err(e) if e.error_len().is_none() => {
+                    let valid = &raw[..e.valid_up_to()];
+                    (std::str::from_utf8(valid).unwrap_or_default(), true)
+                }
+                Err(e) => {
+                    return Err(DataError::BrokenLine {
+                        line: number,
+                        reason: format!(
+                            "not UTF-8 text (byte {} of the line)",
+                            e.valid_up_to() + 1
+                        ),
+                    });
+                }
+            };
+            if line.trim().is_empty() && !cut_inside_a_character {
                 continue;
             }
-            match parse_line(line, i + 1) {
+            // Parsed as a value (not skipped over: serde's IgnoredAny calls a number cut after
+            // its decimal point invalid, where the value parser says it ended early).
+            let cut_short =
+                || serde_json::from_str::<serde_json::Value>(line).is_err_and(|j| j.is_eof());
+            if cut_inside_a_character {
+                if !cut_short() {
+                    return Err(DataError::BrokenLine {
+                        line: number,
+                        reason: "ends inside a multi-byte character but is not a record cut short"
+                            .to_string(),
+                    });
+                }
+                torn.push(DataError::BrokenLine {
+                    line: number,
+                    reason: "a record cut short (inside a multi-byte character)".to_string(),
+                });
+                continue;
+            }
+            match parse_line(line, number) {
                 Ok(entry) => log.entries.push(entry),
                 Err(e) => {
-                    let cut_short = serde_json::from_str::<serde::de::IgnoredAny>(line)
-                        .is_err_and(|j| j.is_eof());
-                    if !cut_short {
+                    if !cut_short() {
                         return Err(e);
                     }
                     torn.push(e);

@@ -59,6 +59,9 @@ pub fn features(p: &Prediction) -> [f64; FEATURES] {
     ]
 }
 
+/// The most ridge penalties a [`ResidualConfig`] may try.
+pub const MAX_PENALTIES: usize = 32;
+
 /// How the correction is chosen.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -66,7 +69,8 @@ pub struct ResidualConfig {
     /// A richer candidate is chosen only when its leave-one-out RMS is below `1 − margin` times
     /// the simpler one's. Default: 0.05.
     pub margin: f64,
-    /// Ridge penalties tried, per throw (the penalty is `λ·n` on standardised features).
+    /// Ridge penalties tried, per throw (the penalty is `λ·n` on standardised features); at
+    /// most [`MAX_PENALTIES`].
     /// Default: 0.03, 0.1, 0.3, 1, 3, 10.
     pub penalties: Vec<f64>,
     /// How far beyond the fitted throws' range of each feature the correction's slopes still
@@ -239,6 +243,12 @@ impl ResidualCorrection {
             return Err(DataError::InvalidConfig {
                 what: "penalties",
                 reason: "must be finite and > 0",
+            });
+        }
+        if config.penalties.len() > MAX_PENALTIES {
+            return Err(DataError::InvalidConfig {
+                what: "penalties",
+                reason: "at most 32 penalties (each is a ridge fit with its leave-one-out error)",
             });
         }
         if predicted.len() != measured.len() {

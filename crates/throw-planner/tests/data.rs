@@ -285,6 +285,55 @@ fn a_torn_last_record_loses_only_itself() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+#[test]
+fn a_record_torn_at_any_byte_keeps_every_complete_one() {
+    let dir = scratch_dir("torn-utf8");
+    let path = dir.join("log.jsonl");
+    let (a, b) = (
+        entry([1.5, 0.1], [1.45, 0.12]),
+        entry([2.0, -0.3], [1.9, -0.28]),
+    );
+    // Notes of one-, two-, three- and four-byte characters.
+    let c = entry([1.7, 0.2], [1.69, 0.21]).with_notes("é ß € 😀 — ü");
+    let d = entry([1.2, 0.0], [1.21, 0.01]);
+    let text = log_text(&[a.clone(), b.clone()]);
+    let third = serde_json::to_string(&c).unwrap().into_bytes();
+    assert!(std::str::from_utf8(&third).unwrap().contains('😀'));
+    let mut inside_a_character = 0;
+    for cut in 1..third.len() {
+        let mut bytes = text.clone().into_bytes();
+        bytes.extend_from_slice(&third[..cut]);
+        std::fs::write(&path, &bytes).unwrap();
+        inside_a_character += usize::from(std::str::from_utf8(&third[..cut]).is_err());
+        let (log, torn) = ThrowLog::recover(&path).unwrap();
+        assert_eq!(log.entries(), &[a.clone(), b.clone()], "cut at byte {cut}");
+        assert!(
+            matches!(torn[..], [DataError::BrokenLine { line: 3, .. }]),
+            "cut at byte {cut}: {torn:?}"
+        );
+        // The strict read says which line; a later append stays readable.
+        let e = ThrowLog::read(&path).unwrap_err();
+        assert!(matches!(e, DataError::BrokenLine { line: 3, .. }), "{e:?}");
+        ThrowLog::append_to_file(&path, &d).unwrap();
+        let (log, torn) = ThrowLog::recover(&path).unwrap();
+        assert_eq!(
+            log.entries(),
+            &[a.clone(), b.clone(), d.clone()],
+            "cut at byte {cut}"
+        );
+        assert_eq!(torn.len(), 1);
+    }
+    // é, ß, €, 😀, — and ü: 1 + 1 + 2 + 3 + 2 + 1 offsets inside a character.
+    assert_eq!(inside_a_character, 10);
+    // Bytes that are not UTF-8 in the middle of a line are a broken line, not a torn one.
+    let mut bytes = text.into_bytes();
+    bytes.extend_from_slice(b"{\"version\": 2, \"notes\": \"\xff\"}\n");
+    std::fs::write(&path, &bytes).unwrap();
+    let e = ThrowLog::recover(&path).unwrap_err();
+    assert!(matches!(e, DataError::BrokenLine { line: 3, .. }), "{e:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// With `THROW_LOG_WRITER=<path>,<count>,<tag>` this test is a child process that appends
 /// `count` entries to `path` (the two-process test below starts two).
 #[test]
@@ -298,8 +347,15 @@ fn concurrent_appender_child() {
         parts[1].parse().unwrap(),
         parts[2].parse().unwrap(),
     );
+    // Tag 3 (the killed writer) writes notes of two-byte characters, so that a kill can cut a
+    // record inside one.
+    let notes = if tag == 3.0 {
+        "é".repeat(1000)
+    } else {
+        "x".repeat(800)
+    };
     for i in 0..count {
-        let e = entry([tag, i as f64 * 1e-3], [tag, 0.0]).with_notes("x".repeat(800));
+        let e = entry([tag, i as f64 * 1e-3], [tag, 0.0]).with_notes(notes.clone());
         ThrowLog::append_to_file(path, &e).unwrap();
     }
 }
@@ -371,9 +427,10 @@ fn a_writer_killed_mid_run_loses_no_complete_throw() {
     child.kill().unwrap();
     child.wait().unwrap();
     let (log, _torn) = ThrowLog::recover(&path).unwrap();
-    let complete = std::fs::read_to_string(&path)
+    let complete = std::fs::read(&path)
         .unwrap()
-        .matches('\n')
+        .iter()
+        .filter(|&&b| b == b'\n')
         .count();
     assert!(
         log.len() >= complete && log.len() >= 10,

@@ -723,3 +723,26 @@ fn public_types_cross_threads() {
     assert_send_sync::<Prediction>();
     assert_send_sync::<Error>();
 }
+
+#[test]
+fn an_aperture_axis_of_huge_or_tiny_numbers_is_its_direction() {
+    let default = ForwardModelConfig::default().aperture_axis;
+    let predict = |axis: [f64; 3]| {
+        let fm = catapult_with(
+            0.0,
+            ForwardModelConfig {
+                aperture_axis: axis,
+                ..Default::default()
+            },
+        );
+        fm.predict(&swing(SWING)).unwrap()
+    };
+    let plain = predict(default);
+    // (An axis shorter than 1e-9 is refused as no axis: `invalid_model_settings_are_refused`.)
+    for scale in [1e200, 1e300, 1e-6] {
+        let scaled = default.map(|v| v * scale);
+        let p = predict(scaled);
+        assert_eq!(p.landing, plain.landing, "axis scaled by {scale}");
+        assert_eq!(p.release.aperture_axis, plain.release.aperture_axis);
+    }
+}

@@ -34,7 +34,9 @@ use serde::{Deserialize, Serialize};
 use throw_planner::{CorrectionConfig, ResidualConfig};
 
 use crate::error::Error;
-pub use noise::{JITTER_FACTOR, JITTER_REJECTED, JitterCheck, NoiseParameters};
+pub use noise::{
+    Figure, JITTER_FACTOR, JITTER_REJECTED, JitterCheck, NoiseParameters, Undetermined,
+};
 pub use observations::{ChainGap, ReleaseGap, TrackingGap};
 pub use pipeline::diagnose;
 pub use refit::refit_effects;
@@ -45,6 +47,13 @@ pub use workspace::{FeatureDependence, ResidualPoint};
 
 /// The fewest throws a diagnosis accepts.
 pub const MIN_THROWS: usize = 8;
+
+/// How far from the robot \[m\] a logged landing may lie along either axis: farther is no
+/// throw's landing (a unit error, a glitch) and the diagnosis refuses the entry.
+pub const MAX_LANDING: f64 = 1000.0;
+
+/// The most effects [`DiagnosisConfig::pairs_of_best`] may pair.
+pub const MAX_PAIRS_OF_BEST: usize = 10;
 
 /// The ball, for the `drag` candidate (only `ρ C_d A / 2m` matters: a wrong ball changes the
 /// fitted `C_d`, not the fit). Drag is tried in two forms: at `drag_coefficient`, nothing fitted
@@ -78,8 +87,8 @@ impl Default for BallConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct NoisePrior {
-    /// The hand's opening-time jitter \[s\] (`None`: estimate it from the log). Measure it as
-    /// the paper did (§7.1: 50 openings, 0.014 s). Default: 0.014.
+    /// The hand's opening-time jitter \[s\], in `[0.0005, 0.2]` (`None`: estimate it from the
+    /// log). Measure it as the paper did (§7.1: 50 openings, 0.014 s). Default: 0.014.
     pub release_jitter: Option<f64>,
     /// The landing measurement's noise per coordinate \[m\]: the noise floor's isotropic part
     /// and the least the diagnosis assumes. Default: 0.01.
@@ -109,7 +118,8 @@ pub struct DiagnosisConfig {
     pub noise: NoisePrior,
     /// The effects tried, by catalogue name. Default: all of `ballistic_fwd::EFFECT_NAMES`.
     pub candidates: Vec<String>,
-    /// Pairs of the this many best single effects are tried too (0: none). Default: 4.
+    /// Pairs of the this many best single effects are tried too (0: none), at most
+    /// [`MAX_PAIRS_OF_BEST`]. Default: 4.
     pub pairs_of_best: usize,
     /// The ball, for `drag`.
     pub ball: BallConfig,
@@ -183,7 +193,15 @@ impl DiagnosisConfig {
             crate::error::check_range(what, v, (lo, hi), "outside its documented range")
         };
         if let Some(j) = self.noise.release_jitter {
-            check("noise.release_jitter", j, 0.0, 0.2)?;
+            // Below half a millisecond the jitter moves no landing measurably, and at zero the
+            // jitter check has nothing to scale: a very precise hand is 0.0005.
+            crate::error::check_range(
+                "noise.release_jitter",
+                j,
+                (5e-4, 0.2),
+                "must be in [0.0005, 0.2] s: for a hand that opens very precisely give 0.0005, \
+                 or null to estimate the jitter from the log",
+            )?;
         }
         check(
             "noise.measurement_noise",
@@ -220,13 +238,54 @@ impl DiagnosisConfig {
             1e-3,
             2.0,
         )?;
-        for c in &self.candidates {
+        if self.pairs_of_best > MAX_PAIRS_OF_BEST {
+            return Err(Error::InvalidSetting {
+                what: "pairs_of_best",
+                value: self.pairs_of_best as f64,
+                reason: "must be in 0 to 10 (the pairs of the best k effects: k(k − 1)/2 fits)",
+            });
+        }
+        // The correction's own settings are checked where it trains; a budget above its bound
+        // would be refused only after every candidate is fitted, so here first.
+        if !(1..=throw_planner::MAX_EPOCHS).contains(&self.correction.epochs)
+            || self.correction.hidden > throw_planner::MAX_HIDDEN
+        {
+            return Err(Error::InvalidSetting {
+                what: "correction.epochs",
+                value: self.correction.epochs as f64,
+                reason: "the network correction takes 1 to 100 000 epochs and at most 100 hidden \
+                         neurons",
+            });
+        }
+        if self.residual.penalties.len() > throw_planner::MAX_PENALTIES {
+            return Err(Error::InvalidSetting {
+                what: "residual.penalties",
+                value: self.residual.penalties.len() as f64,
+                reason: "at most 32 ridge penalties",
+            });
+        }
+        for (k, c) in self.candidates.iter().enumerate() {
             if !ballistic_fwd::EFFECT_NAMES.contains(&c.as_str()) {
                 return Err(Error::UnknownEffect { name: c.clone() });
+            }
+            if self.candidates[..k].contains(c) {
+                return Err(Error::DuplicateCandidate { name: c.clone() });
             }
         }
         Ok(())
     }
+}
+
+/// A record identical to an earlier one of its log.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IdenticalRecord {
+    /// `"training log"` or `"test log"`.
+    pub log: String,
+    /// The record, 1-based (the line of a log without blank lines).
+    pub entry: usize,
+    /// The earlier record it repeats, 1-based.
+    pub same_as: usize,
 }
 
 /// The correction trained on what the identified effect leaves, for the last held-out figure.
@@ -260,8 +319,9 @@ pub enum NoiseSource {
 pub struct NoiseFloor {
     /// The RMS landing error of pure noise over the log's throws \[m\].
     pub rms: f64,
-    /// Its standard error \[m\] (0 when configured).
-    pub uncertainty: f64,
+    /// Its standard error \[m\] (0 when configured; not determined when the likelihood is flat,
+    /// as on a log of identical throws).
+    pub uncertainty: Figure,
     /// The noise's parameters.
     pub parameters: NoiseParameters,
     /// Where they come from.
@@ -419,6 +479,11 @@ pub struct Diagnosis {
     pub structure: Structure,
     /// What to do next, for a person.
     pub advice: Vec<String>,
+    /// Records identical to an earlier one of their log (the same plan and the same landing to
+    /// the last bit: a log appended twice, a record copied): left out of the diagnosis, which
+    /// would otherwise take them for repeated throws.
+    #[serde(default)]
+    pub identical_records: Vec<IdenticalRecord>,
 }
 
 impl Diagnosis {

@@ -223,6 +223,62 @@ pub(crate) fn neg_log_likelihood(
     nll(p.release_jitter / at, p.isotropic, e, jitter, factors)
 }
 
+/// A figure the log may leave undetermined: its value, or why there is none (in JSON a number,
+/// or `{"not_determined": "flat_likelihood"}`). Never a non-finite number.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Figure {
+    /// The figure.
+    Value(f64),
+    /// The log does not determine it.
+    NotDetermined {
+        /// Why.
+        not_determined: Undetermined,
+    },
+}
+
+/// Why a [`Figure`] is not determined.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Undetermined {
+    /// The likelihood is not curved about its best value in that direction, so its standard
+    /// error is unbounded: the log's throws are identical or nearly so, or a few far outliers
+    /// dominate it (a vision glitch, scrambled landings).
+    FlatLikelihood,
+}
+
+impl Figure {
+    /// `value` when finite, else not determined for `why`.
+    pub fn of(value: f64, why: Undetermined) -> Figure {
+        if value.is_finite() {
+            Figure::Value(value)
+        } else {
+            Figure::NotDetermined {
+                not_determined: why,
+            }
+        }
+    }
+
+    /// The value, when determined.
+    pub fn value(&self) -> Option<f64> {
+        match self {
+            Figure::Value(v) => Some(*v),
+            Figure::NotDetermined { .. } => None,
+        }
+    }
+}
+
+impl Undetermined {
+    /// What it means, in words.
+    pub fn reason(&self) -> &'static str {
+        match self {
+            Undetermined::FlatLikelihood => {
+                "not determined: the log's throws are alike or a few far outliers dominate it"
+            }
+        }
+    }
+}
+
 /// What residuals say of the hand's jitter beside a configured one.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct JitterCheck {
@@ -231,8 +287,8 @@ pub struct JitterCheck {
     /// The opening-time jitter that fits them best (maximum likelihood, the isotropic part free
     /// too) \[s\].
     pub release_jitter: f64,
-    /// Its standard error \[s\].
-    pub standard_error: f64,
+    /// Its standard error \[s\] (not determined when the likelihood is flat there).
+    pub standard_error: Figure,
     /// `2 Δ log L` of that jitter over the configured one, each with its own best isotropic
     /// part.
     pub likelihood_ratio: f64,
@@ -291,7 +347,7 @@ pub(crate) fn check_jitter(
     JitterCheck {
         configured,
         release_jitter: sigma,
-        standard_error: se,
+        standard_error: Figure::of(se, Undetermined::FlatLikelihood),
         likelihood_ratio: (2.0 * (nll_known - nll_free)).max(0.0),
     }
 }
@@ -427,17 +483,17 @@ mod tests {
             let c = jitter_check_of(truth, 5);
             assert_eq!(c.configured, 0.014);
             assert!(
-                (c.release_jitter - truth).abs() < 3.0 * c.standard_error,
+                (c.release_jitter - truth).abs() < 3.0 * c.standard_error.value().unwrap(),
                 "{truth}: {c:?}"
             );
-            assert!(c.standard_error < 0.15 * truth, "{c:?}");
+            assert!(c.standard_error.value().unwrap() < 0.15 * truth, "{c:?}");
             assert_eq!(c.rejects_configured(), rejected, "{truth}: {c:?}");
         }
         // The likelihood ratio alone is not enough: a jitter within the factor is not rejected.
         let c = JitterCheck {
             configured: 0.014,
             release_jitter: 0.018,
-            standard_error: 0.001,
+            standard_error: Figure::Value(0.001),
             likelihood_ratio: 30.0,
         };
         assert!(!c.rejects_configured());

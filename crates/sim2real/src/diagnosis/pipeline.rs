@@ -42,7 +42,13 @@ pub fn diagnose(
     model: &ForwardModel,
     config: &DiagnosisConfig,
 ) -> Result<Diagnosis, Error> {
-    let (train, test_throws) = prepare::prepare_logs(log, test, model, config)?;
+    config.validate()?;
+    // Identical records are one throw logged twice, not a repeat: left out, and said.
+    let (log, mut identical) = prepare::distinct(log, "training log")?;
+    let test = test.map(|t| prepare::distinct(t, "test log")).transpose()?;
+    identical.extend(test.iter().flat_map(|t| t.1.iter().cloned()));
+    let (log, test) = (log.as_ref(), test.as_ref().map(|t| t.0.as_ref()));
+    let (train, test_throws) = prepare::prepare_logs(log, test, model)?;
     let ctx = Context {
         model,
         train: &train,
@@ -76,6 +82,7 @@ pub fn diagnose(
         gap,
         chain,
         advice: Vec::new(),
+        identical_records: identical,
     };
     d.advice = report::advice(&d, groups.len());
     Ok(d)

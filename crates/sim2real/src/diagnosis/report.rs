@@ -1,10 +1,32 @@
 //! The diagnosis in words: advice, and the text report for people.
 
-use super::{CandidateResult, Diagnosis, JitterCheck, NoiseSource, Verdict};
+use super::{CandidateResult, Diagnosis, Figure, JitterCheck, NoiseSource, Verdict};
 
 /// What to do next.
 pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
     let mut out = Vec::new();
+    if !d.identical_records.is_empty() {
+        let list: Vec<String> = d
+            .identical_records
+            .iter()
+            .take(5)
+            .map(|r| format!("{} entry {} = entry {}", r.log, r.entry, r.same_as))
+            .collect();
+        let more = d.identical_records.len().saturating_sub(5);
+        out.push(format!(
+            "{} records are identical to earlier ones of their log ({}{}): the same plan and the \
+             same landing to the last bit, as a log appended twice leaves them. They were left \
+             out — a real repeat lands elsewhere, if only by the camera's noise; check how the \
+             log was written.",
+            d.identical_records.len(),
+            list.join(", "),
+            if more > 0 {
+                format!(" and {more} more")
+            } else {
+                String::new()
+            }
+        ));
+    }
     match d.verdict {
         Verdict::Identified => {
             if let Some(e) = d.effects.first() {
@@ -238,7 +260,7 @@ fn jitter_advice(d: &Diagnosis) -> Option<String> {
     };
     Some(format!(
         "What the {} leaves scatters along each throw's own release-time direction as an \
-         opening jitter of {found:.1} ± {:.1} ms would, not the configured {configured:.1} ms \
+         opening jitter of {found:.1}{} ms would, not the configured {configured:.1} ms \
          (likelihood ratio {:.0}).{consequence}: measure the hand's opening time (the paper \
          timed 50 openings) and set `noise.release_jitter` to it, or to null to have it \
          estimated from the log, and diagnose again.",
@@ -246,7 +268,7 @@ fn jitter_advice(d: &Diagnosis) -> Option<String> {
             Verdict::None => "user's model",
             _ => "best model",
         },
-        1e3 * c.standard_error,
+        plus_minus(c.standard_error, 1e3, 1),
         c.likelihood_ratio,
     ))
 }
@@ -283,6 +305,18 @@ fn narrow_flights(d: &Diagnosis) -> Option<String> {
     ))
 }
 
+/// ` ± <figure × scale>` to `digits` decimals, nothing for a zero figure, and why for one not
+/// determined.
+fn plus_minus(f: Figure, scale: f64, digits: usize) -> String {
+    match f {
+        Figure::Value(v) if v > 0.0 => format!(" ± {:.*}", digits, scale * v),
+        Figure::Value(_) => String::new(),
+        Figure::NotDetermined { not_determined } => {
+            format!(" (its standard error {})", not_determined.reason())
+        }
+    }
+}
+
 /// The report for a person who has never seen the code.
 pub fn text(d: &Diagnosis) -> String {
     let mut s = String::new();
@@ -305,20 +339,16 @@ pub fn text(d: &Diagnosis) -> String {
         g.spread_direction.to_degrees(),
         g.spread[1],
         nf.rms,
-        if nf.uncertainty > 0.0 {
-            format!(" ± {:.3}", nf.uncertainty)
-        } else {
-            String::new()
-        },
+        plus_minus(nf.uncertainty, 1.0, 3),
         1e3 * nf.parameters.release_jitter,
         1e2 * nf.parameters.isotropic,
     );
     if let Some(c) = nf.jitter_check.filter(JitterCheck::rejects_configured) {
         s += &format!(
-            "  What is left fits a hand jitter of {:.1} ± {:.1} ms, not the configured {:.1} ms \
+            "  What is left fits a hand jitter of {:.1}{} ms, not the configured {:.1} ms \
              (likelihood ratio {:.0}; see WHAT TO DO NEXT).\n",
             1e3 * c.release_jitter,
-            1e3 * c.standard_error,
+            plus_minus(c.standard_error, 1e3, 1),
             1e3 * c.configured,
             c.likelihood_ratio
         );

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use ballistic_fwd::{ForwardModel, Stage};
 use kinematics::nalgebra::DVector;
 
-use crate::diagnosis::noise::{Mat2, floor};
+use crate::diagnosis::noise::{Figure, Mat2, Undetermined, floor};
 use crate::diagnosis::scoring::{Scored, Throws, rms};
 use crate::diagnosis::workspace::dependences;
 use crate::diagnosis::{
@@ -69,7 +69,10 @@ pub(super) fn the_gap(
         &residuals,
         NoiseFloor {
             rms: shrink.floor_rms,
-            uncertainty: floor_uncertainty(&noise.floor, noise.floor_se, floor_jitter),
+            uncertainty: Figure::of(
+                floor_uncertainty(&noise.floor, noise.floor_se, floor_jitter),
+                Undetermined::FlatLikelihood,
+            ),
             parameters: noise.floor,
             source: noise.source,
             best_model_isotropic: noise.best_model_isotropic,

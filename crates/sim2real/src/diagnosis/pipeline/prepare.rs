@@ -1,23 +1,57 @@
-//! Stage 1, prepare the log: check it is a log a diagnosis can use, and re-predict every logged
-//! configuration with the user's forward model (the logged `predicted_landing` is not used).
+//! Stage 1, prepare the log: leave out records identical to an earlier one, check it is a log a
+//! diagnosis can use, and re-predict every logged configuration with the user's forward model
+//! (the logged `predicted_landing` is not used).
+
+use std::borrow::Cow;
 
 use ballistic_fwd::{ForwardModel, JointRole};
 use throw_planner::{LogEntry, ThrowLog};
 
 use crate::diagnosis::scoring::Throws;
 use crate::diagnosis::workspace::Features;
-use crate::diagnosis::{DiagnosisConfig, MIN_THROWS};
+use crate::diagnosis::{IdenticalRecord, MAX_LANDING, MIN_THROWS};
 use crate::error::Error;
 
-/// The training log's and the test log's throws, prepared, after checking the configuration
-/// and the logs' sizes.
+/// `log` without the records identical to an earlier one (the same configuration and the same
+/// landings to the last bit), and which they were.
+pub(super) fn distinct<'l>(
+    log: &'l ThrowLog,
+    which: &str,
+) -> Result<(Cow<'l, ThrowLog>, Vec<IdenticalRecord>), Error> {
+    let (mut kept, mut identical): (Vec<(usize, &LogEntry)>, Vec<IdenticalRecord>) =
+        (Vec::new(), Vec::new());
+    let same = |a: &LogEntry, b: &LogEntry| {
+        let bits = |p: [f64; 2]| p.map(f64::to_bits);
+        bits(a.measured_landing) == bits(b.measured_landing)
+            && bits(a.predicted_landing) == bits(b.predicted_landing)
+            && a.configuration == b.configuration
+    };
+    for (i, e) in log.entries().iter().enumerate() {
+        match kept.iter().find(|(_, k)| same(k, e)) {
+            Some(&(j, _)) => identical.push(IdenticalRecord {
+                log: which.to_string(),
+                entry: i + 1,
+                same_as: j + 1,
+            }),
+            None => kept.push((i, e)),
+        }
+    }
+    if identical.is_empty() {
+        return Ok((Cow::Borrowed(log), identical));
+    }
+    let mut out = ThrowLog::new();
+    for (_, e) in kept {
+        out.push(e.clone())?;
+    }
+    Ok((Cow::Owned(out), identical))
+}
+
+/// The training log's and the test log's throws, prepared, after checking the logs' sizes.
 pub(super) fn prepare_logs(
     log: &ThrowLog,
     test: Option<&ThrowLog>,
     model: &ForwardModel,
-    config: &DiagnosisConfig,
 ) -> Result<(Throws, Option<Throws>), Error> {
-    config.validate()?;
     if log.len() < MIN_THROWS {
         return Err(Error::TooFewThrows {
             got: log.len(),
@@ -47,6 +81,13 @@ pub(in crate::diagnosis) fn prepare(
         features: Vec::with_capacity(n),
     };
     for (i, e) in log.entries().iter().enumerate() {
+        if e.measured_landing.iter().any(|v| v.abs() > MAX_LANDING) {
+            return Err(Error::LandingOutOfRange {
+                log: which,
+                entry: i + 1,
+                landing: e.measured_landing,
+            });
+        }
         let wrap = |source: ballistic_fwd::Error| Error::LogEntry {
             log: which,
             entry: i + 1,
