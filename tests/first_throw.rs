@@ -357,13 +357,6 @@ fn chains_without_what_a_first_throw_needs_are_refused_with_the_reason() {
             "chain",
             "no joint that can swing",
         ),
-        (
-            "xacro_banner.urdf",
-            "base_link",
-            "tool0",
-            "rays",
-            "no region to plan in",
-        ),
     ] {
         match corpus(file, base, tip) {
             Err(PlanError::InvalidConfig { what: w, reason }) => {
@@ -372,6 +365,17 @@ fn chains_without_what_a_first_throw_needs_are_refused_with_the_reason() {
             }
             other => panic!("{file}: {other:?}"),
         }
+    }
+    // A robot that throws along +x only has no region: said so, not as a setting.
+    match corpus("xacro_banner.urdf", "base_link", "tool0") {
+        Err(e @ PlanError::NoRegion { .. }) => {
+            let text = e.to_string();
+            assert!(
+                text.contains("no reachable region") && text.contains("operating range"),
+                "{text}"
+            );
+        }
+        other => panic!("xacro_banner.urdf: {other:?}"),
     }
 }
 

@@ -90,6 +90,13 @@ pub enum PlanError {
         /// What limits it, as a sentence (may be empty).
         hint: String,
     },
+    /// [`crate::first_throw`] found throws along +x but too few directions around it to make a
+    /// reachable region of.
+    #[error("this robot has no reachable region to plan in: {reason}")]
+    NoRegion {
+        /// Why, and what to do.
+        reason: String,
+    },
     /// A throw configuration given to the planner (its source) starts with the arm inside a
     /// keep-out plane's margin ([`crate::KeepOutConfig`]): a real arm would stand in its table.
     #[error(

@@ -636,7 +636,17 @@ pub fn first_throw(
         ..PlannerConfig::default()
     };
     let planner = Planner::new(model.clone(), forward_config, rough, planner_config)?;
-    let plan = planner.plan(target)?;
+    // The source need not land exactly there: a feasible throw within SOURCE_NEAR_MISS of it
+    // is as good a source (a long chain's farthest throws are hard to aim to the millimetre).
+    let plan = match planner.plan(target) {
+        Ok(plan) => plan,
+        Err(PlanError::Unreachable {
+            closest_plan: Some(plan),
+            distance,
+            ..
+        }) if distance <= SOURCE_NEAR_MISS => *plan,
+        Err(e) => return Err(e),
+    };
     evaluations += plan.evaluations;
 
     // The region: each ray's nearest and farthest throw, from those along +x turned towards it.
@@ -732,12 +742,10 @@ pub fn first_throw(
         .flatten()
         .unzip();
     if reach.len() < 2 {
-        return Err(invalid(
-            "rays",
-            format!(
-                "the robot throws along +x, but only {} of the {} directions within ±{:.0}° have \
-                 a throw that lands on them ({}), so there is no region to plan in: plan along \
-                 +x with an operating range instead",
+        return Err(PlanError::NoRegion {
+            reason: format!(
+                "it throws along +x, but only {} of the {} directions within ±{:.0}° have a \
+                 throw that lands on them ({}): plan along +x with an operating range instead",
                 reach.len(),
                 config.rays,
                 config.max_azimuth.to_degrees(),
@@ -746,7 +754,7 @@ pub fn first_throw(
                     None => "no joint turns the throw about the vertical".to_string(),
                 }
             ),
-        ));
+        });
     }
     let region = region_of(&reach, family.origin, config)?;
     // Every ray's nearest and farthest throw, in the source's family, as templates: a plan
@@ -803,11 +811,8 @@ fn region_of(
         bin_height: config.bin_height,
         origin,
     };
-    region.validate().map_err(|reason| {
-        invalid(
-            "rays",
-            format!("the reachable directions do not enclose a region ({reason})"),
-        )
+    region.validate().map_err(|reason| PlanError::NoRegion {
+        reason: format!("the reachable directions do not enclose a region ({reason})"),
     })?;
     Ok(region)
 }
@@ -1065,6 +1070,10 @@ fn initial_throw(model: &Model, family: &Family) -> Vec<f64> {
     }
     z
 }
+
+/// How far from its nominal point the source throw may land \[m\]: the closest feasible throw
+/// within it is taken (inside any bin) when the planner cannot reach the point to its tolerance.
+const SOURCE_NEAR_MISS: f64 = 0.02;
 
 /// Why the farthest throw found is no throw, in the user's terms.
 fn cannot_throw_reason(
