@@ -5,6 +5,9 @@
 //!   best four), for logs with an effect (`release_delay`) and without (`paper_noise`),
 //!   leave-one-out validation: four logs of each (seeds 1-4), all four per iteration (divide by
 //!   four), each also timed once and printed; the issue asks for ≤ 2 s a diagnosis;
+//! - the diagnosis's cost over the log's length (`paper_like` logs of 100 to 10 000 throws,
+//!   each timed once and printed) and the diagnosis of a 10 000-throw log (the issue asks for
+//!   ≤ 10 s on one core: the log is fitted on `max_throws` of its throws, 300 by default);
 //! - learning from one throw (`OnlineLearner`) after 39 of `paper_like`: the update (the chosen
 //!   effects refitted, the residual refitted, the templates, the planner rebuilt; the issue asks
 //!   for ≤ 50 ms) and the diagnosis that re-chooses the effects when one is due.
@@ -108,6 +111,39 @@ fn main() {
         });
         group.finish();
     }
+    // A long log: what it costs grows with the throws up to `max_throws`, not beyond.
+    let r = robot(&model, &source, "paper_like");
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    let long = exploration_logs(
+        &planner,
+        &r,
+        (10_000, 0),
+        &CampaignConfig::default(),
+        &mut rng,
+    )
+    .expect("exploration throws")
+    .train;
+    let mut times = Vec::new();
+    for n in [100, 300, 1_000, 10_000] {
+        let mut part = throw_planner::ThrowLog::new();
+        for e in &long.entries()[..n] {
+            part.push(e.clone()).expect("a logged throw");
+        }
+        let clock = std::time::Instant::now();
+        diagnose(&part, None, planner.forward_model(), &config).expect("diagnosis");
+        times.push(format!("{n}: {:.2} s", clock.elapsed().as_secs_f64()));
+    }
+    println!(
+        "paper_like: one diagnosis by log length: {}",
+        times.join(", ")
+    );
+    let mut group = c.benchmark_group("diagnosis");
+    group.sample_size(10);
+    group.bench_function("10000 throws, paper_like", |b| {
+        b.iter(|| diagnose(black_box(&long), None, planner.forward_model(), &config))
+    });
+    group.finish();
+
     for preset in ["paper_like", "release_delay", "servo"] {
         let r = robot(&model, &source, preset);
         let mut rng = ChaCha8Rng::seed_from_u64(5);

@@ -1295,6 +1295,54 @@ fn a_log_appended_twice_is_diagnosed_as_once_and_said() {
 }
 
 #[test]
+fn a_log_longer_than_max_throws_is_fitted_on_an_even_part_of_it_repeats_kept_and_said() {
+    // 36 plans, each thrown twice or three times (90 throws), with a late hand.
+    let plans = log("release_delay", 36, 7);
+    let truth = Preset::named("release_delay", &source()).unwrap().truth;
+    let robot = VirtualRobot::new(throwbot(), ForwardModelConfig::default(), truth).unwrap();
+    let mut data = robot.make_data();
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let mut long = ThrowLog::new();
+    for (k, e) in plans.entries().iter().enumerate() {
+        for _ in 0..2 + k % 2 {
+            let throw = robot.throw(&mut data, &e.configuration, &mut rng).unwrap();
+            let entry = LogEntry::new(
+                e.target,
+                e.configuration.clone(),
+                e.predicted_landing,
+                throw.measured_landing,
+            );
+            long.push(entry).unwrap();
+        }
+    }
+    assert_eq!(long.len(), 90);
+    let model = paper_model();
+    let config = DiagnosisConfig {
+        max_throws: 40,
+        ..DiagnosisConfig::default()
+    };
+    let d = diagnose(&long, None, &model, &config).unwrap();
+    assert_eq!(d.thinned.len(), 1, "{:?}", d.thinned);
+    let t = &d.thinned[0];
+    assert_eq!((t.log.as_str(), t.of), ("training log", 90));
+    assert!((40..=41).contains(&t.used), "{t:?}");
+    assert_eq!(d.gap.throws, t.used);
+    // Whole repeats are kept: the noise floor still comes from them.
+    assert_eq!(d.gap.noise_floor.source, NoiseSource::Repeats);
+    assert_eq!(d.effects[0].name, "release_delay", "{}", report_text(&d));
+    assert!(
+        d.advice[0].contains("holds 90 throws; the diagnosis fitted"),
+        "{:?}",
+        d.advice
+    );
+    assert!(report_text(&d).starts_with(&format!("THE GAP ({} of the log's 90 throws)", t.used)));
+    // The default fits every throw of a log this short.
+    let all = diagnose(&long, None, &model, &DiagnosisConfig::default()).unwrap();
+    assert!(all.thinned.is_empty());
+    assert_eq!(all.gap.throws, 90);
+}
+
+#[test]
 fn every_count_of_a_diagnosis_s_settings_is_bounded() {
     let log = log("paper_noise", 10, 1);
     let model = paper_model();
@@ -1320,6 +1368,12 @@ fn every_count_of_a_diagnosis_s_settings_is_bounded() {
     let mut c = DiagnosisConfig::default();
     c.residual.penalties = vec![1.0; throw_planner::MAX_PENALTIES + 1];
     refused(c);
+    for max_throws in [0, sim2real::MIN_THROWS - 1, sim2real::MAX_FITTED_THROWS + 1] {
+        refused(DiagnosisConfig {
+            max_throws,
+            ..DiagnosisConfig::default()
+        });
+    }
     let online = sim2real::OnlineConfig {
         refit_iterations: sim2real::MAX_REFIT_ITERATIONS + 1,
         ..sim2real::OnlineConfig::default()

@@ -519,3 +519,48 @@ fn a_joint_that_cannot_move_is_named_not_a_search_setting() {
         "{text}"
     );
 }
+
+/// A serial chain of `n` revolute joints 5 cm apart on a 0.3 m post (yaw, pitch, pitch, yaw, …),
+/// every joint at 3 rad/s, the ball 5 cm past the last.
+fn long_chain(n: usize) -> String {
+    let mut links = String::from(r#"<link name="base_link"/><link name="ball"/>"#);
+    let mut joints = String::new();
+    let mut parent = "base_link".to_string();
+    for i in 0..n {
+        let axis = if i % 3 == 0 { "0 0 1" } else { "0 1 0" };
+        let z = if i == 0 { 0.3 } else { 0.05 };
+        links += &format!(r#"<link name="l{i}"/>"#);
+        joints += &format!(
+            r#"<joint name="j{i}" type="revolute"><parent link="{parent}"/><child link="l{i}"/>
+               <origin xyz="0 0 {z}"/><axis xyz="{axis}"/>
+               <limit lower="-2" upper="2" velocity="3" effort="10"/></joint>"#
+        );
+        parent = format!("l{i}");
+    }
+    joints += &format!(
+        r#"<joint name="tool" type="fixed"><parent link="{parent}"/><child link="ball"/>
+           <origin xyz="0 0 0.05"/></joint>"#
+    );
+    format!(r#"<robot name="chain{n}">{links}{joints}</robot>"#)
+}
+
+/// 40 s: CI runs it (`cargo test --test integration -- --ignored`).
+#[test]
+#[ignore]
+fn a_chain_too_fast_for_the_planner_to_aim_is_told_to_lower_its_velocity_scale() {
+    let model = Model::from_urdf_str(&long_chain(30), "base_link", "ball").unwrap();
+    let forward = ForwardModelConfig {
+        aperture_axis: [1.0, 0.0, 0.0],
+        ..ForwardModelConfig::default()
+    };
+    let e = first_throw(&model, &forward, &FirstThrowConfig::default()).unwrap_err();
+    let text = e.to_string();
+    // Not "target … not reached within 12000 evaluations": the search's terms.
+    assert!(matches!(e, PlanError::SourceNotPlanned { .. }), "{e:?}");
+    assert!(
+        text.contains("could not aim one at the source point")
+            && text.contains("lower velocity scale (now 0.9")
+            && !text.contains("evaluations"),
+        "{text}"
+    );
+}

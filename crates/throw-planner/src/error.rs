@@ -90,6 +90,23 @@ pub enum PlanError {
         /// What limits it, as a sentence (may be empty).
         hint: String,
     },
+    /// [`crate::first_throw`] found the robot's farthest throw, but the planner could not aim a
+    /// throw at the source point between the nearest and the farthest (throws so hard that
+    /// the velocity limits leave the planner no room).
+    #[error(
+        "first_throw found throws up to {best_distance:.2} m ahead, but the planner could not aim \
+         one at the source point {source_distance:.2} m ahead: {missed}; {hint}"
+    )]
+    SourceNotPlanned {
+        /// The farthest landing from the region's origin \[m\].
+        best_distance: f64,
+        /// The source point's distance from the origin \[m\].
+        source_distance: f64,
+        /// How close the planner came, in words.
+        missed: String,
+        /// What to change, in words.
+        hint: String,
+    },
     /// [`crate::first_throw`] found throws along +x but too few directions around it to make a
     /// reachable region of.
     #[error("this robot has no reachable region to plan in: {reason}")]

@@ -545,8 +545,10 @@ struct Landing {
 /// `config.bin_height`), and the region of the floor it can reach (module docs).
 ///
 /// Errors: [`PlanError::CannotThrow`] when the farthest throw found carries the ball less than
-/// [`FirstThrowConfig::min_carry`] (a slow arm can only drop it), with the best distance; a
-/// setting out of range; a chain with no joint that can move.
+/// [`FirstThrowConfig::min_carry`] (a slow arm can only drop it), with the best distance;
+/// [`PlanError::SourceNotPlanned`] when the planner cannot aim a throw at the source point
+/// (throws too hard for its room below the velocity limits), [`PlanError::NoRegion`] when too
+/// few directions have throws; a setting out of range; a chain with no joint that can move.
 pub fn first_throw(
     model: &Model,
     forward: &ForwardModelConfig,
@@ -645,6 +647,25 @@ pub fn first_throw(
             distance,
             ..
         }) if distance <= SOURCE_NEAR_MISS => *plan,
+        // The farthest throw was found, but the planner cannot aim one there: in the user's
+        // terms, not the search's (a 30-joint chain at 90 % of its velocity limits).
+        Err(PlanError::Unreachable { distance, .. }) => {
+            let missed = if distance.is_finite() {
+                format!("its closest throw lands {distance:.2} m from it")
+            } else {
+                "none of the throws it tried keeps within the joints' limits".to_string()
+            };
+            return Err(PlanError::SourceNotPlanned {
+                best_distance,
+                source_distance: d,
+                missed,
+                hint: format!(
+                    "throws this hard leave the planner no room within the velocity limits: give \
+                     a lower velocity scale (now {}; e.g. 0.5)",
+                    config.velocity_scale
+                ),
+            });
+        }
         Err(e) => return Err(e),
     };
     evaluations += plan.evaluations;

@@ -1,8 +1,6 @@
 //! Campaigns: plan and throw a list of targets with the virtual robot, logging every throw as a
 //! real run would.
 
-use std::time::{Duration, Instant};
-
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 use throw_planner::{LogEntry, PlanError, Planner, ThrowLog, ThrowPlan};
@@ -10,6 +8,7 @@ use throw_planner::{LogEntry, PlanError, Planner, ThrowLog, ThrowPlan};
 use crate::error::Error;
 use crate::robot::{VirtualRobot, VirtualThrow};
 use sim2real::OnlineLearner;
+use sim2real::progress::Progress;
 
 /// How a campaign throws.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -79,7 +78,7 @@ pub fn run_campaign<R: Rng + ?Sized>(
         (0.0, 1.0),
         "must be in [0, 1] m",
     )?;
-    let mut progress = Progress::new(targets.len());
+    let mut progress = Progress::new(targets.len(), "targets planned and thrown");
     let mut data = robot.make_data();
     let mut out = Vec::with_capacity(targets.len());
     for &target in targets {
@@ -191,49 +190,4 @@ pub(crate) fn entry(
         }
     }
     e
-}
-
-/// A progress bar that appears only after a second.
-struct Progress {
-    start: Instant,
-    total: usize,
-    done: usize,
-    #[cfg(feature = "progress")]
-    bar: Option<indicatif::ProgressBar>,
-}
-
-impl Progress {
-    fn new(total: usize) -> Progress {
-        Progress {
-            start: Instant::now(),
-            total,
-            done: 0,
-            #[cfg(feature = "progress")]
-            bar: None,
-        }
-    }
-
-    fn step(&mut self) {
-        self.done += 1;
-        #[cfg(feature = "progress")]
-        {
-            if self.bar.is_none() && self.start.elapsed() > Duration::from_secs(1) {
-                let bar = indicatif::ProgressBar::new(self.total as u64);
-                bar.set_message("targets planned and thrown");
-                self.bar = Some(bar);
-            }
-            if let Some(bar) = &self.bar {
-                bar.set_position(self.done as u64);
-            }
-        }
-        #[cfg(not(feature = "progress"))]
-        let _ = (self.start, self.total, Duration::ZERO);
-    }
-
-    fn finish(&mut self) {
-        #[cfg(feature = "progress")]
-        if let Some(bar) = self.bar.take() {
-            bar.finish_and_clear();
-        }
-    }
 }

@@ -52,6 +52,9 @@ pub const MIN_THROWS: usize = 8;
 /// throw's landing (a unit error, a glitch) and the diagnosis refuses the entry.
 pub const MAX_LANDING: f64 = 1000.0;
 
+/// The most throws [`DiagnosisConfig::max_throws`] may ask a diagnosis to fit per log.
+pub const MAX_FITTED_THROWS: usize = 20_000;
+
 /// The most effects [`DiagnosisConfig::pairs_of_best`] may pair.
 pub const MAX_PAIRS_OF_BEST: usize = 10;
 
@@ -123,6 +126,14 @@ pub struct DiagnosisConfig {
     pub pairs_of_best: usize,
     /// The ball, for `drag`.
     pub ball: BallConfig,
+    /// The most throws of each log (training, test) the diagnosis fits, in
+    /// `MIN_THROWS..=`[`MAX_FITTED_THROWS`]: a longer log is diagnosed on this many of its
+    /// throws, taken evenly over it (repeats kept together), and the diagnosis says so
+    /// ([`Diagnosis::thinned`]). Its cost grows with this, 10-25 ms a throw on one core (300
+    /// throws: 3-8 s; more for a log whose every effect is present, whose servo fit crawls); a
+    /// few hundred throws already tell effects of a centimetre apart under a centimetre's
+    /// noise. Default: 300.
+    pub max_throws: usize,
     /// Added to a candidate's held-out χ² per fitted parameter (`None`: `ln(2n) − 2` for `n`
     /// throws, what turns the leave-one-out χ², which already pays about 2 per parameter, into
     /// the Bayesian information criterion's `ln(2n)`). Default: `None`.
@@ -165,6 +176,7 @@ impl Default for DiagnosisConfig {
                 .collect(),
             pairs_of_best: 4,
             ball: BallConfig::default(),
+            max_throws: 300,
             parameter_penalty: None,
             none_margin: 12.0,
             confounded_margin: 4.0,
@@ -245,6 +257,14 @@ impl DiagnosisConfig {
                 reason: "must be in 0 to 10 (the pairs of the best k effects: k(k − 1)/2 fits)",
             });
         }
+        if !(MIN_THROWS..=MAX_FITTED_THROWS).contains(&self.max_throws) {
+            return Err(Error::InvalidSetting {
+                what: "max_throws",
+                value: self.max_throws as f64,
+                reason: "must be in 8 to 20 000 (the throws of each log the diagnosis fits; \
+                         10-25 ms a throw)",
+            });
+        }
         // The correction's own settings are checked where it trains; a budget above its bound
         // would be refused only after every candidate is fitted, so here first.
         if !(1..=throw_planner::MAX_EPOCHS).contains(&self.correction.epochs)
@@ -286,6 +306,18 @@ pub struct IdenticalRecord {
     pub entry: usize,
     /// The earlier record it repeats, 1-based.
     pub same_as: usize,
+}
+
+/// A log longer than [`DiagnosisConfig::max_throws`], diagnosed on part of its throws.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Thinned {
+    /// `"training log"` or `"test log"`.
+    pub log: String,
+    /// The throws the diagnosis fitted, taken evenly over the log.
+    pub used: usize,
+    /// The log's distinct throws.
+    pub of: usize,
 }
 
 /// The correction trained on what the identified effect leaves, for the last held-out figure.
@@ -484,6 +516,10 @@ pub struct Diagnosis {
     /// would otherwise take them for repeated throws.
     #[serde(default)]
     pub identical_records: Vec<IdenticalRecord>,
+    /// The logs longer than [`DiagnosisConfig::max_throws`] and how many of their throws were
+    /// fitted (empty when every throw was).
+    #[serde(default)]
+    pub thinned: Vec<Thinned>,
 }
 
 impl Diagnosis {

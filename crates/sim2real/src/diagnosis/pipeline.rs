@@ -1,6 +1,7 @@
 //! The diagnosis as a pipeline of named stages, each in its own module:
 //!
-//! 1. [`prepare`] the log: check it, re-predict every throw with the user's model;
+//! 1. [`prepare`] the log: leave out identical records, thin a long log to
+//!    [`DiagnosisConfig::max_throws`], check it, re-predict every throw with the user's model;
 //! 2. estimate the [`noise`]: the floor from repeats or the configuration;
 //! 3. [`fit`] the candidates: every effect in each form (two passes, the second under the noise
 //!    the best leaves), one joint's own lag when a servo stands in for it, the pairs of the best;
@@ -22,6 +23,8 @@ mod prepare;
 mod rank;
 mod shrink;
 
+use std::sync::Mutex;
+
 use ballistic_fwd::ForwardModel;
 use throw_planner::ThrowLog;
 
@@ -32,6 +35,7 @@ pub(super) use prepare::{moving_joints, prepare};
 use super::scoring::Context;
 use super::{Diagnosis, DiagnosisConfig, report};
 use crate::error::Error;
+use crate::progress::Progress;
 
 /// Diagnoses the gap between `model` (the user's forward model; its own effects are kept) and
 /// the robot that produced `log`. With `test`, the held-out figures are measured on it (the
@@ -48,12 +52,24 @@ pub fn diagnose(
     let test = test.map(|t| prepare::distinct(t, "test log")).transpose()?;
     identical.extend(test.iter().flat_map(|t| t.1.iter().cloned()));
     let (log, test) = (log.as_ref(), test.as_ref().map(|t| t.0.as_ref()));
+    // A long log is diagnosed on `max_throws` of its throws: the cost stays bounded.
+    let (log, thinned_train) = prepare::thin(log, config.max_throws, "training log")?;
+    let test = test
+        .map(|t| prepare::thin(t, config.max_throws, "test log"))
+        .transpose()?;
+    let thinned: Vec<_> = thinned_train
+        .into_iter()
+        .chain(test.as_ref().and_then(|t| t.1.clone()))
+        .collect();
+    let (log, test) = (log.as_ref(), test.as_ref().map(|t| t.0.as_ref()));
     let (train, test_throws) = prepare::prepare_logs(log, test, model)?;
+    let progress = Mutex::new(Progress::new(0, "diagnosis: candidate fits"));
     let ctx = Context {
         model,
         train: &train,
         test: test_throws.as_ref(),
         config,
+        progress: &progress,
     };
     let groups = prepare::repeat_groups(log);
     let mut noise = noise::noise_floor(&ctx, &groups);
@@ -83,6 +99,7 @@ pub fn diagnose(
         chain,
         advice: Vec::new(),
         identical_records: identical,
+        thinned,
     };
     d.advice = report::advice(&d, groups.len());
     Ok(d)

@@ -27,6 +27,14 @@ pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
             }
         ));
     }
+    for t in &d.thinned {
+        out.push(format!(
+            "The {} holds {} throws; the diagnosis fitted {} of them, taken evenly over it \
+             (DiagnosisConfig::max_throws). A few hundred throws tell effects of a centimetre \
+             apart; to fit more, raise max_throws (10-25 ms a throw).",
+            t.log, t.of, t.used
+        ));
+    }
     match d.verdict {
         Verdict::Identified => {
             if let Some(e) = d.effects.first() {
@@ -327,11 +335,14 @@ pub fn text(d: &Diagnosis) -> String {
         NoiseSource::Configured => "from the configured hand jitter and measurement noise",
         NoiseSource::BestModel => "estimated from what the best model leaves",
     };
+    let throws = match d.thinned.iter().find(|t| t.log == "training log") {
+        Some(t) => format!("{} of the log's {} throws", t.used, t.of),
+        None => format!("{} throws", g.throws),
+    };
     s += &format!(
-        "THE GAP ({} throws)\n  The model misses by {:.3} m RMS; on average the ball lands ({:+.3}, \
+        "THE GAP ({throws})\n  The model misses by {:.3} m RMS; on average the ball lands ({:+.3}, \
          {:+.3}) m from where it predicts,\n  scattered {:.3} m along {:.0}° and {:.3} m across.\n  \
          Noise alone would leave {:.3} m{} ({source}: {:.1} ms hand jitter, {:.1} cm isotropic).\n",
-        g.throws,
         g.rms,
         g.mean[0],
         g.mean[1],

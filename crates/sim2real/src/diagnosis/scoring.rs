@@ -2,6 +2,8 @@
 //! and scored candidate, and what candidates are scored against. The stages that use them are
 //! in [`super::pipeline`].
 
+use std::sync::Mutex;
+
 use ballistic_fwd::{Effects, ForwardModel, PreparedThrow, Stage};
 
 use super::candidates::Candidate;
@@ -11,6 +13,7 @@ use super::observations::ObservationFit;
 use super::workspace::Features;
 use super::{DiagnosisConfig, NoiseParameters};
 use crate::error::Error;
+use crate::progress::Progress;
 
 /// Jitter assumed for the first fits when none is configured \[s\] (the paper's, §7.1).
 pub(super) const DEFAULT_JITTER: f64 = 0.014;
@@ -229,6 +232,8 @@ pub(super) struct Context<'a> {
     pub(super) train: &'a Throws,
     pub(super) test: Option<&'a Throws>,
     pub(super) config: &'a DiagnosisConfig,
+    /// The candidate fits done and to do, drawn on stderr once the diagnosis has run a second.
+    pub(super) progress: &'a Mutex<Progress>,
 }
 
 impl Context<'_> {
@@ -293,18 +298,28 @@ impl Context<'_> {
         models: Vec<Model>,
         noise: &NoiseParameters,
     ) -> Result<Vec<Scored>, Error> {
+        self.lock_progress().add(models.len());
+        let score = |m: Model| {
+            let s = self.score(m, noise);
+            self.lock_progress().step();
+            s
+        };
         #[cfg(feature = "rayon")]
         {
             use rayon::prelude::*;
-            models
-                .into_par_iter()
-                .map(|m| self.score(m, noise))
-                .collect()
+            models.into_par_iter().map(score).collect()
         }
         #[cfg(not(feature = "rayon"))]
         {
-            models.into_iter().map(|m| self.score(m, noise)).collect()
+            models.into_iter().map(score).collect()
         }
+    }
+
+    /// The progress counter (a fit that panicked elsewhere leaves it usable: it only counts).
+    fn lock_progress(&self) -> std::sync::MutexGuard<'_, Progress> {
+        self.progress
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
     }
 }
 
