@@ -384,6 +384,15 @@ fn bad_settings_are_typed_errors() {
         bad(&|c| c.search.population_size = Some(usize::MAX)),
         "search.population_size"
     );
+    assert_eq!(
+        bad(&|c| c.search.max_evaluations = u64::MAX),
+        "search.max_evaluations"
+    );
+    assert_eq!(
+        bad(&|c| c.search.max_evaluations = throw_planner::MAX_PLAN_EVALUATIONS + 1),
+        "search.max_evaluations"
+    );
+    assert_eq!(bad(&|c| c.search.restarts = u32::MAX), "search.restarts");
     assert_eq!(bad(&|c| c.opening_delay = -0.1), "opening_delay");
     assert_eq!(bad(&|c| c.opening_delay = f64::NAN), "opening_delay");
     assert_eq!(bad(&|c| c.penalty.velocity = 0.0), "penalty.velocity");

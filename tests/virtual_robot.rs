@@ -164,6 +164,87 @@ fn campaign_logs_read_back() {
         run_campaign(&p, &r, &[], &config, &mut log, &mut rng(2)),
         Err(Error::NoTargets { .. })
     ));
+    // So are unbounded ones, before any throw.
+    let endless = CampaignConfig {
+        repeats: usize::MAX,
+        ..config
+    };
+    assert!(matches!(
+        run_campaign(&p, &r, &[[1.5, 0.0]], &endless, &mut log, &mut rng(2)),
+        Err(Error::InvalidSetting {
+            what: "repeats",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn every_count_of_the_testbed_s_settings_is_bounded() {
+    let too_many = throw_testbed::MAX_COUNT + 1;
+    let what = |e: Result<(), Error>| match e {
+        Err(Error::InvalidSetting { what, .. }) => what,
+        other => panic!("expected InvalidSetting, got {other:?}"),
+    };
+    let experiment = throw_testbed::ExperimentConfig::default;
+    for (name, config) in [
+        (
+            "training_throws",
+            throw_testbed::ExperimentConfig {
+                training_throws: too_many,
+                ..experiment()
+            },
+        ),
+        (
+            "targets",
+            throw_testbed::ExperimentConfig {
+                targets: too_many,
+                ..experiment()
+            },
+        ),
+        (
+            "throws_per_target",
+            throw_testbed::ExperimentConfig {
+                throws_per_target: usize::MAX,
+                ..experiment()
+            },
+        ),
+        (
+            "ceiling_samples",
+            throw_testbed::ExperimentConfig {
+                ceiling_samples: too_many,
+                ..experiment()
+            },
+        ),
+    ] {
+        assert_eq!(what(config.validate()), name);
+    }
+    let curve = throw_testbed::CurveConfig::default;
+    for (name, config) in [
+        (
+            "checkpoints",
+            throw_testbed::CurveConfig {
+                checkpoints: vec![0, too_many],
+                ..curve()
+            },
+        ),
+        (
+            "targets",
+            throw_testbed::CurveConfig {
+                targets: too_many,
+                ..curve()
+            },
+        ),
+        (
+            "throws_per_target",
+            throw_testbed::CurveConfig {
+                throws_per_target: too_many,
+                ..curve()
+            },
+        ),
+    ] {
+        assert_eq!(what(config.validate()), name);
+    }
+    assert!(experiment().validate().is_ok() && curve().validate().is_ok());
 }
 
 #[test]

@@ -11,6 +11,12 @@ use crate::region::Region;
 pub const MAX_CONTROL_RATE_HZ: f64 = 1e6;
 /// The largest CMA-ES population a plan may ask for.
 pub const MAX_POPULATION: usize = 100_000;
+/// The largest evaluation budget a plan may ask for ([`SearchConfig::max_evaluations`]): ten
+/// million forward-model calls, tens of seconds on one core (the default 12 000 takes ~20 ms).
+pub const MAX_PLAN_EVALUATIONS: u64 = 10_000_000;
+/// The most restarts a plan may ask for ([`SearchConfig::restarts`]; the budget bounds them
+/// too).
+pub const MAX_RESTARTS: u32 = 1000;
 
 /// The region of the floor targets may lie in (world frame: x forward, y left) \[m\].
 /// Default: the paper's 1-2.5 m ahead and ±1 m to the sides (§7.1).
@@ -50,9 +56,11 @@ pub struct SearchConfig {
     pub template_sigma: f64,
     /// Population size λ (`None`: the tutorial's `4 + ⌊3 ln n⌋`).
     pub population_size: Option<usize>,
-    /// Evaluation budget per plan, restarts included. Default: 12 000.
+    /// Evaluation budget per plan, restarts included, 1 to [`MAX_PLAN_EVALUATIONS`]. Default:
+    /// 12 000.
     pub max_evaluations: u64,
-    /// Restarts (with fresh random draws from the same start) after a run stalls. Default: 3.
+    /// Restarts (with fresh random draws from the same start) after a run stalls, at most
+    /// [`MAX_RESTARTS`]. Default: 3.
     pub restarts: u32,
     /// Generations between eigendecompositions (`None`: the cmaes crate's default schedule,
     /// `cmaes::Params::eigen_gap`).
@@ -350,8 +358,20 @@ impl PlannerConfig {
                 format!("at most {MAX_POPULATION} (a population is held in memory)"),
             ));
         }
-        if s.max_evaluations == 0 {
-            return Err(invalid("search.max_evaluations", "must be > 0"));
+        if !(1..=MAX_PLAN_EVALUATIONS).contains(&s.max_evaluations) {
+            return Err(invalid(
+                "search.max_evaluations",
+                format!(
+                    "{} must be in [1, {MAX_PLAN_EVALUATIONS}] (the default 12 000 takes ~20 ms)",
+                    s.max_evaluations
+                ),
+            ));
+        }
+        if s.restarts > MAX_RESTARTS {
+            return Err(invalid(
+                "search.restarts",
+                format!("{} must be at most {MAX_RESTARTS}", s.restarts),
+            ));
         }
         if s.eigen_interval == Some(0) {
             return Err(invalid("search.eigen_interval", "must be ≥ 1"));

@@ -60,8 +60,9 @@ mod templates;
 
 pub use cell::{CELL_VERSION, RobotSetup, ThrowCell};
 pub use config::{
-    DEFAULT_POSITION_MARGIN, DEFAULT_VELOCITY_SCALE, MAX_CONTROL_RATE_HZ, MAX_POPULATION,
-    OperatingRange, PlannerConfig, ReleaseBounds, RobustConfig, SearchConfig,
+    DEFAULT_POSITION_MARGIN, DEFAULT_VELOCITY_SCALE, MAX_CONTROL_RATE_HZ, MAX_PLAN_EVALUATIONS,
+    MAX_POPULATION, MAX_RESTARTS, OperatingRange, PlannerConfig, ReleaseBounds, RobustConfig,
+    SearchConfig,
 };
 pub use correction::{
     CORRECTION_VERSION, Correction, CorrectionConfig, CorrectionReport, EarlyStopping, MAX_EPOCHS,

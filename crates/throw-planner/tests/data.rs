@@ -418,9 +418,10 @@ fn a_writer_killed_mid_run_loses_no_complete_throw() {
         .stdout(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    // Kill it once it has written some throws.
+    // Kill it once it has written some throws (its records are ~2.1 kB: 2 000 bytes of "é"
+    // notes; 60 kB is more than 25 of them, so at least 10 are complete whenever it is killed).
     let start = std::time::Instant::now();
-    while std::fs::metadata(&path).map_or(0, |m| m.len()) < 20_000 {
+    while std::fs::metadata(&path).map_or(0, |m| m.len()) < 60_000 {
         assert!(start.elapsed().as_secs() < 60, "the writer wrote nothing");
         std::thread::sleep(std::time::Duration::from_millis(5));
     }

@@ -14,7 +14,7 @@ use sim2real::progress::Progress;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CampaignConfig {
-    /// Throws of each plan (≥ 1). Default: 1.
+    /// Throws of each plan, 1 to [`MAX_COUNT`](crate::MAX_COUNT). Default: 1.
     pub repeats: usize,
     /// When the planner cannot reach a target within its tolerance, throw its closest feasible
     /// plan if that lands within this distance of the target \[m\], as an operator would (a
@@ -72,6 +72,7 @@ pub fn run_campaign<R: Rng + ?Sized>(
     if targets.is_empty() || config.repeats == 0 {
         return Err(Error::NoTargets { what: "campaign" });
     }
+    crate::error::check_count("repeats", config.repeats)?;
     crate::error::check_range(
         "accept_within",
         config.accept_within,

@@ -10,7 +10,7 @@ use throw_planner::{
 };
 
 use crate::campaign::{CampaignConfig, run_campaign, run_online_campaign};
-use crate::error::{Error, check_range};
+use crate::error::{Error, check_count, check_range};
 use crate::experiment::{
     Bins, check_bin, draw_bins, miss_rms, random_target, rate, rebuilt, score,
 };
@@ -21,13 +21,14 @@ use sim2real::{OnlineConfig, OnlineLearner};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CurveConfig {
-    /// After how many real throws each method is evaluated, increasing. Default: 0, 4, 8, 12,
+    /// After how many real throws each method is evaluated, increasing, at most
+    /// [`MAX_COUNT`](crate::MAX_COUNT). Default: 0, 4, 8, 12,
     /// 17, 25, 35, 50.
     pub checkpoints: Vec<usize>,
     /// Evaluation bins, at random places over the operating range, the same at every checkpoint
-    /// and for both methods. Default: 5.
+    /// and for both methods, 1 to [`MAX_COUNT`](crate::MAX_COUNT). Default: 5.
     pub targets: usize,
-    /// Throws of each evaluation plan. Default: 10.
+    /// Throws of each evaluation plan, 1 to [`MAX_COUNT`](crate::MAX_COUNT). Default: 10.
     pub throws_per_target: usize,
     /// The bin's inner radius \[m\]. Default: 0.14 (the paper's).
     pub bin_radius: f64,
@@ -75,6 +76,9 @@ impl CurveConfig {
                 reason: "must increase",
             });
         }
+        check_count("checkpoints", self.checkpoints.last().copied().unwrap_or(0))?;
+        check_count("targets", self.targets)?;
+        check_count("throws_per_target", self.throws_per_target)?;
         check_bin(self.bin_radius, self.ball_radius)?;
         check_range(
             "accept_within",

@@ -91,6 +91,22 @@ pub enum Error {
     },
 }
 
+/// The most throws, targets, repeats or samples any testbed setting may ask for (each is a
+/// planned or simulated throw: ~20 ms to plan, ~20 µs to throw).
+pub const MAX_COUNT: usize = 100_000;
+
+/// Refuses a count above [`MAX_COUNT`].
+pub(crate) fn check_count(what: &'static str, count: usize) -> Result<(), Error> {
+    if count <= MAX_COUNT {
+        return Ok(());
+    }
+    Err(Error::InvalidSetting {
+        what,
+        value: count as f64,
+        reason: "at most 100 000 (MAX_COUNT)",
+    })
+}
+
 pub(crate) fn check_range(
     what: &'static str,
     value: f64,

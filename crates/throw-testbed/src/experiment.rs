@@ -13,7 +13,7 @@ use throw_planner::{
 use sim2real::{DiagnosisConfig, diagnose};
 
 use crate::campaign::{CampaignConfig, CampaignTarget, run_campaign, run_online_campaign};
-use crate::error::{Error, check_range};
+use crate::error::{Error, check_count, check_range};
 use crate::noise::NoiseModel;
 use crate::robot::VirtualRobot;
 use sim2real::{OnlineConfig, OnlineLearner};
@@ -60,19 +60,22 @@ impl CorrectionMethod {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ExperimentConfig {
-    /// Training throws, each at its own random target over the operating range. Default: 17
-    /// (§7.3).
+    /// Training throws, each at its own random target over the operating range, 2 to
+    /// [`MAX_COUNT`](crate::MAX_COUNT). Default: 17 (§7.3).
     pub training_throws: usize,
-    /// Evaluation bins, at random positions over the operating range. Default: 5 (§7.4).
+    /// Evaluation bins, at random positions over the operating range, 1 to
+    /// [`MAX_COUNT`](crate::MAX_COUNT). Default: 5 (§7.4).
     pub targets: usize,
-    /// Throws of each evaluation plan. Default: 10 (§7.4).
+    /// Throws of each evaluation plan, 1 to [`MAX_COUNT`](crate::MAX_COUNT). Default: 10
+    /// (§7.4).
     pub throws_per_target: usize,
     /// The bin's inner radius \[m\]. Default: 0.14 (Ø 28 cm, §7.4).
     pub bin_radius: f64,
     /// The ball's radius \[m\]: a hit is the ball's centre within `bin_radius − ball_radius` of
     /// the bin's centre where it crosses the rim's plane. Default: 0.0335 (a tennis ball).
     pub ball_radius: f64,
-    /// Monte-Carlo throws per evaluation plan for the noise ceiling. Default: 1000.
+    /// Monte-Carlo throws per evaluation plan for the noise ceiling, 1 to
+    /// [`MAX_COUNT`](crate::MAX_COUNT). Default: 1000.
     pub ceiling_samples: usize,
     /// How the correction is trained. Default: the paper's form ([`CorrectionConfig::paper`]).
     pub correction: CorrectionConfig,
@@ -122,6 +125,10 @@ impl ExperimentConfig {
                 what: "experiment evaluation",
             });
         }
+        check_count("training_throws", self.training_throws)?;
+        check_count("targets", self.targets)?;
+        check_count("throws_per_target", self.throws_per_target)?;
+        check_count("ceiling_samples", self.ceiling_samples)?;
         check_bin(self.bin_radius, self.ball_radius)?;
         if self.ceiling_samples == 0 {
             return Err(Error::InvalidSetting {

@@ -67,7 +67,7 @@ mod study;
 
 pub use campaign::{CampaignConfig, CampaignTarget, run_campaign, throw_configurations};
 pub use curve::{CurveConfig, CurvePoint, LearningCurve, learning_curve};
-pub use error::Error;
+pub use error::{Error, MAX_COUNT};
 pub use experiment::{
     CorrectionMethod, ExperimentConfig, ExperimentReport, TargetResult, hit_fraction,
     noise_ceiling, run_paper_experiment,
