@@ -274,7 +274,15 @@ fn main() -> anyhow::Result<()> {
         (None, None) => bail!("give a throw log (or --virtual PRESET; try --help)"),
     };
     let clock = Instant::now();
-    let d = diagnose(&train, test.as_ref(), &paper, &config)?;
+    // An error names a record by its log ("training log", "test log") and number: say which
+    // files those are.
+    let logs = match (&args.train, &args.test) {
+        (Some(t), Some(h)) => format!(" (training log {}, test log {})", t.display(), h.display()),
+        (Some(t), None) => format!(" (training log {})", t.display()),
+        _ => String::new(),
+    };
+    let d = diagnose(&train, test.as_ref(), &paper, &config)
+        .map_err(|e| anyhow::anyhow!("{e}{logs}"))?;
     let seconds = clock.elapsed().as_secs_f64();
     if args.json {
         println!("{}", serde_json::to_string(&d)?);

@@ -1414,3 +1414,43 @@ fn a_landing_a_thousand_kilometres_away_is_reported_as_that_log_entry() {
         "{e}"
     );
 }
+
+#[test]
+fn a_bad_entry_is_named_by_its_place_in_the_log_given_whatever_was_left_out() {
+    let base = log("paper_noise", 40, 2);
+    let model = paper_model();
+    let entry = |e: Error| match e {
+        Error::LandingOutOfRange { log, entry, .. } => (log, entry),
+        other => panic!("expected LandingOutOfRange, got {other:?}"),
+    };
+    // Records 3 and 4 the same (4 is left out as identical); record 8 is 1000 km away.
+    let mut twice = ThrowLog::new();
+    for (i, e) in base.entries()[..12].iter().enumerate() {
+        let mut e = e.clone();
+        if i == 6 {
+            e.measured_landing[0] = 1e6;
+        }
+        twice.push(e.clone()).unwrap();
+        if i == 2 {
+            twice.push(e).unwrap();
+        }
+    }
+    let config = DiagnosisConfig::default();
+    let e = diagnose(&twice, None, &model, &config).unwrap_err();
+    assert_eq!(entry(e), ("training log", 8));
+    // A long log thinned to 10 throws: the broken record is found though it is not fitted.
+    let config = DiagnosisConfig {
+        max_throws: 10,
+        ..DiagnosisConfig::default()
+    };
+    let mut long = ThrowLog::new();
+    for (i, e) in base.entries().iter().enumerate() {
+        let mut e = e.clone();
+        if i == 32 {
+            e.measured_landing[1] = -1e7;
+        }
+        long.push(e).unwrap();
+    }
+    let e = diagnose(&base, Some(&long), &model, &config).unwrap_err();
+    assert_eq!(entry(e), ("test log", 33));
+}

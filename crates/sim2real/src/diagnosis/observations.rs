@@ -134,11 +134,11 @@ pub(crate) struct Releases {
 
 impl Releases {
     /// The observed releases of `log` (`None` with fewer than 3), whose entries `prepared`
-    /// holds prepared in order, under the observation and measurement noise of `noise`.
+    /// holds prepared in order (`entries`: their record numbers, for the errors), under the observation and measurement noise of `noise`.
     pub(crate) fn from_log(
         model: &ForwardModel,
         log: &ThrowLog,
-        prepared: &[PreparedThrow],
+        (prepared, entries): (&[PreparedThrow], &[usize]),
         noise: &NoisePrior,
     ) -> Result<Option<Releases>, Error> {
         let mut data = model.make_data();
@@ -149,7 +149,7 @@ impl Releases {
             // broken observation: say which.
             let wrap = |source: ballistic_fwd::Error| Error::LogEntry {
                 log: "training log",
-                entry: i + 1,
+                entry: entries.get(i).copied().unwrap_or(i + 1),
                 source,
             };
             let predicted = model

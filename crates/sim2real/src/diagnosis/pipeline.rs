@@ -47,22 +47,21 @@ pub fn diagnose(
     config: &DiagnosisConfig,
 ) -> Result<Diagnosis, Error> {
     config.validate()?;
-    // Identical records are one throw logged twice, not a repeat: left out, and said.
-    let (log, mut identical) = prepare::distinct(log, "training log")?;
-    let test = test.map(|t| prepare::distinct(t, "test log")).transpose()?;
-    identical.extend(test.iter().flat_map(|t| t.1.iter().cloned()));
-    let (log, test) = (log.as_ref(), test.as_ref().map(|t| t.0.as_ref()));
-    // A long log is diagnosed on `max_throws` of its throws: the cost stays bounded.
-    let (log, thinned_train) = prepare::thin(log, config.max_throws, "training log")?;
-    let test = test
-        .map(|t| prepare::thin(t, config.max_throws, "test log"))
+    // Identical records are one throw logged twice, not a repeat: left out, and said. A long
+    // log is diagnosed on `max_throws` of its throws: the cost stays bounded.
+    let fitted = prepare::reduce(log, "training log", model, config)?;
+    let held_out = test
+        .map(|t| prepare::reduce(t, "test log", model, config))
         .transpose()?;
-    let thinned: Vec<_> = thinned_train
-        .into_iter()
-        .chain(test.as_ref().and_then(|t| t.1.clone()))
-        .collect();
-    let (log, test) = (log.as_ref(), test.as_ref().map(|t| t.0.as_ref()));
-    let (train, test_throws) = prepare::prepare_logs(log, test, model)?;
+    let mut identical = fitted.identical.clone();
+    let mut thinned: Vec<_> = fitted.thinned.iter().cloned().collect();
+    if let Some(t) = &held_out {
+        identical.extend(t.identical.iter().cloned());
+        thinned.extend(t.thinned.iter().cloned());
+    }
+    let log = &fitted.log;
+    let test_log = held_out.as_ref().map(|t| (&t.log, &t.entries[..]));
+    let (train, test_throws) = prepare::prepare_logs((log, &fitted.entries), test_log, model)?;
     let progress = Mutex::new(Progress::new(0, "diagnosis: candidate fits"));
     let ctx = Context {
         model,
@@ -94,7 +93,7 @@ pub fn diagnose(
         with_effect_held_out_rms: shrink.with_effect_held_out_rms,
         with_correction_held_out_rms: shrink.with_correction_held_out_rms,
         correction_form: shrink.correction_form,
-        tested_on_separate_log: test.is_some(),
+        tested_on_separate_log: held_out.is_some(),
         gap,
         chain,
         advice: Vec::new(),

@@ -69,7 +69,7 @@ pub(crate) fn refit_warm(
             need: MIN_THROWS,
         });
     }
-    let train = prepare(model, log, "training log")?;
+    let train = prepare(model, log, "training log", None)?;
     let moving = moving_joints(model, log);
     let mut parts = Vec::with_capacity(effects.len());
     for e in effects {

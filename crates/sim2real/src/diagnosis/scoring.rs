@@ -26,6 +26,9 @@ pub(super) struct Throws {
     /// The user's model's plain predictions (no jitter).
     pub(super) predicted: Vec<[f64; 2]>,
     pub(super) features: Vec<Features>,
+    /// Each throw's record number (1-based) in the log the user gave (identical records and a
+    /// long log's thinning leave some out): what an error names.
+    pub(super) entries: Vec<usize>,
 }
 
 /// Each throw's expected landing, jitter covariance and jitter bias (expected minus

@@ -23,7 +23,8 @@ pub(super) fn observe(
 ) -> Result<ChainGap, Error> {
     let (model, config) = (ctx.model, ctx.config);
     let traces = Traces::from_log(model, log)?;
-    let releases = Releases::from_log(model, log, &ctx.train.prepared, &config.noise)?;
+    let throws = (&ctx.train.prepared[..], &ctx.train.entries[..]);
+    let releases = Releases::from_log(model, log, throws, &config.noise)?;
     let chain = chain_gap(model, traces.as_ref(), releases.as_ref())?;
     // The observed release states measure the stages up to the release: each single model of
     // the kinematics or the release is fitted again with what they say of its parameters.

@@ -12,8 +12,43 @@ use throw_planner::{LogEntry, ThrowLog};
 
 use crate::diagnosis::scoring::Throws;
 use crate::diagnosis::workspace::Features;
-use crate::diagnosis::{IdenticalRecord, MAX_LANDING, MIN_THROWS, Thinned};
+use crate::diagnosis::{DiagnosisConfig, IdenticalRecord, MAX_LANDING, MIN_THROWS, Thinned};
 use crate::error::Error;
+
+/// A log with some of its records left out, what was said of them, and the kept records'
+/// indices in the log it came from.
+pub(super) type Cut<'l, T> = (Cow<'l, ThrowLog>, T, Vec<usize>);
+
+/// A log as the diagnosis fits it: without its identical records, thinned to `max_throws`.
+pub(super) struct LogToFit {
+    pub(super) log: ThrowLog,
+    /// Each record's number (1-based) in the log given.
+    pub(super) entries: Vec<usize>,
+    pub(super) identical: Vec<IdenticalRecord>,
+    pub(super) thinned: Option<Thinned>,
+}
+
+/// `log` as the diagnosis fits it. Every record the thinning leaves out is still checked: a
+/// broken record is an error wherever it lies.
+pub(super) fn reduce(
+    log: &ThrowLog,
+    which: &'static str,
+    model: &ForwardModel,
+    config: &DiagnosisConfig,
+) -> Result<LogToFit, Error> {
+    let (distinct, identical, kept) = distinct(log, which)?;
+    let numbers: Vec<usize> = kept.iter().map(|&k| k + 1).collect();
+    let (thin, thinned, chosen) = thin(&distinct, config.max_throws, which)?;
+    if thinned.is_some() {
+        prepare(model, &distinct, which, Some(&numbers))?;
+    }
+    Ok(LogToFit {
+        log: thin.into_owned(),
+        entries: chosen.iter().map(|&c| numbers[c]).collect(),
+        identical,
+        thinned,
+    })
+}
 
 /// A key equal for two configurations exactly when they are equal to the last bit (JSON writes
 /// every `f64` so that it reads back to the same bits): what groups a log's records in linear
@@ -27,7 +62,7 @@ fn configuration_key(e: &LogEntry) -> String {
 pub(super) fn distinct<'l>(
     log: &'l ThrowLog,
     which: &str,
-) -> Result<(Cow<'l, ThrowLog>, Vec<IdenticalRecord>), Error> {
+) -> Result<Cut<'l, Vec<IdenticalRecord>>, Error> {
     let mut first: HashMap<(String, [u64; 4]), usize> = HashMap::with_capacity(log.len());
     let (mut kept, mut identical) = (Vec::new(), Vec::new());
     for (i, e) in log.entries().iter().enumerate() {
@@ -41,18 +76,18 @@ pub(super) fn distinct<'l>(
             }),
             Entry::Vacant(slot) => {
                 slot.insert(i);
-                kept.push(e);
+                kept.push(i);
             }
         }
     }
     if identical.is_empty() {
-        return Ok((Cow::Borrowed(log), identical));
+        return Ok((Cow::Borrowed(log), identical, kept));
     }
     let mut out = ThrowLog::new();
-    for e in kept {
-        out.push(e.clone())?;
+    for &i in &kept {
+        out.push(log.entries()[i].clone())?;
     }
-    Ok((Cow::Owned(out), identical))
+    Ok((Cow::Owned(out), identical, kept))
 }
 
 /// `log` cut to about `max` throws when it holds more (the diagnosis's cost grows with the
@@ -64,10 +99,10 @@ pub(super) fn thin<'l>(
     log: &'l ThrowLog,
     max: usize,
     which: &str,
-) -> Result<(Cow<'l, ThrowLog>, Option<Thinned>), Error> {
+) -> Result<Cut<'l, Option<Thinned>>, Error> {
     let n = log.len();
     if n <= max {
-        return Ok((Cow::Borrowed(log), None));
+        return Ok((Cow::Borrowed(log), None, (0..n).collect()));
     }
     let mut chosen = Vec::with_capacity(max + 1);
     let mut seen = 0;
@@ -89,13 +124,13 @@ pub(super) fn thin<'l>(
         used: chosen.len(),
         of: n,
     };
-    Ok((Cow::Owned(out), Some(thinned)))
+    Ok((Cow::Owned(out), Some(thinned), chosen))
 }
 
 /// The training log's and the test log's throws, prepared, after checking the logs' sizes.
 pub(super) fn prepare_logs(
-    log: &ThrowLog,
-    test: Option<&ThrowLog>,
+    (log, entries): (&ThrowLog, &[usize]),
+    test: Option<(&ThrowLog, &[usize])>,
     model: &ForwardModel,
 ) -> Result<(Throws, Option<Throws>), Error> {
     if log.len() < MIN_THROWS {
@@ -104,18 +139,23 @@ pub(super) fn prepare_logs(
             need: MIN_THROWS,
         });
     }
-    if test.is_some_and(ThrowLog::is_empty) {
+    if test.is_some_and(|(t, _)| t.is_empty()) {
         return Err(Error::TooFewThrows { got: 0, need: 1 });
     }
-    let train = prepare(model, log, "training log")?;
-    let test = test.map(|t| prepare(model, t, "test log")).transpose()?;
+    let train = prepare(model, log, "training log", Some(entries))?;
+    let test = test
+        .map(|(t, e)| prepare(model, t, "test log", Some(e)))
+        .transpose()?;
     Ok((train, test))
 }
 
+/// `log`'s throws prepared; `entries`: each record's number (1-based) in the log the user gave,
+/// for the errors (`None`: their place in `log`).
 pub(in crate::diagnosis) fn prepare(
     model: &ForwardModel,
     log: &ThrowLog,
     which: &'static str,
+    entries: Option<&[usize]>,
 ) -> Result<Throws, Error> {
     let mut data = model.make_data();
     let n = log.len();
@@ -125,18 +165,22 @@ pub(in crate::diagnosis) fn prepare(
         targets: Vec::with_capacity(n),
         predicted: Vec::with_capacity(n),
         features: Vec::with_capacity(n),
+        entries: (0..n)
+            .map(|i| entries.and_then(|e| e.get(i).copied()).unwrap_or(i + 1))
+            .collect(),
     };
     for (i, e) in log.entries().iter().enumerate() {
+        let entry = t.entries[i];
         if e.measured_landing.iter().any(|v| v.abs() > MAX_LANDING) {
             return Err(Error::LandingOutOfRange {
                 log: which,
-                entry: i + 1,
+                entry,
                 landing: e.measured_landing,
             });
         }
         let wrap = |source: ballistic_fwd::Error| Error::LogEntry {
             log: which,
-            entry: i + 1,
+            entry,
             source,
         };
         let p = model.prepare(&mut data, &e.configuration).map_err(wrap)?;
@@ -241,7 +285,7 @@ mod tests {
             max in 8usize..100,
         ) {
             let log = grouped(&sizes);
-            let (out, thinned) = thin(&log, max, "training log").unwrap();
+            let (out, thinned, _) = thin(&log, max, "training log").unwrap();
             let n = log.len();
             if n <= max {
                 proptest::prop_assert!(thinned.is_none());
