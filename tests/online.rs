@@ -352,3 +352,59 @@ fn the_learning_curve_measures_both_methods_on_the_same_throws() {
         Err(throw_testbed::Error::InvalidSetting { .. })
     ));
 }
+
+#[test]
+fn a_learner_starts_from_a_log_in_one_diagnosis() {
+    let full = log("release_delay", 30, 3);
+    let learner = OnlineLearner::from_log(&full, planner(), OnlineConfig::default()).unwrap();
+    assert_eq!(learner.log(), &full);
+    let d = learner.diagnosis().expect("a diagnosis of the whole log");
+    assert_eq!((d.records, d.gap.throws), (30, 30));
+    assert!(
+        (delay(learner.effects()) - 0.025).abs() < 0.01,
+        "{:?}",
+        learner.effects()
+    );
+    assert!(learner.planner().residual().is_some());
+    // Not due again until the log has grown by the configured share.
+    assert!(!learner.diagnosis_due());
+    // The same effects as a diagnosis of the log adopted by hand.
+    let mut by_hand = OnlineLearner::new(planner(), OnlineConfig::default()).unwrap();
+    for e in full.entries() {
+        by_hand.update(e.clone()).unwrap();
+    }
+    let again = by_hand.diagnose().unwrap();
+    by_hand.adopt(again).unwrap();
+    assert_eq!(by_hand.effects(), learner.effects());
+
+    // Too few throws to diagnose: the residual and the templates only.
+    let short = prefix(&full, 5);
+    let early = OnlineLearner::from_log(&short, planner(), OnlineConfig::default()).unwrap();
+    assert!(early.diagnosis().is_none() && early.effects().is_empty());
+    assert!(early.planner().residual().is_some());
+
+    // A landing 1000 km away names its entry.
+    let mut far = full.clone();
+    let mut bad = full.entries()[0].clone();
+    bad.measured_landing[0] = 1e6;
+    far.push(bad).unwrap();
+    assert!(matches!(
+        OnlineLearner::from_log(&far, planner(), OnlineConfig::default()),
+        Err(Error::LandingOutOfRange { entry: 31, .. })
+    ));
+}
+
+#[test]
+fn a_diagnosis_of_a_thinned_log_counts_the_whole_log_for_the_next_one() {
+    // The diagnosis fits 10 of the 20 throws: the learner still knows it diagnosed 20.
+    let mut config = OnlineConfig::default();
+    config.diagnosis.max_throws = 10;
+    let full = log("release_delay", 20, 4);
+    let learner = OnlineLearner::from_log(&full, planner(), config).unwrap();
+    let d = learner.diagnosis().unwrap();
+    assert_eq!((d.records, d.gap.throws), (20, 10));
+    assert!(
+        !learner.diagnosis_due(),
+        "a diagnosis at every throw from here"
+    );
+}

@@ -150,6 +150,42 @@ impl OnlineLearner {
         })
     }
 
+    /// A learner that has learnt from `log` already (throws logged before, a session's log):
+    /// the log is taken whole, diagnosed once (from [`MIN_THROWS`] throws on) and the diagnosis
+    /// adopted — what [`Self::learn`] on each entry in turn would reach, in one diagnosis
+    /// instead of one per due point. The next diagnosis is due when the log has grown by
+    /// [`OnlineConfig::diagnosis_growth`] from here.
+    ///
+    /// Errors: the settings, an entry whose landing lies farther than [`crate::MAX_LANDING`]
+    /// (naming it), and the diagnosis's.
+    pub fn from_log(
+        log: &ThrowLog,
+        planner: Planner,
+        config: OnlineConfig,
+    ) -> Result<OnlineLearner, Error> {
+        let mut learner = OnlineLearner::new(planner, config)?;
+        for (i, e) in log.entries().iter().enumerate() {
+            if e.measured_landing
+                .iter()
+                .any(|v| v.abs() > crate::MAX_LANDING)
+            {
+                return Err(Error::LandingOutOfRange {
+                    log: "the learner's log",
+                    entry: i + 1,
+                    landing: e.measured_landing,
+                });
+            }
+        }
+        learner.log = log.clone();
+        if log.len() >= MIN_THROWS {
+            let d = learner.diagnose()?;
+            learner.adopt(d)?;
+        } else {
+            learner.planner = learner.rebuilt(log, &[])?;
+        }
+        Ok(learner)
+    }
+
     /// The planner to plan the next throw with.
     pub fn planner(&self) -> &Planner {
         &self.planner
@@ -259,7 +295,13 @@ impl OnlineLearner {
         let noise = diagnosis.fitted_noise();
         let recommended = diagnosis.recommended_effects().to_vec();
         let mut opening_errors = Vec::new();
-        let effects = if diagnosis.gap.throws == self.log.len() || recommended.is_empty() {
+        // Which log it is of: its records as given (older diagnoses' JSON: the throws fitted).
+        let of = if diagnosis.records > 0 {
+            diagnosis.records
+        } else {
+            diagnosis.gap.throws
+        };
+        let effects = if of == self.log.len() || recommended.is_empty() {
             recommended
         } else {
             refit_warm(
@@ -276,7 +318,7 @@ impl OnlineLearner {
         self.effects = effects;
         self.noise = Some(noise);
         self.opening_errors = opening_errors;
-        self.diagnosed_at = diagnosis.gap.throws;
+        self.diagnosed_at = of;
         self.diagnosis = Some(diagnosis);
         Ok(())
     }

@@ -520,6 +520,10 @@ pub struct Diagnosis {
     /// fitted (empty when every throw was).
     #[serde(default)]
     pub thinned: Vec<Thinned>,
+    /// The training log's records as given, identical ones and those a thinning left out
+    /// included (`gap.throws` counts the throws fitted): which log this diagnosis is of.
+    #[serde(default)]
+    pub records: usize,
 }
 
 impl Diagnosis {

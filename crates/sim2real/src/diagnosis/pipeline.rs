@@ -47,6 +47,7 @@ pub fn diagnose(
     config: &DiagnosisConfig,
 ) -> Result<Diagnosis, Error> {
     config.validate()?;
+    let records = log.len();
     // Identical records are one throw logged twice, not a repeat: left out, and said. A long
     // log is diagnosed on `max_throws` of its throws: the cost stays bounded.
     let fitted = prepare::reduce(log, "training log", model, config)?;
@@ -99,6 +100,7 @@ pub fn diagnose(
         advice: Vec::new(),
         identical_records: identical,
         thinned,
+        records,
     };
     d.advice = report::advice(&d, groups.len());
     Ok(d)
