@@ -173,7 +173,7 @@ fn main() -> anyhow::Result<()> {
         None => args.robot.build(root)?,
     };
     let config = match &args.config {
-        Some(p) => serde_json::from_str::<DiagnosisConfig>(
+        Some(p) => DiagnosisConfig::from_json(
             &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
         )
         .with_context(|| format!("{}: not a diagnosis configuration", p.display()))?,
@@ -188,7 +188,7 @@ fn main() -> anyhow::Result<()> {
                     p.display()
                 );
             }
-            serde_json::from_str(
+            ForwardModelConfig::from_json(
                 &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
             )
             .with_context(|| format!("{}: not a forward model configuration", p.display()))?

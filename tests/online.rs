@@ -408,3 +408,62 @@ fn a_diagnosis_of_a_thinned_log_counts_the_whole_log_for_the_next_one() {
         "a diagnosis at every throw from here"
     );
 }
+
+#[test]
+fn every_user_setting_reads_from_json_refusing_unknown_fields_and_bad_values() {
+    use throw_planner::{FirstThrowConfig, PlanError};
+    // Missing fields take defaults; a round trip gives the same settings.
+    let d =
+        DiagnosisConfig::from_json(r#"{"max_throws": 1000, "noise": {"release_jitter": null}}"#)
+            .unwrap();
+    assert_eq!((d.max_throws, d.noise.release_jitter), (1000, None));
+    let back = DiagnosisConfig::from_json(&serde_json::to_string(&d).unwrap()).unwrap();
+    assert_eq!(back, d);
+    let o = OnlineConfig::from_json(r#"{"refit_iterations": 5}"#).unwrap();
+    assert_eq!(o.refit_iterations, 5);
+    let f = FirstThrowConfig::from_json(r#"{"velocity_scale": 0.5}"#).unwrap();
+    assert_eq!(f.velocity_scale, 0.5);
+    let m = ForwardModelConfig::from_json(r#"{"bin_height": 0.5}"#).unwrap();
+    assert_eq!(m.bin_height, 0.5);
+    // A misspelt field is an error naming it, with its place.
+    let e = DiagnosisConfig::from_json(r#"{"max_throw": 10}"#).unwrap_err();
+    assert!(
+        matches!(e, Error::Json(_)) && e.to_string().contains("max_throw"),
+        "{e}"
+    );
+    let e = OnlineConfig::from_json("{\n  \"refit\": 5}").unwrap_err();
+    assert!(e.to_string().contains("line 2"), "{e}");
+    let e = FirstThrowConfig::from_json(r#"{"velocity": 0.5}"#).unwrap_err();
+    assert!(matches!(e, PlanError::ConfigJson(_)), "{e:?}");
+    let e = ForwardModelConfig::from_json(r#"{"bin": 0.5}"#).unwrap_err();
+    assert!(
+        matches!(e, ballistic_fwd::Error::ModelConfigJson(_)),
+        "{e:?}"
+    );
+    // A value out of range is refused as the setting it is.
+    let e = DiagnosisConfig::from_json(r#"{"max_throws": 0}"#).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            Error::InvalidSetting {
+                what: "max_throws",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    let e = OnlineConfig::from_json(r#"{"refit_iterations": 1000000}"#).unwrap_err();
+    assert!(matches!(e, Error::InvalidSetting { .. }), "{e:?}");
+    let e = FirstThrowConfig::from_json(r#"{"velocity_scale": 2.0}"#).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            PlanError::InvalidConfig {
+                what: "velocity_scale",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(ForwardModelConfig::from_json(r#"{"gravity": -9.81}"#).is_err());
+}

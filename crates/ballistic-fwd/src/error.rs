@@ -167,6 +167,10 @@ pub enum Error {
     /// An effects file or string is not valid JSON for a list of effects.
     #[error("parsing effects: {0}")]
     EffectsJson(serde_json::Error),
+    /// A forward model's settings are not valid JSON for them
+    /// ([`crate::ForwardModelConfig::from_json`]).
+    #[error("parsing a forward model configuration: {0}")]
+    ModelConfigJson(serde_json::Error),
     /// Reading a configuration file failed.
     #[error("reading {path}")]
     Io {
@@ -211,6 +215,7 @@ impl Error {
             | Error::ConflictingEffects { .. }
             | Error::InvalidCamera { .. }
             | Error::EffectsJson(_)
+            | Error::ModelConfigJson(_)
             | Error::Io { .. }
             | Error::Json(_) => false,
         }

@@ -97,6 +97,17 @@ impl Default for ForwardModelConfig {
 }
 
 impl ForwardModelConfig {
+    /// Reads a forward model's settings from JSON (unknown fields are errors, missing ones take
+    /// their defaults, e.g. `{"bin_height": 0.5, "effects": [{"release_delay": {"delay":
+    /// 0.02}}]}`) and checks them: [`Error::ModelConfigJson`] for JSON that does not parse into
+    /// the settings (with its line and column), the errors of [`Self::validate`] for a value out
+    /// of range.
+    pub fn from_json(text: &str) -> Result<ForwardModelConfig, Error> {
+        let c: ForwardModelConfig = serde_json::from_str(text).map_err(Error::ModelConfigJson)?;
+        c.validate()?;
+        Ok(c)
+    }
+
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), Error> {
         check_finite("gravity", self.gravity)?;

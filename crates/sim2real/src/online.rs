@@ -67,7 +67,15 @@ impl Default for OnlineConfig {
 }
 
 impl OnlineConfig {
-    /// Checks every setting.
+    /// Reads settings from JSON (unknown fields are errors, missing ones take their defaults)
+    /// and checks them ([`Self::validate`]); [`Error::Json`] for JSON that does not parse.
+    pub fn from_json(text: &str) -> Result<OnlineConfig, Error> {
+        let c: OnlineConfig = serde_json::from_str(text)?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Checks every setting (the diagnosis's too).
     pub fn validate(&self) -> Result<(), Error> {
         self.diagnosis.validate()?;
         if self.first_diagnosis < MIN_THROWS {

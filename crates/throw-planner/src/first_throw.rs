@@ -142,6 +142,15 @@ impl Default for FirstThrowConfig {
 }
 
 impl FirstThrowConfig {
+    /// Reads settings from JSON (unknown fields are errors, missing ones take their defaults)
+    /// and checks them: [`PlanError::ConfigJson`] for JSON that does not parse into the
+    /// settings (with its line and column), [`PlanError::InvalidConfig`] for a value out of range.
+    pub fn from_json(text: &str) -> Result<FirstThrowConfig, PlanError> {
+        let c: FirstThrowConfig = serde_json::from_str(text).map_err(PlanError::ConfigJson)?;
+        c.validate()?;
+        Ok(c)
+    }
+
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), PlanError> {
         if !self.bin_height.is_finite() {

@@ -192,6 +192,17 @@ impl Default for DiagnosisConfig {
 }
 
 impl DiagnosisConfig {
+    /// Reads settings from JSON (unknown fields are errors, missing ones take their defaults,
+    /// e.g. `{"noise": {"release_jitter": null}, "max_throws": 1000}`) and checks them:
+    /// [`Error::Json`] for JSON that does not parse into the settings (with its line and
+    /// column), [`Error::InvalidSetting`] and the others of [`Self::validate`] for a value out
+    /// of range.
+    pub fn from_json(text: &str) -> Result<DiagnosisConfig, Error> {
+        let c: DiagnosisConfig = serde_json::from_str(text)?;
+        c.validate()?;
+        Ok(c)
+    }
+
     /// The penalty per parameter for a log of `n` throws.
     pub fn penalty(&self, n: usize) -> f64 {
         self.parameter_penalty
