@@ -7,7 +7,7 @@
 //!     [--correction CORRECTION.json] [--templates LIBRARY.json] [--robust] [--plan-out PLAN.json]
 //!     [--urdf FILE --base LINK --tip LINK] [--mount X,Y,Z,ROLL,PITCH,YAW] [--ball X,Y,Z]
 //!     [--aperture X,Y,Z] [--bin-height H] [--source SOURCE.json] [--region REGION.json]
-//!     [--cell CELL.json]
+//!     [--cell CELL.json] [--accept-within M]
 //! ```
 //!
 //! Plans for `robots/throwbot.urdf` (chain `base_link` → `ball`, the ball in the hand) from
@@ -36,7 +36,9 @@
 //! it). `--plan-out PLAN.json` also writes the whole plan (configuration, prediction, margins;
 //! `ThrowPlan::save`), which `log_throw` turns into a log record once the landing is measured;
 //! `--ros2-out GOAL.json` the trajectory as a ROS 2 `FollowJointTrajectory` goal
-//! (docs/trajectory-export.md).
+//! (docs/trajectory-export.md). `--accept-within M` takes the closest feasible throw when the
+//! planner cannot reach the target to its tolerance but that throw lands within `M` m of it
+//! (`Planner::plan_within`; the landing error says by how much; default 0: none).
 //! This interface is stable: scripts rely on it, and fields are only ever added at the end. A target that cannot be planned for exits
 //! non-zero with the error on stderr.
 
@@ -101,6 +103,7 @@ struct Args {
     source: Option<PathBuf>,
     region: Option<PathBuf>,
     cell: Option<PathBuf>,
+    accept_within: f64,
 }
 
 fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
@@ -120,6 +123,7 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
         source: None,
         region: None,
         cell: None,
+        accept_within: 0.0,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -142,12 +146,15 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
             "--robust" => a.robust = true,
             "--plan-out" => a.plan_out = Some(value()?.into()),
             "--ros2-out" => a.ros2_out = Some(value()?.into()),
+            "--accept-within" => {
+                a.accept_within = value()?.parse().context("--accept-within: not a number")?;
+            }
             "-h" | "--help" => {
                 println!(
                     "usage: throw_at --x M --y M [--json] [--out FILE.csv] [--seed N] \
                      [--config PLANNER.json] [--correction FILE.json] [--templates FILE.json] [--robust] \
                      [--plan-out PLAN.json] [--ros2-out GOAL.json] {} [--source SOURCE.json] \
-                     [--region REGION.json] [--cell CELL.json]",
+                     [--region REGION.json] [--cell CELL.json] [--accept-within M]",
                     robot::USAGE
                 );
                 std::process::exit(0);
@@ -173,7 +180,9 @@ fn main() -> anyhow::Result<()> {
         .map_or(PAPER_JITTER, |r| r.release_jitter);
 
     let clock = Instant::now();
-    let plan = planner.plan([x, y])?;
+    // A near miss within --accept-within (m) is thrown as an operator would: the report's
+    // landing error says by how much.
+    let plan = planner.plan_within([x, y], args.accept_within)?;
     let seconds = clock.elapsed().as_secs_f64();
     if let Some(p) = &args.plan_out {
         plan.save(p)?;

@@ -348,9 +348,52 @@ fn an_unreachable_target_reports_the_closest_landing() {
             // The closest throw comes as a feasible plan that lands there.
             assert_eq!(plan.corrected_landing, c);
             assert!(plan.feasibility.is_feasible());
+            // The near-miss policy takes that plan when it lands close enough, not otherwise.
+            let near = p.plan_within([10.0, 0.0], 1.0);
+            if d <= 1.0 {
+                assert_eq!(near.unwrap().corrected_landing, c);
+            } else {
+                assert!(matches!(near, Err(PlanError::Unreachable { .. })));
+            }
         }
         e => panic!("expected Unreachable, got {e}"),
     }
+    // Within the reach a plan hits to the tolerance as from `plan`.
+    let hit = p.plan_within([1.6, 0.2], 0.02).unwrap();
+    assert_eq!(
+        hit.corrected_landing,
+        p.plan([1.6, 0.2]).unwrap().corrected_landing
+    );
+    assert!(matches!(
+        p.plan_within([1.6, 0.2], f64::NAN),
+        Err(PlanError::InvalidConfig {
+            what: "accept_within",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn a_near_miss_within_the_user_s_distance_is_taken() {
+    // A tolerance no search of 300 evaluations meets: every target is a near miss.
+    let mut config = PlannerConfig {
+        tolerance: 1e-9,
+        ..PlannerConfig::default()
+    };
+    config.search.max_evaluations = 300;
+    let p = Planner::new(throwbot(), ForwardModelConfig::default(), source(), config).unwrap();
+    let target = [1.6, 0.2];
+    let Err(PlanError::Unreachable { distance, .. }) = p.plan(target) else {
+        panic!("a nanometre in 300 evaluations");
+    };
+    assert!(distance > 1e-9 && distance < 0.5, "{distance}");
+    let plan = p.plan_within(target, distance + 1e-12).unwrap();
+    assert!((plan.landing_error() - distance).abs() < 1e-9);
+    assert!(plan.feasibility.is_feasible());
+    assert!(matches!(
+        p.plan_within(target, 0.5 * distance),
+        Err(PlanError::Unreachable { .. })
+    ));
 }
 
 #[test]

@@ -649,13 +649,8 @@ pub fn first_throw(
     let planner = Planner::new(model.clone(), forward_config, rough, planner_config)?;
     // The source need not land exactly there: a feasible throw within SOURCE_NEAR_MISS of it
     // is as good a source (a long chain's farthest throws are hard to aim to the millimetre).
-    let plan = match planner.plan(target) {
+    let plan = match planner.plan_within(target, SOURCE_NEAR_MISS) {
         Ok(plan) => plan,
-        Err(PlanError::Unreachable {
-            closest_plan: Some(plan),
-            distance,
-            ..
-        }) if distance <= SOURCE_NEAR_MISS => *plan,
         // The farthest throw was found, but the planner cannot aim one there: in the user's
         // terms, not the search's (a 30-joint chain at 90 % of its velocity limits).
         Err(PlanError::Unreachable { distance, .. }) => {

@@ -379,6 +379,32 @@ impl Planner {
         self.plan_with_rng(target, &mut ChaCha8Rng::seed_from_u64(self.config.seed))
     }
 
+    /// [`Self::plan`] with a near-miss policy: when the search cannot reach the target to
+    /// [`PlannerConfig::tolerance`], its closest feasible plan is taken if it lands within
+    /// `accept_within` \[m\] of the target (a centimetre is well inside a bin; the plan's
+    /// [`ThrowPlan::landing_error`] says by how much it misses), else
+    /// [`PlanError::Unreachable`] as from `plan`. `accept_within` in `[0, 1]` m.
+    pub fn plan_within(
+        &self,
+        target: [f64; 2],
+        accept_within: f64,
+    ) -> Result<ThrowPlan, PlanError> {
+        if !(0.0..=1.0).contains(&accept_within) {
+            return Err(PlanError::InvalidConfig {
+                what: "accept_within",
+                reason: format!("{accept_within} m must be in [0, 1] m"),
+            });
+        }
+        match self.plan(target) {
+            Err(PlanError::Unreachable {
+                distance,
+                closest_plan: Some(plan),
+                ..
+            }) if distance <= accept_within => Ok(*plan),
+            other => other,
+        }
+    }
+
     /// [`Self::plan`] with the caller's random numbers.
     ///
     /// Minimises Eq. 10, `|n(g(c)) − d|² + penalty(c)`, by CMA-ES over the encoding's box

@@ -3,7 +3,7 @@
 
 use rand::Rng;
 use serde::{Deserialize, Serialize};
-use throw_planner::{LogEntry, PlanError, Planner, ThrowLog, ThrowPlan};
+use throw_planner::{LogEntry, Planner, ThrowLog, ThrowPlan};
 
 use crate::error::Error;
 use crate::robot::{VirtualRobot, VirtualThrow};
@@ -83,18 +83,8 @@ pub fn run_campaign<R: Rng + ?Sized>(
     let mut data = robot.make_data();
     let mut out = Vec::with_capacity(targets.len());
     for &target in targets {
-        let (plan, plan_miss) = match planner.plan(target) {
-            Ok(plan) => {
-                let miss = plan.landing_error();
-                (plan, miss)
-            }
-            Err(PlanError::Unreachable {
-                distance,
-                closest_plan: Some(plan),
-                ..
-            }) if distance <= config.accept_within => (*plan, distance),
-            Err(e) => return Err(e.into()),
-        };
+        let plan = planner.plan_within(target, config.accept_within)?;
+        let plan_miss = plan.landing_error();
         let mut throws = Vec::with_capacity(config.repeats);
         for _ in 0..config.repeats {
             let t = robot.throw_plan(&mut data, &plan, rng)?;
