@@ -6,14 +6,16 @@
 //!   range), single thread;
 //! - **parallel** (with `--features rayon`): cold, each CMA-ES generation evaluated on rayon's
 //!   pool;
-//! - **robust**: cold, then searching on for the throw that forgives the hand's 14 ms jitter
-//!   (`PlannerConfig::robust`).
+//! - **robust** (the planner's default): cold, then searching on for the throw that forgives the
+//!   hand's 14 ms jitter (`PlannerConfig::robust`); **robust warm**: the same from the template
+//!   library. The other lines plan the paper's way (`robust: None`).
 //!
 //! Each line also gives the median jitter spread of the plans (`ThrowPlan::jitter_spread` at
 //! 14 ms) and their median hit probability in the paper's bin (ball centre within 0.1065 m).
 //!
 //! Prints median and p95 latency and evaluations per plan (each plan timed as the best of 3
-//! runs, since a plan is deterministic), then runs criterion on one cold and one warm plan.
+//! runs, since a plan is deterministic), then runs criterion on one cold, one warm and one robust
+//! plan.
 //!
 //! ```text
 //! cargo bench --bench throw_planner [--features rayon]
@@ -52,7 +54,11 @@ fn planner_with(parallel: bool, robust: bool) -> Planner {
         Err(_) => PlannerConfig::default(),
     };
     config.search.parallel = parallel;
-    if robust {
+    // The robust line keeps the file's robust settings when it gives them; the others plan
+    // nominally.
+    if !robust {
+        config.robust = None;
+    } else if config.robust.is_none() {
         config.robust = Some(RobustConfig::default());
     }
     Planner::new(model, ForwardModelConfig::default(), source, config).expect("planner")
@@ -118,7 +124,7 @@ fn sweep(label: &str, p: &Planner, targets: &[[f64; 2]]) {
     spreads.sort_by(f64::total_cmp);
     hits.sort_by(f64::total_cmp);
     println!(
-        "{label:<10} latency median {:7.1} ms  p95 {:7.1} ms | evaluations median {:6.0}  p95 {:6.0} | failed {failures}/{} | jitter spread median {:.3} m, hit probability median {:.2}",
+        "{label:<11} latency median {:7.1} ms  p95 {:7.1} ms | evaluations median {:6.0}  p95 {:6.0} | failed {failures}/{} | jitter spread median {:.3} m, hit probability median {:.2}",
         percentile(&ms, 0.5),
         percentile(&ms, 0.95),
         percentile(&evals, 0.5),
@@ -142,7 +148,13 @@ fn main() {
     if cfg!(feature = "rayon") {
         sweep("parallel", &planner(true), &targets);
     }
-    sweep("robust", &planner_with(false, true), &targets);
+    let robust = planner_with(false, true);
+    let robust_warm = robust
+        .clone()
+        .with_templates(library(&cold))
+        .expect("templates");
+    sweep("robust", &robust, &targets);
+    sweep("robust warm", &robust_warm, &targets);
 
     if std::env::var_os("THROW_PLANNER_SWEEP_ONLY").is_some() {
         return;
@@ -153,6 +165,9 @@ fn main() {
     });
     c.bench_function("plan/warm/(1.8, 0.4)", |b| {
         b.iter(|| warm.plan(black_box([1.8, 0.4])).expect("plan"))
+    });
+    c.bench_function("plan/robust/(1.8, 0.4)", |b| {
+        b.iter(|| robust.plan(black_box([1.8, 0.4])).expect("plan"))
     });
     c.final_summary();
 }

@@ -4,7 +4,7 @@
 //! ```text
 //! cargo run --release --example throw_at -- --x 1.8 --y 0.4
 //!     [--json] [--out FILE.csv] [--seed N] [--config PLANNER.json]
-//!     [--correction CORRECTION.json] [--templates LIBRARY.json] [--robust] [--plan-out PLAN.json]
+//!     [--correction CORRECTION.json] [--templates LIBRARY.json] [--nominal] [--plan-out PLAN.json]
 //!     [--urdf FILE --base LINK --tip LINK] [--mount X,Y,Z,ROLL,PITCH,YAW] [--ball X,Y,Z]
 //!     [--aperture X,Y,Z] [--bin-height H] [--source SOURCE.json] [--region REGION.json]
 //!     [--cell CELL.json] [--accept-within M]
@@ -31,9 +31,9 @@
 //! paper's bin, Ø 28 cm for a tennis ball, under that jitter alone; `clearance` is where the arm
 //! comes nearest to its table or another keep-out plane over the trajectory,
 //! `{"distance": m, "margin": m, "link": name, "plane": name, "time": s}`, or `null` without
-//! one). `--robust` plans the throw that
-//! forgives the jitter (`PlannerConfig::robust`, the paper's 14 ms unless the `--config` file sets
-//! it). `--plan-out PLAN.json` also writes the whole plan (configuration, prediction, margins;
+//! one). Plans forgive the jitter by default (`PlannerConfig::robust`, the paper's 14 ms unless
+//! the `--config` file sets it); `--nominal` plans the paper's way, the first throw that hits
+//! (as `"robust": null` in the `--config` file; `--robust`, the default, is still accepted). `--plan-out PLAN.json` also writes the whole plan (configuration, prediction, margins;
 //! `ThrowPlan::save`), which `log_throw` turns into a log record once the landing is measured;
 //! `--ros2-out GOAL.json` the trajectory as a ROS 2 `FollowJointTrajectory` goal
 //! (docs/trajectory-export.md). `--accept-within M` takes the closest feasible throw when the
@@ -52,8 +52,8 @@ use anyhow::{Context, bail};
 use ballistic_fwd::ThrowConfiguration;
 use serde::Serialize;
 use throw_planner::{
-    Clearance, Correction, LimitKind, Planner, PlannerConfig, Region, RobustConfig, Start,
-    TemplateLibrary, ThrowPlan,
+    Clearance, Correction, LimitKind, Planner, PlannerConfig, Region, Start, TemplateLibrary,
+    ThrowPlan,
 };
 
 #[path = "common/robot.rs"]
@@ -96,7 +96,7 @@ struct Args {
     config: Option<PathBuf>,
     correction: Option<PathBuf>,
     templates: Option<PathBuf>,
-    robust: bool,
+    nominal: bool,
     plan_out: Option<PathBuf>,
     ros2_out: Option<PathBuf>,
     robot: robot::RobotArgs,
@@ -116,7 +116,7 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
         config: None,
         correction: None,
         templates: None,
-        robust: false,
+        nominal: false,
         plan_out: None,
         ros2_out: None,
         robot: robot::RobotArgs::default(),
@@ -143,7 +143,9 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
             "--config" => a.config = Some(value()?.into()),
             "--correction" => a.correction = Some(value()?.into()),
             "--templates" => a.templates = Some(value()?.into()),
-            "--robust" => a.robust = true,
+            // Robust plans are the default; the flag stays for scripts written before.
+            "--robust" => a.nominal = false,
+            "--nominal" => a.nominal = true,
             "--plan-out" => a.plan_out = Some(value()?.into()),
             "--ros2-out" => a.ros2_out = Some(value()?.into()),
             "--accept-within" => {
@@ -152,7 +154,7 @@ fn parse_args(root: &std::path::Path) -> anyhow::Result<Args> {
             "-h" | "--help" => {
                 println!(
                     "usage: throw_at --x M --y M [--json] [--out FILE.csv] [--seed N] \
-                     [--config PLANNER.json] [--correction FILE.json] [--templates FILE.json] [--robust] \
+                     [--config PLANNER.json] [--correction FILE.json] [--templates FILE.json] [--nominal] \
                      [--plan-out PLAN.json] [--ros2-out GOAL.json] {} [--source SOURCE.json] \
                      [--region REGION.json] [--cell CELL.json] [--accept-within M]",
                     robot::USAGE
@@ -223,8 +225,8 @@ fn build_planner(args: &Args, root: &std::path::Path) -> anyhow::Result<Planner>
     if let Some(seed) = args.seed {
         config.seed = seed;
     }
-    if args.robust && config.robust.is_none() {
-        config.robust = Some(RobustConfig::default());
+    if args.nominal {
+        config.robust = None;
     }
     if let Some(path) = &args.cell {
         if args.source.is_some() || args.region.is_some() {
@@ -353,7 +355,7 @@ fn print_report(planner: &Planner, plan: &ThrowPlan, seconds: f64, jitter: f64) 
         if planner.config().robust.is_some() {
             " — planned to forgive it"
         } else {
-            " (--robust plans a throw that forgives it)"
+            " (without --nominal the plan forgives it)"
         }
     );
     println!(

@@ -13,7 +13,7 @@ use throw_testbed::{
 };
 
 use crate::ballistic::{source, throwbot};
-use crate::planner::planner;
+use crate::planner::{nominal_planner, planner};
 
 fn robot(preset: &str) -> VirtualRobot {
     let truth = Preset::named(preset, &source()).unwrap().truth;
@@ -131,7 +131,9 @@ fn incremental_updates_equal_a_full_retrain_where_they_should() {
 #[test]
 fn learning_from_every_throw_brings_the_planner_to_its_targets() {
     let robot = robot("release_delay");
-    let plain = planner();
+    // The paper's planner, whose throws a late hand moves most (robust plans forgive much of
+    // it without learning: tests/robust.rs).
+    let plain = nominal_planner();
     let mut learner = OnlineLearner::new(plain.clone(), OnlineConfig::default()).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(4);
     let targets = [
@@ -317,7 +319,10 @@ fn a_refit_keeps_the_form_of_the_effects_it_is_given() {
 
 #[test]
 fn the_learning_curve_measures_both_methods_on_the_same_throws() {
-    let robot = robot("release_delay");
+    // An effect the robust plans cannot forgive (a late hand they mostly do: on `release_delay`
+    // they hit at once, and eight throws say little about the delay).
+    const PRESET: &str = "ball_offset";
+    let robot = robot(PRESET);
     let config = CurveConfig {
         checkpoints: vec![0, 8],
         targets: 2,
@@ -326,7 +331,7 @@ fn the_learning_curve_measures_both_methods_on_the_same_throws() {
     };
     let run = |seed| {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        learning_curve("release_delay", &planner(), &robot, &config, &mut rng).unwrap()
+        learning_curve(PRESET, &planner(), &robot, &config, &mut rng).unwrap()
     };
     let c = run(3);
     assert_eq!(c, run(3));
@@ -341,7 +346,7 @@ fn the_learning_curve_measures_both_methods_on_the_same_throws() {
         "{:?}",
         c.online
     );
-    assert_eq!(c.online[1].effects, ["release_delay"]);
+    assert_eq!(c.online[1].effects, [PRESET]);
     let bad = CurveConfig {
         checkpoints: vec![8, 4],
         ..config.clone()

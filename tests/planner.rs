@@ -25,6 +25,15 @@ pub(crate) fn planner() -> Planner {
     .unwrap()
 }
 
+/// The paper's planner (the first throw that hits), not the robust default.
+pub(crate) fn nominal_planner() -> Planner {
+    let config = PlannerConfig {
+        robust: None,
+        ..PlannerConfig::default()
+    };
+    Planner::new(throwbot(), ForwardModelConfig::default(), source(), config).unwrap()
+}
+
 fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
@@ -375,9 +384,12 @@ fn an_unreachable_target_reports_the_closest_landing() {
 
 #[test]
 fn a_near_miss_within_the_user_s_distance_is_taken() {
-    // A tolerance no search of 300 evaluations meets: every target is a near miss.
+    // A tolerance no search of 300 evaluations meets: every target is a near miss. (The
+    // paper's planner: the robust one pulls its near candidates onto the target by Gauss-Newton
+    // steps, which meet even a nanometre.)
     let mut config = PlannerConfig {
         tolerance: 1e-9,
+        robust: None,
         ..PlannerConfig::default()
     };
     config.search.max_evaluations = 300;

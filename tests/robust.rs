@@ -8,40 +8,74 @@ use rand_distr::{Distribution, Normal};
 use throw_planner::{Planner, PlannerConfig, RobustConfig, ThrowPlan};
 
 use crate::ballistic::{source, throwbot};
-use crate::planner::planner;
-
-fn robust_planner() -> Planner {
-    let config = PlannerConfig {
-        robust: Some(RobustConfig::default()),
-        ..PlannerConfig::default()
-    };
-    Planner::new(throwbot(), ForwardModelConfig::default(), source(), config).unwrap()
-}
+use crate::planner::{nominal_planner, planner};
 
 fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
+const TARGETS: [[f64; 2]; 6] = [
+    [1.6, 0.2],
+    [2.1, -0.5],
+    [1.3, 0.7],
+    [2.4, 0.0],
+    [1.1, -0.8],
+    [1.9, 0.9],
+];
+
 #[test]
-fn robust_plans_still_hit_and_forgive_the_jitter_at_least_as_well() {
-    let (nominal, robust) = (planner(), robust_planner());
+fn default_plans_still_hit_and_forgive_the_jitter_better_than_the_paper_s() {
+    let (nominal, robust) = (nominal_planner(), planner());
+    assert_eq!(robust.config().robust, Some(RobustConfig::default()));
     let sigma = RobustConfig::default().release_jitter;
-    let mut gained = 0.0;
-    for target in [[1.6, 0.2], [2.1, -0.5], [1.3, 0.7], [2.4, 0.0]] {
+    let (mut nominal_sum, mut robust_sum) = (0.0, 0.0);
+    for target in TARGETS {
         let a = nominal.plan(target).unwrap();
         let b = robust.plan(target).unwrap();
         for p in [&a, &b] {
             assert!(distance(p.corrected_landing, target) <= 1e-3, "{target:?}");
             assert!(p.feasibility.is_feasible(), "{target:?}");
         }
-        // It starts from the nominal plan's hit, so it can only be better on its own objective.
         let (sa, sb) = (a.jitter_spread(sigma), b.jitter_spread(sigma));
         assert!(sb <= sa, "{target:?}: {sb} vs nominal {sa}");
-        assert!(b.evaluations > a.evaluations);
-        gained += sa - sb;
+        nominal_sum += sa;
+        robust_sum += sb;
     }
-    // And over these targets it finds better throws, not only the same ones.
-    assert!(gained > 0.01, "spread gained {gained} m");
+    // Over these targets it finds far better throws, not only the same ones.
+    assert!(
+        robust_sum < 0.5 * nominal_sum,
+        "spread {robust_sum} vs nominal {nominal_sum}"
+    );
+}
+
+#[test]
+fn a_near_throw_is_pulled_onto_the_target_without_waiting_for_the_search() {
+    // With a robust search of one evaluation, what is left is the hand-over: the nominal
+    // search's first feasible throw within 10 cm, pulled onto the target by Gauss-Newton steps.
+    let config = PlannerConfig {
+        robust: Some(RobustConfig {
+            max_evaluations: 1,
+            ..RobustConfig::default()
+        }),
+        ..PlannerConfig::default()
+    };
+    let pulled = Planner::new(throwbot(), ForwardModelConfig::default(), source(), config).unwrap();
+    let nominal = nominal_planner();
+    let (mut fewer, mut total_pulled, mut total_nominal) = (0, 0, 0);
+    for target in TARGETS {
+        let a = nominal.plan(target).unwrap();
+        let b = pulled.plan(target).unwrap();
+        assert!(distance(b.corrected_landing, target) <= 1e-3, "{target:?}");
+        assert!(b.feasibility.is_feasible(), "{target:?}");
+        fewer += usize::from(b.evaluations < a.evaluations);
+        total_pulled += b.evaluations;
+        total_nominal += a.evaluations;
+    }
+    assert!(fewer >= 5, "{fewer} of 6 in fewer evaluations");
+    assert!(
+        2 * total_pulled < total_nominal,
+        "{total_pulled} evaluations against {total_nominal}"
+    );
 }
 
 /// The fraction of `n` jittered throws of `plan` (the forward model with the hand opening
@@ -67,7 +101,7 @@ fn monte_carlo_hits(planner: &Planner, plan: &ThrowPlan, radius: f64, sigma: f64
 
 #[test]
 fn the_reported_hit_probability_matches_a_monte_carlo_of_the_jitter() {
-    let p = planner();
+    let p = nominal_planner();
     let sigma = 0.014;
     for (target, radius) in [
         ([1.6, 0.2], 0.1065),
@@ -89,7 +123,7 @@ fn the_reported_hit_probability_matches_a_monte_carlo_of_the_jitter() {
 
 #[test]
 fn the_hit_probability_has_its_closed_forms() {
-    let mut plan = planner().plan([1.6, 0.2]).unwrap();
+    let mut plan = nominal_planner().plan([1.6, 0.2]).unwrap();
     // On target and to first order: P(|s|·|δ| ≤ R) = erf(R / (√2·σ·|s|)); at R = σ|s| that is
     // 0.682689….
     plan.corrected_landing = plan.target;
@@ -138,5 +172,13 @@ fn robust_settings_are_checked() {
     }
     let json = r#"{"robust": {"release_jitter": 0.01}}"#;
     let c = PlannerConfig::from_json(json).unwrap();
-    assert_eq!(c.robust.unwrap().max_evaluations, 3000);
+    assert_eq!(c.robust.unwrap().max_evaluations, 1000);
+    // On by default; `null` is the paper's planner.
+    assert!(PlannerConfig::from_json("{}").unwrap().robust.is_some());
+    assert!(
+        PlannerConfig::from_json(r#"{"robust": null}"#)
+            .unwrap()
+            .robust
+            .is_none()
+    );
 }

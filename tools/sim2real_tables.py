@@ -5,7 +5,9 @@ Runs `paper_experiment --json` for every preset, seeds 1-5 and the methods paper
 effects, robust and online (325 runs, two at a time by default; ~17 min on 2 cores), and prints the tables as the README has
 them (means over the seeds). Build first: `cargo build --release --example paper_experiment`.
 
-    python3 tools/sim2real_tables.py [--jobs 2] [--seeds 5] [--cache FILE]
+    python3 tools/sim2real_tables.py [--jobs 2] [--seeds 5] [--cache FILE] [--methods robust,online]
+
+`--methods` runs only those methods (the tables show "—" where a method was not run).
 
 `--cache FILE` keeps every run's JSON (one per line) so that a second call only prints.
 """
@@ -38,7 +40,7 @@ def run(preset, method, seed):
 
 
 def mean(runs, key):
-    return sum(r[key] for r in runs) / len(runs)
+    return sum(r[key] for r in runs) / len(runs) if runs else float("nan")
 
 
 def counts(values):
@@ -51,7 +53,12 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--cache")
+    ap.add_argument("--methods", default=",".join(METHODS))
     a = ap.parse_args()
+    methods = a.methods.split(",")
+    unknown = [m for m in methods if m not in METHODS]
+    if unknown:
+        sys.exit(f"--methods: unknown {unknown} (methods: {', '.join(METHODS)})")
     if not os.path.exists(BINARY):
         sys.exit("build first: cargo build --release --example paper_experiment")
     results = []
@@ -59,7 +66,7 @@ def main():
         with open(a.cache) as f:
             results = [json.loads(line) for line in f if line.strip()]
     done = {(r["preset"], r["method"], r["seed"]) for r in results}
-    todo = [(p, m, s) for p in PRESETS for m in METHODS for s in range(1, a.seeds + 1)
+    todo = [(p, m, s) for p in PRESETS for m in methods for s in range(1, a.seeds + 1)
             if (p, m, s) not in done]
     with concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
         for d in pool.map(lambda t: run(*t), todo):
@@ -84,7 +91,7 @@ def main():
     print()
 
     def sm(r):
-        return f"{mean(r, 'success_rate'):.2f} / {mean(r, 'miss_rms'):.3f} m"
+        return f"{mean(r, 'success_rate'):.2f} / {mean(r, 'miss_rms'):.3f} m" if r else "—"
 
     print("| preset | uncorrected: success / miss RMS | paper: success / miss RMS | residual: "
           "success / miss RMS (forms) | effects + residual: success / miss RMS (effects added) | "

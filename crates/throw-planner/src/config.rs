@@ -112,17 +112,20 @@ pub(crate) fn matches(pattern: &str, name: &str) -> bool {
     }
 }
 
-/// Jitter-robust planning (beyond the paper, §8): after the first throw that hits, the planner
-/// searches on among throws that still hit for the one whose landing moves least when the hand
-/// opens early or late — the expected miss under the opening-time jitter, `σₜ·|∂landing/∂t|`,
-/// which varies about tenfold between throws that hit the same bin.
+/// Jitter-robust planning (beyond the paper, §8; on by default): once the search has a feasible
+/// throw within 10 cm of the target it pulls it onto the target (Gauss-Newton steps along the
+/// landing's Jacobian) and searches on among throws that still hit for the one whose landing
+/// moves least when the hand opens early or late — the expected miss under the opening-time
+/// jitter, `σₜ·|∂landing/∂t|`, which varies about tenfold between throws that hit the same bin.
+/// The search keeps to the throws that hit: its covariance starts along them and each candidate
+/// is pulled back onto them before it is scored.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RobustConfig {
     /// Standard deviation of the hand's opening time \[s\], in `[0, 0.2]`. Default: 0.014
     /// (AILA's hand, §7.1).
     pub release_jitter: f64,
-    /// Evaluations spent searching on after the first hit, in `[1, 10⁶]`. Default: 3000.
+    /// Evaluations spent searching on after the first hit, in `[1, 10⁶]`. Default: 1000.
     pub max_evaluations: u64,
     /// CMA-ES step size of that search, in the encoding's normalised coordinates, in
     /// `(0, 1]`. Default: 0.05.
@@ -133,7 +136,7 @@ impl Default for RobustConfig {
     fn default() -> Self {
         RobustConfig {
             release_jitter: 0.014,
-            max_evaluations: 3000,
+            max_evaluations: 1000,
             sigma: 0.05,
         }
     }
@@ -241,8 +244,9 @@ pub struct PlannerConfig {
     /// ([`ThrowPlan::open_command_time`](crate::ThrowPlan::open_command_time)). AILA's hand took
     /// 0.357 ± 0.014 s (§7.1). Default: 0 (a hand that opens at once).
     pub opening_delay: f64,
-    /// Plan throws that forgive the hand's opening-time jitter ([`RobustConfig`]). Default: off
-    /// (the paper's planner: the first throw that hits).
+    /// Plan throws that forgive the hand's opening-time jitter ([`RobustConfig`]). Default: on,
+    /// with [`RobustConfig::default`]; `None` (`"robust": null` in JSON) is the paper's planner:
+    /// the first throw that hits.
     pub robust: Option<RobustConfig>,
     /// What the arm keeps clear of over the whole throw: by default the table a mounted arm
     /// stands on ([`KeepOutConfig`]).
@@ -267,7 +271,7 @@ impl Default for PlannerConfig {
             seed: 0,
             control_rate_hz: 500.0,
             opening_delay: 0.0,
-            robust: None,
+            robust: Some(RobustConfig::default()),
             keep_out: KeepOutConfig::default(),
         }
     }

@@ -644,6 +644,8 @@ pub fn first_throw(
         release: family.release,
         seed: config.seed,
         keep_out: config.keep_out.clone(),
+        // The source is where plans start, not a throw to make: the first that lands there.
+        robust: None,
         ..PlannerConfig::default()
     };
     let planner = Planner::new(model.clone(), forward_config, rough, planner_config)?;

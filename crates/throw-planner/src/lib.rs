@@ -11,6 +11,9 @@
 //!   the flat encoding of the source configuration's family (`ballistic_fwd::Encoding`), from the
 //!   nearest template or the source, until the landing is within the tolerance (1 mm by default)
 //!   and the throw is feasible.
+//! - **Throws that forgive the hand (beyond the paper; the default).** Among the throws that
+//!   hit, the plan is the one whose landing the hand's opening-time jitter moves least
+//!   ([`RobustConfig`]; `PlannerConfig::robust = None` for the paper's first hit).
 //! - **Learned correction (§5, Eq. 11-12).** A [`ThrowLog`] records real throws as JSON Lines
 //!   (`docs/throw-log.md`); [`Correction::train`] fits the paper's 2-5-2 tanh network by RPROP on
 //!   them (`rprop_mlp`) and reports training and leave-one-out RMS in metres; a planner

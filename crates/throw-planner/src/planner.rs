@@ -12,13 +12,15 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rprop_mlp::MlpData;
 
-use crate::config::{PlannerConfig, RobustConfig, SearchConfig, matches};
+use crate::config::{PlannerConfig, SearchConfig, matches};
 use crate::correction::{Correction, distance2};
 use crate::error::PlanError;
 use crate::keep_out::{Clearance, KeepOut, KeepOutData};
 use crate::plan::{Feasibility, JointMargins, Start, ThrowPlan, relative};
 use crate::residual::ResidualCorrection;
 use crate::templates::TemplateLibrary;
+
+mod robust;
 
 /// Objective value of a candidate whose throw cannot be predicted (the hand never moves forward,
 /// the ball never comes down, a curve cannot be built): larger than any squared miss on a floor
@@ -28,6 +30,11 @@ const FAILED_THROW: f64 = 1e4;
 /// Weight of the squared distance from the target in the jitter-robust search: a 1 mm miss
 /// costs as much as a jitter spread of 1 cm, so that candidates stay on the target.
 const ON_TARGET_WEIGHT: f64 = 100.0;
+
+/// Distance from the target \[m\] within which the nominal search hands a feasible candidate
+/// to the jitter-robust search, which pulls it onto the target (`Planner::land`) instead of
+/// waiting for the nominal search to come within the tolerance.
+const HANDOVER: f64 = 0.1;
 
 /// Step-size scale for a parameter whose valid range is unbounded (a continuous joint) \[rad\].
 const UNBOUNDED_WIDTH: f64 = std::f64::consts::TAU;
@@ -441,6 +448,7 @@ impl Planner {
             None => (Start::Source, self.source_x.clone(), s.sigma),
         };
         let tol2 = self.config.tolerance * self.config.tolerance;
+        let mut handover2 = HANDOVER * HANDOVER;
         let mut evaluations = 0;
         let mut generations = 0;
         let mut closest: Option<([f64; 2], f64)> = None;
@@ -482,8 +490,10 @@ impl Planner {
                 }
                 evaluations += lambda as u64;
                 generations += 1;
-                // The best feasible candidate within the tolerance ends the plan.
+                // The best feasible candidate within the tolerance ends the plan; with the
+                // jitter-robust search, so does one close enough to be pulled onto the target.
                 let mut hit: Option<usize> = None;
+                let mut near: Option<usize> = None;
                 for (k, sc) in scores.iter().enumerate() {
                     if sc.penalty == 0.0 && sc.miss2.is_finite() {
                         if closest.is_none_or(|(_, d)| sc.miss2 < d) {
@@ -498,14 +508,27 @@ impl Planner {
                         {
                             hit = Some(k);
                         }
+                        if sc.miss2 < handover2 && near.is_none_or(|n| sc.miss2 < scores[n].miss2) {
+                            near = Some(k);
+                        }
                     }
                 }
-                if let Some(k) = hit {
-                    let mut x = es.candidate(k).to_vec();
+                let mut landed = None;
+                if let (None, Some(k), Some(_)) = (hit, near, &self.config.robust) {
+                    // Tried again only once the search has come twice as close.
+                    handover2 = 0.25 * scores[k].miss2;
+                    landed = self.land(target, es.candidate(k), mask, &mut evaluations)?;
+                }
+                let start_x = match (hit, landed) {
+                    (Some(k), _) => Some((es.candidate(k).to_vec(), None)),
+                    (None, Some((x, tangent))) => Some((x, Some(tangent))),
+                    (None, None) => None,
+                };
+                if let Some((mut x, tangent)) = start_x {
                     if let Some(robust) = &self.config.robust {
                         x = self.forgive_jitter(
                             target,
-                            x,
+                            (x, tangent),
                             mask,
                             robust,
                             rng,
@@ -806,83 +829,6 @@ impl Planner {
     }
 
     /// Builds the plan of the winning candidate `x`.
-    /// From the hit `x`, searches (CMA-ES, `robust.max_evaluations`) for the feasible throw
-    /// within the tolerance whose landing moves least when the hand opens `σₜ` early or late:
-    /// minimises the jitter's mean squared shift to second order, `σₜ²|g′|² + ¾σₜ⁴|g″|²`
-    /// (`g′`, `g″`: the landing's first and second derivative in the release time), plus the
-    /// penalty and `W·|landing − d|²` (`W` = [`ON_TARGET_WEIGHT`], to keep the candidates on the
-    /// target), and returns the best candidate that is feasible and within the tolerance (`x`
-    /// itself when none is better).
-    fn forgive_jitter<R: Rng + ?Sized>(
-        &self,
-        target: [f64; 2],
-        x: Vec<f64>,
-        mask: Option<&Vec<bool>>,
-        robust: &RobustConfig,
-        rng: &mut R,
-        (evaluations, generations): (&mut u64, &mut u64),
-    ) -> Result<Vec<f64>, PlanError> {
-        let tol2 = self.config.tolerance * self.config.tolerance;
-        let var = robust.release_jitter * robust.release_jitter;
-        let mut scratch = self.make_data();
-        let mut spread2 = |x: &[f64]| -> Result<(f64, f64, f64), PlanError> {
-            let penalty = self.encoding.penalty(x, &self.config.penalty)?;
-            match self.forward.predict_encoded_with_release_sensitivity(
-                &mut scratch.data,
-                &self.encoding,
-                x,
-            ) {
-                Ok((p, d, c)) => {
-                    let landing = self.correct(&mut scratch.ws, &p)?;
-                    // E|g′·δ + ½g″·δ²|² for δ ~ N(0, σ²): σ²|g′|² + ¾σ⁴|g″|².
-                    let spread2 = var * (d[0] * d[0] + d[1] * d[1])
-                        + 0.75 * var * var * (c[0] * c[0] + c[1] * c[1]);
-                    let penalty = penalty
-                        + self.release_violation(&p)
-                        + self.keep_out_violation(&mut scratch)?;
-                    Ok((spread2, distance2(landing, target), penalty))
-                }
-                Err(e) if e.is_failed_throw() => Ok((f64::INFINITY, f64::INFINITY, penalty)),
-                Err(e) => Err(e.into()),
-            }
-        };
-        let (mut best_spread, _, _) = spread2(&x)?;
-        let mut best = x;
-        let mut es = Cmaes::new(
-            &self.cmaes_config(robust.max_evaluations, &best, mask),
-            &best,
-            robust.sigma,
-        )?;
-        let mut fitness = vec![0.0; es.population_size()];
-        loop {
-            let token = es.ask(rng);
-            for (k, f) in fitness.iter_mut().enumerate() {
-                let (s2, miss2, penalty) = spread2(es.candidate(k))?;
-                *f = if s2.is_finite() {
-                    s2 + penalty + ON_TARGET_WEIGHT * miss2
-                } else {
-                    FAILED_THROW + penalty
-                };
-                if penalty == 0.0
-                    && miss2 <= tol2
-                    && s2 < best_spread
-                    && self.clear_at_ticks(es.candidate(k))?
-                {
-                    best_spread = s2;
-                    best.clear();
-                    best.extend_from_slice(es.candidate(k));
-                }
-            }
-            *evaluations += fitness.len() as u64;
-            *generations += 1;
-            es.tell(token, &fitness)?;
-            if es.should_stop().is_some() {
-                break;
-            }
-        }
-        Ok(best)
-    }
-
     fn finish(
         &self,
         target: [f64; 2],

@@ -3,7 +3,7 @@
 
 use rand::Rng;
 use serde::{Deserialize, Serialize};
-use throw_planner::{LogEntry, Planner, ThrowLog, ThrowPlan};
+use throw_planner::{LogEntry, PlanError, Planner, ThrowLog, ThrowPlan};
 
 use crate::error::Error;
 use crate::robot::{VirtualRobot, VirtualThrow};
@@ -69,6 +69,33 @@ pub fn run_campaign<R: Rng + ?Sized>(
     log: &mut ThrowLog,
     rng: &mut R,
 ) -> Result<Vec<CampaignTarget>, Error> {
+    campaign(planner, robot, targets, config, log, rng, false)
+}
+
+/// [`run_campaign`] for scoring a method: a target its planner cannot reach within
+/// `accept_within` is thrown with its closest feasible plan however far that lands (the method's
+/// throws at that bin all miss, and count), not an error; a target with no feasible plan at all
+/// still is.
+pub(crate) fn run_scored_campaign<R: Rng + ?Sized>(
+    planner: &Planner,
+    robot: &VirtualRobot,
+    targets: &[[f64; 2]],
+    config: &CampaignConfig,
+    log: &mut ThrowLog,
+    rng: &mut R,
+) -> Result<Vec<CampaignTarget>, Error> {
+    campaign(planner, robot, targets, config, log, rng, true)
+}
+
+fn campaign<R: Rng + ?Sized>(
+    planner: &Planner,
+    robot: &VirtualRobot,
+    targets: &[[f64; 2]],
+    config: &CampaignConfig,
+    log: &mut ThrowLog,
+    rng: &mut R,
+    throw_closest: bool,
+) -> Result<Vec<CampaignTarget>, Error> {
     if targets.is_empty() || config.repeats == 0 {
         return Err(Error::NoTargets { what: "campaign" });
     }
@@ -83,7 +110,13 @@ pub fn run_campaign<R: Rng + ?Sized>(
     let mut data = robot.make_data();
     let mut out = Vec::with_capacity(targets.len());
     for &target in targets {
-        let plan = planner.plan_within(target, config.accept_within)?;
+        let plan = match planner.plan_within(target, config.accept_within) {
+            Err(PlanError::Unreachable {
+                closest_plan: Some(closest),
+                ..
+            }) if throw_closest => *closest,
+            other => other?,
+        };
         let plan_miss = plan.landing_error();
         let mut throws = Vec::with_capacity(config.repeats);
         for _ in 0..config.repeats {

@@ -9,7 +9,7 @@ use throw_planner::{
     TemplateLibrary, ThrowLog,
 };
 
-use crate::campaign::{CampaignConfig, run_campaign, run_online_campaign};
+use crate::campaign::{CampaignConfig, run_campaign, run_online_campaign, run_scored_campaign};
 use crate::error::{Error, check_count, check_range};
 use crate::experiment::{
     Bins, check_bin, draw_bins, miss_rms, random_target, rate, rebuilt, score,
@@ -155,7 +155,8 @@ pub fn learning_curve<R: Rng + ?Sized>(
         };
         let mut eval_rng = ChaCha8Rng::seed_from_u64(eval_seed);
         let mut scratch = ThrowLog::new();
-        let c = run_campaign(p, robot, &measured, &repeated, &mut scratch, &mut eval_rng)?;
+        // A bin a method's planner cannot reach is thrown at with its closest plan: it misses.
+        let c = run_scored_campaign(p, robot, &measured, &repeated, &mut scratch, &mut eval_rng)?;
         let results = score(&c, &bins, &measured, radius);
         Ok::<_, Error>(CurvePoint {
             throws,
@@ -166,7 +167,9 @@ pub fn learning_curve<R: Rng + ?Sized>(
         })
     };
 
-    // The paper's: uncorrected throws, the network trained on each prefix.
+    // The paper's: uncorrected throws of the paper's planner (the first throw that hits, whatever
+    // the planner given does by default), the network trained on each prefix.
+    let planner = &rebuilt(planner, planner.forward_model().config().clone(), None)?;
     let mut log = ThrowLog::new();
     let mut train_rng = ChaCha8Rng::seed_from_u64(train_seed);
     run_campaign(planner, robot, &training, &once, &mut log, &mut train_rng)?;

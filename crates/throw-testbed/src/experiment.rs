@@ -12,7 +12,9 @@ use throw_planner::{
 
 use sim2real::{DiagnosisConfig, diagnose};
 
-use crate::campaign::{CampaignConfig, CampaignTarget, run_campaign, run_online_campaign};
+use crate::campaign::{
+    CampaignConfig, CampaignTarget, run_campaign, run_online_campaign, run_scored_campaign,
+};
 use crate::error::{Error, check_count, check_range};
 use crate::noise::NoiseModel;
 use crate::robot::VirtualRobot;
@@ -452,21 +454,20 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
         CorrectionMethod::Robust | CorrectionMethod::Online
     )
     .then(RobustConfig::default);
-    let trainer = match &robust {
-        Some(r) => rebuilt(
-            planner,
-            planner.forward_model().config().clone(),
-            Some(r.clone()),
-        )?,
-        None => planner.clone(),
-    };
+    // Every method plans as it is named, whatever the planner given does by default: the
+    // others with the paper's planner (the first throw that hits).
+    let trainer = rebuilt(
+        planner,
+        planner.forward_model().config().clone(),
+        robust.clone(),
+    )?;
     let mut learner = None;
     if config.method == CorrectionMethod::Online {
         let online = OnlineConfig {
             templates: config.templates,
             ..OnlineConfig::default()
         };
-        let mut l = OnlineLearner::new(trainer, online)?;
+        let mut l = OnlineLearner::new(trainer.clone(), online)?;
         run_online_campaign(&mut l, robot, &training, &once, &mut log, rng)?;
         learner = Some(l);
     } else {
@@ -490,7 +491,7 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
             (l.planner().clone(), added, form, train_rms, loo)
         }
         (CorrectionMethod::Paper, None) => (
-            planner.clone().with_correction(correction.clone()),
+            trainer.clone().with_correction(correction.clone()),
             Vec::new(),
             "network".to_string(),
             report.train_rms,
@@ -498,7 +499,7 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
         ),
         (_, None) => {
             let (base, added) = if config.method == CorrectionMethod::Residual {
-                (planner.clone(), Vec::new())
+                (trainer.clone(), Vec::new())
             } else {
                 with_diagnosed_effects(planner, &log, robust.clone())?
             };
@@ -520,8 +521,11 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
     } = draw_bins(planner, robot, config.targets, rng)?;
     let radius = config.hit_radius();
     let mut scratch = ThrowLog::new();
-    let with = run_campaign(&corrected, robot, &measured, &repeated, &mut scratch, rng)?;
-    let without = run_campaign(planner, robot, &measured, &repeated, &mut scratch, rng)?;
+    // A bin a method's planner cannot reach is thrown at with its closest plan: it misses.
+    let with = run_scored_campaign(&corrected, robot, &measured, &repeated, &mut scratch, rng)?;
+    // The baseline is the paper's planner without a correction, for every method.
+    let nominal = rebuilt(planner, planner.forward_model().config().clone(), None)?;
+    let without = run_scored_campaign(&nominal, robot, &measured, &repeated, &mut scratch, rng)?;
     let mut ceiling = 0.0;
     for c in &with {
         ceiling += noise_ceiling(robot, &c.plan, radius, config.ceiling_samples, rng)?;
