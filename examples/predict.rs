@@ -25,7 +25,7 @@
 //! `{"gravity": g, "bin_height": h, "release": {"time": t, "position": [x, y, z],
 //! "velocity": [vx, vy, vz], "planned_time": t, "spin": [wx, wy, wz]}, "flight_time": t,
 //! "landing": [x, y], "effects": [names]}` (SI units, world frame; with the effects applied:
-//! `release.time` is when the ball leaves, `planned_time` the planned release instant). This
+//! `release.time` is when the ball leaves the hand — `ReleaseState::leave_time` —, `planned_time` the planned release instant, not when to command the hand open: `throw_at` gives that as `open_command_time`). This
 //! interface is stable: scripts rely on it, and fields are only ever added at the end.
 
 #[path = "common/pipe.rs"]
@@ -133,7 +133,7 @@ fn main() -> anyhow::Result<()> {
             gravity: g.config().gravity,
             bin_height: g.config().bin_height,
             release: JsonRelease {
-                time: r.time,
+                time: r.leave_time,
                 position: r.position,
                 velocity: r.velocity,
                 planned_time: r.planned_time,
@@ -166,8 +166,8 @@ fn main() -> anyhow::Result<()> {
         );
     }
     println!(
-        "release at t = {:.4} s: ball at {} m, velocity {} m/s ({:.3} m/s along the aperture axis {})",
-        r.time,
+        "ball leaves the hand at t = {:.4} s: at {} m, velocity {} m/s ({:.3} m/s along the aperture axis {})",
+        r.leave_time,
         v(r.position),
         v(r.velocity),
         r.speed_along_axis,

@@ -286,7 +286,7 @@ fn print_json(plan: &ThrowPlan, seconds: f64, jitter: f64) -> anyhow::Result<()>
         predicted_landing: plan.predicted_landing,
         corrected_landing: plan.corrected_landing,
         release: JsonRelease {
-            time: r.time,
+            time: r.leave_time,
             position: r.position,
             velocity: r.velocity,
         },
@@ -330,8 +330,8 @@ fn print_report(planner: &Planner, plan: &ThrowPlan, seconds: f64, jitter: f64) 
         planner.config().tolerance * 1e3
     );
     println!(
-        "release           t = {:.3} s at ({:.3}, {:.3}, {:.3}) m, {:.2} m/s, {:.1}° above horizontal",
-        r.time,
+        "ball leaves       t = {:.3} s at ({:.3}, {:.3}, {:.3}) m, {:.2} m/s, {:.1}° above horizontal",
+        r.leave_time,
         r.position[0],
         r.position[1],
         r.position[2],

@@ -80,7 +80,7 @@ fn main() -> anyhow::Result<()> {
         println!(
             "{name:>17}: release at t = {:.4} s, z = {:.3} m, {:.3} m/s along the aperture axis; \
              lands at ({:.3}, {:+.3}) m after {:.3} s",
-            r.time,
+            r.leave_time,
             r.position[2],
             (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(),
             p.landing[0],

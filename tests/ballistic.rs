@@ -70,7 +70,7 @@ fn the_papers_search_agrees_with_the_refined_one_on_the_source_throw() {
     for velocity in [Differentiation::Jacobian, Differentiation::Differencing] {
         let p = model(PeakSearch::paper(velocity)).predict(&cfg).unwrap();
         // Within half a sample (1/800 s) of the peak, the landing moves by millimetres.
-        assert!((p.release.time - exact.release.time).abs() <= 1.0 / 800.0 + 1e-12);
+        assert!((p.release.leave_time - exact.release.leave_time).abs() <= 1.0 / 800.0 + 1e-12);
         let d = (p.landing[0] - exact.landing[0]).hypot(p.landing[1] - exact.landing[1]);
         assert!(d < 5e-3, "{velocity:?}: {d} m");
     }
@@ -171,7 +171,7 @@ proptest! {
             Ok(p) => {
                 let r = p.release;
                 let all = r.position.iter().chain(&r.velocity).chain(&p.flight.apex)
-                    .chain(&p.flight.impact).chain(&p.landing).chain([&r.time, &p.flight.time]);
+                    .chain(&p.flight.impact).chain(&p.landing).chain([&r.leave_time, &p.flight.time]);
                 for v in all {
                     prop_assert!(v.is_finite(), "{:?}", p);
                 }
@@ -223,7 +223,7 @@ proptest! {
             prop_assert!(
                 r.release.speed_along_axis >= d.release.speed_along_axis - 1e-9,
                 "refined {} at {} s < sampled {} at {} s",
-                r.release.speed_along_axis, r.release.time, d.release.speed_along_axis, d.release.time
+                r.release.speed_along_axis, r.release.leave_time, d.release.speed_along_axis, d.release.leave_time
             );
         }
     }

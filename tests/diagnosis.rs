@@ -1011,7 +1011,7 @@ fn a_release_observation_that_never_comes_down_names_its_entry() {
     for (i, e) in l.entries().iter().enumerate() {
         let mut e = e.clone();
         e.release = Some(ReleaseObservation {
-            time: 0.5,
+            leave_time: 0.5,
             position: if i == 4 {
                 [0.5, 0.0, -5.0]
             } else {

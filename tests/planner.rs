@@ -584,7 +584,7 @@ fn the_open_command_goes_out_one_opening_delay_before_the_planned_release() {
     let p = Planner::new(throwbot(), ForwardModelConfig::default(), source(), config).unwrap();
     let plan = p.plan([1.8, 0.4]).unwrap();
     let planned = plan.prediction.release.planned_time;
-    assert_eq!(planned, plan.prediction.release.time);
+    assert_eq!(planned, plan.prediction.release.leave_time);
     assert_eq!(plan.opening_delay, 0.357);
     assert_eq!(plan.open_command_time, planned - 0.357);
     // The exports carry it: the CSV's last column flags the first tick at or after it.
@@ -678,6 +678,43 @@ fn a_plan_is_saved_and_loaded_back() {
     let e = ThrowPlan::from_json(&broken.to_string()).unwrap_err();
     assert!(e.to_string().contains("torso_pitch"), "{e}");
     std::fs::remove_file(&path).ok();
+}
+
+/// When the ball leaves the hand and when to tell the hand to open have names no one can take
+/// for each other; a plan saved before the first was named `leave_time` still loads.
+#[test]
+fn the_ball_s_leave_time_and_the_open_command_are_told_apart() {
+    let config = PlannerConfig {
+        opening_delay: 0.05,
+        ..PlannerConfig::default()
+    };
+    let forward = ForwardModelConfig {
+        effects: vec![ballistic_fwd::Effect::ReleaseDelay(
+            ballistic_fwd::ReleaseDelay { delay: 0.03 },
+        )],
+        ..ForwardModelConfig::default()
+    };
+    let p = Planner::new(throwbot(), forward, source(), config).unwrap();
+    let plan = p.plan([1.7, 0.3]).unwrap();
+    let r = &plan.prediction.release;
+    // The ball leaves 30 ms after the planned instant; the command goes 50 ms before it.
+    assert!((r.leave_time - r.planned_time - 0.03).abs() < 1e-12);
+    assert!((plan.open_command_time - (r.planned_time - 0.05)).abs() < 1e-12);
+    let v: serde_json::Value = serde_json::from_str(&plan.to_json().unwrap()).unwrap();
+    let release = &v["prediction"]["release"];
+    assert_eq!(release["leave_time"], r.leave_time);
+    assert!(release.get("time").is_none());
+    assert_eq!(v["open_command_time"], plan.open_command_time);
+    // A file of before: `"time"`.
+    let old = plan
+        .to_json()
+        .unwrap()
+        .replace(r#""leave_time""#, r#""time""#);
+    assert_ne!(old, plan.to_json().unwrap());
+    assert_eq!(
+        ThrowPlan::from_json(&old).unwrap(),
+        ThrowPlan::from_json(&plan.to_json().unwrap()).unwrap()
+    );
 }
 
 #[test]

@@ -128,7 +128,7 @@ fn an_encoder_trace_records_the_executed_motion() {
         .sum::<f64>()
         .sqrt();
     assert!(d < 0.02);
-    assert_eq!(t.release.time, t.true_release.time);
+    assert_eq!(t.release.leave_time, t.true_release.leave_time);
 }
 
 #[test]

@@ -55,8 +55,8 @@
 //!     {"drag": {"diameter": 0.067, "mass": 0.057, "drag_coefficient": 0.55}}]"#)?;
 //! let real = ForwardModel::new(g.model().clone(), ForwardModelConfig { effects, ..Default::default() })?;
 //! let q = real.predict(&cfg)?;
-//! assert_eq!(q.release.planned_time, p.release.time);
-//! assert!((q.release.time - p.release.time - 0.02).abs() < 1e-12);
+//! assert_eq!(q.release.planned_time, p.release.leave_time);
+//! assert!((q.release.leave_time - p.release.leave_time - 0.02).abs() < 1e-12);
 //! assert!(q.landing[0] != p.landing[0]);
 //! # Ok(())
 //! # }

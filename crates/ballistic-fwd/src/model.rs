@@ -493,7 +493,7 @@ impl ForwardModel {
             spin += r * extra;
         }
         let release = ReleaseState {
-            time: hand.time,
+            leave_time: hand.time,
             planned_time: peak.time,
             position: arr(&hand.position),
             velocity: arr(&velocity),
@@ -545,7 +545,7 @@ fn check_state(what: &'static str, r: &ReleaseState) -> Result<(), Error> {
         .iter()
         .chain(&r.velocity)
         .chain(&r.spin)
-        .chain(&[r.time, r.speed_along_axis])
+        .chain(&[r.leave_time, r.speed_along_axis])
     {
         check_finite(what, *v)?;
     }

@@ -9,10 +9,14 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ReleaseState {
     /// When the ball leaves the hand, from the start of the throw \[s\]: the planned instant
-    /// plus any release delay.
-    pub time: f64,
+    /// plus any modelled release delay (the `release_delay` effect). Not when to tell the hand
+    /// to open: that is the plan's `open_command_time` (the planned instant minus the hand's
+    /// opening delay). Read as `"time"` from files written before it was named.
+    #[serde(alias = "time")]
+    pub leave_time: f64,
     /// The planned release instant: the peak of the commanded speed along the aperture axis
-    /// (§3), when the hand is made to open \[s\].
+    /// (§3) \[s\]. A hand that takes `opening_delay` to open is told to open that long before
+    /// it (the plan's `open_command_time`).
     pub planned_time: f64,
     /// Ball centre `p₀ = (x₀, y₀, z₀)` \[m\] (Eq. 5).
     pub position: [f64; 3],

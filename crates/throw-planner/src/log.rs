@@ -19,8 +19,10 @@ pub const LOG_VERSION: u32 = 2;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReleaseObservation {
-    /// When the ball left the hand, from the start of the throw \[s\].
-    pub time: f64,
+    /// When the ball left the hand, from the start of the throw \[s\] (as
+    /// `ReleaseState::leave_time`; not when the hand was told to open). `"time"` in the log.
+    #[serde(rename = "time")]
+    pub leave_time: f64,
     /// Ball centre \[m\] (world frame).
     pub position: [f64; 3],
     /// Ball velocity \[m/s\].
@@ -160,7 +162,7 @@ impl LogEntry {
             });
         }
         if let Some(r) = &self.release {
-            if !std::iter::once(r.time)
+            if !std::iter::once(r.leave_time)
                 .chain(r.position)
                 .chain(r.velocity)
                 .all(f64::is_finite)

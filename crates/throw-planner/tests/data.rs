@@ -65,7 +65,7 @@ fn version_1_logs_are_still_read_and_version_2_carries_observations() {
     assert_eq!(log_text(log.entries()), v1);
     // Version 2 with a release observation and an encoder trace round-trips.
     let release = ReleaseObservation {
-        time: 0.41,
+        leave_time: 0.41,
         position: [0.4, -0.2, 1.1],
         velocity: [3.0, 0.5, 1.9],
     };
@@ -105,7 +105,7 @@ fn version_1_logs_are_still_read_and_version_2_carries_observations() {
     ));
     let mut nan = e.clone();
     nan.release = Some(ReleaseObservation {
-        time: f64::NAN,
+        leave_time: f64::NAN,
         ..release
     });
     assert!(matches!(log.push(nan), Err(DataError::NonFinite { .. })));

@@ -188,7 +188,7 @@ impl BaseSway {
 
     /// The release state of a throw on the swaying base.
     pub(crate) fn sway(&self, throw: &PreparedThrow, release: &mut ReleaseState) {
-        let (phi, rate) = self.state_at(throw.motions(), release.time);
+        let (phi, rate) = self.state_at(throw.motions(), release.leave_time);
         let (s, c) = phi.sin_cos();
         let turn = |v: [f64; 3]| [c * v[0] + s * v[2], v[1], -s * v[0] + c * v[2]];
         let p = turn(release.position);

@@ -38,7 +38,7 @@
 //! let mut data = robot.make_data();
 //! let t = robot.throw(&mut data, &throw, &mut rng)?;
 //! // The hand opened 25 ms late, give or take this throw's jitter.
-//! assert!((t.true_release.time - t.planned_release_time - 0.025 - t.opening_error).abs() < 1e-12);
+//! assert!((t.true_release.leave_time - t.planned_release_time - 0.025 - t.opening_error).abs() < 1e-12);
 //! # Ok(())
 //! # }
 //! ```

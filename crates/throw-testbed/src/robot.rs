@@ -243,7 +243,7 @@ impl VirtualRobot {
             [v[0] + noise[0], v[1] + noise[1], v[2] + noise[2]]
         };
         let observation = ReleaseObservation {
-            time: release.time,
+            leave_time: release.leave_time,
             position: observed(release.position, noise.release_position_noise, rng),
             velocity: observed(release.velocity, noise.release_velocity_noise, rng),
         };

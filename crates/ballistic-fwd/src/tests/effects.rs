@@ -50,9 +50,13 @@ fn a_late_or_early_opening_releases_from_that_instant_of_the_swing() {
         let p = with_effects(vec![Effect::ReleaseDelay(ReleaseDelay { delay })])
             .predict(&swing(SWING))
             .unwrap();
-        assert_eq!(p.release.planned_time, paper.release.time);
-        assert_relative_eq!(p.release.time, paper.release.time + delay, epsilon = 1e-15);
-        let s = curve.state_at(p.release.time);
+        assert_eq!(p.release.planned_time, paper.release.leave_time);
+        assert_relative_eq!(
+            p.release.leave_time,
+            paper.release.leave_time + delay,
+            epsilon = 1e-15
+        );
+        let s = curve.state_at(p.release.leave_time);
         let (pos, vel, _) = release_by_hand(s.q, s.qd, [0.0; 3]);
         assert_close(p.release.position, pos, 1e-12);
         assert_close(p.release.velocity, vel, 1e-12);
@@ -70,8 +74,8 @@ fn a_joint_offset_turns_the_arm_but_not_the_planned_instant() {
     let p = with_effects(vec![Effect::JointOffset(JointOffset { offsets })])
         .predict(&swing(SWING))
         .unwrap();
-    assert_eq!(p.release.time, paper.release.time);
-    let s = SWING.curve().unwrap().state_at(p.release.time);
+    assert_eq!(p.release.leave_time, paper.release.leave_time);
+    let s = SWING.curve().unwrap().state_at(p.release.leave_time);
     let (pos, vel, _) = release_by_hand(s.q + 0.04, s.qd, [0.0; 3]);
     assert_close(p.release.position, pos, 1e-12);
     assert_close(p.release.velocity, vel, 1e-12);
@@ -84,7 +88,7 @@ fn a_ball_off_its_assumed_centre_leaves_with_that_point_s_velocity() {
     let p = with_effects(vec![Effect::BallOffset(BallOffset { offset: r })])
         .predict(&swing(SWING))
         .unwrap();
-    let s = SWING.curve().unwrap().state_at(p.release.time);
+    let s = SWING.curve().unwrap().state_at(p.release.leave_time);
     let (pos, vel, _) = release_by_hand(s.q, s.qd, r);
     assert_close(p.release.position, pos, 1e-12);
     assert_close(p.release.velocity, vel, 1e-12);
@@ -103,7 +107,7 @@ fn finger_slip_scales_tilts_and_spins_the_ball() {
     let p = with_effects(vec![Effect::FingerSlip(slip)])
         .predict(&swing(SWING))
         .unwrap();
-    let s = SWING.curve().unwrap().state_at(p.release.time);
+    let s = SWING.curve().unwrap().state_at(p.release.leave_time);
     let (pos, vel, rot) = release_by_hand(s.q, s.qd, [0.0; 3]);
     // The tool's y axis is the pivot's: the tilt about it turns the velocity in the swing plane.
     let tilted = Rotation3::from_axis_angle(&Vector3::y_axis(), 0.07) * Vector3::from(vel) * 0.9;
@@ -244,8 +248,8 @@ fn a_lagging_arm_releases_from_its_executed_state_at_the_planned_instant() {
         .predict(&swing(SWING))
         .unwrap();
     // The open command goes out at the commanded peak, so the release instant is the paper's.
-    assert_eq!(p.release.time, paper.release.time);
-    let (y, yd) = lag_by_rk4(tau, delay, p.release.time);
+    assert_eq!(p.release.leave_time, paper.release.leave_time);
+    let (y, yd) = lag_by_rk4(tau, delay, p.release.leave_time);
     let (pos, vel, _) = release_by_hand(y, yd, [0.0; 3]);
     assert_close(p.release.position, pos, 1e-9);
     assert_close(p.release.velocity, vel, 1e-8);

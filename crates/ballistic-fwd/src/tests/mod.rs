@@ -75,7 +75,7 @@ fn catapult_release_and_landing_match_the_hand_computation() {
     // independent computation.
     let curve = SWING.curve().unwrap();
     let peak = curve.max_abs_velocity();
-    assert_relative_eq!(p.release.time, peak.time, epsilon = 1e-9);
+    assert_relative_eq!(p.release.leave_time, peak.time, epsilon = 1e-9);
     let s = curve.state_at(peak.time);
     assert!(s.qd < 0.0);
     let q = s.q;
@@ -109,7 +109,7 @@ fn the_two_readings_of_the_release_velocity() {
             velocity: ReleaseVelocity::HandVelocity,
         }))
         .unwrap();
-    assert_eq!(along.release.time, full.release.time);
+    assert_eq!(along.release.leave_time, full.release.leave_time);
     assert_eq!(full.release.velocity, full.release.hand_velocity);
     let v = full.release.hand_velocity;
     let norm = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
@@ -239,7 +239,7 @@ fn the_papers_sampled_search_converges_to_the_refined_one() {
             .unwrap();
         // The best sample is within half a sample spacing of the true peak …
         let dt = 1.0 / (4.0 * rate);
-        assert!((p.release.time - exact.release.time).abs() <= 0.5 * dt + 1e-12);
+        assert!((p.release.leave_time - exact.release.leave_time).abs() <= 0.5 * dt + 1e-12);
         // … and never beats it.
         assert!(p.release.speed_along_axis <= exact.release.speed_along_axis + 1e-12);
         let err = (p.landing[0] - exact.landing[0]).abs();
@@ -262,7 +262,7 @@ fn differenced_velocities_agree_with_the_jacobian_as_sampling_gets_finer() {
         let dif = sampled(rate, Differentiation::Differencing)
             .predict(&cfg)
             .unwrap();
-        assert_eq!(jac.release.time, dif.release.time);
+        assert_eq!(jac.release.leave_time, dif.release.leave_time);
         let (a, b) = (jac.release.hand_velocity, dif.release.hand_velocity);
         gaps.push(((a[0] - b[0]).powi(2) + (a[2] - b[2]).powi(2)).sqrt());
     }

@@ -157,7 +157,7 @@ impl Releases {
                 .map_err(wrap)?;
             // The observed release, with the hand's spin.
             let mut observed = predicted.release;
-            observed.time = r.time;
+            observed.leave_time = r.leave_time;
             observed.position = r.position;
             observed.velocity = r.velocity;
             let flight_time = model
@@ -209,7 +209,7 @@ impl Releases {
                     let at_observed = model
                         .predict_prepared(&mut data, &t.prepared, effects)
                         .and_then(|p| {
-                            let shift = t.observed.time - p.release.time;
+                            let shift = t.observed.leave_time - p.release.leave_time;
                             model.predict_prepared_shifted(&mut data, &t.prepared, effects, shift)
                         });
                     match at_observed {
@@ -275,7 +275,7 @@ impl Releases {
         let dt: Vec<f64> = self
             .throws
             .iter()
-            .map(|t| t.observed.time - t.predicted.release.planned_time)
+            .map(|t| t.observed.leave_time - t.predicted.release.planned_time)
             .collect();
         for t in &self.throws {
             dp += d2(t.observed.position, t.predicted.release.position);
