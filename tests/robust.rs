@@ -173,6 +173,25 @@ fn robust_settings_are_checked() {
     let json = r#"{"robust": {"release_jitter": 0.01}}"#;
     let c = PlannerConfig::from_json(json).unwrap();
     assert_eq!(c.robust.unwrap().max_evaluations, 1000);
+    // A planner switched either way plans as one built so (a bad setting refused as by `new`).
+    let switched = planner().with_robust(None).unwrap();
+    assert_eq!(
+        switched.plan([1.6, 0.2]).unwrap(),
+        nominal_planner().plan([1.6, 0.2]).unwrap()
+    );
+    let back = switched.with_robust(Some(RobustConfig::default())).unwrap();
+    assert_eq!(
+        back.plan([1.6, 0.2]).unwrap(),
+        planner().plan([1.6, 0.2]).unwrap()
+    );
+    let bad = RobustConfig {
+        sigma: 0.0,
+        ..RobustConfig::default()
+    };
+    assert!(matches!(
+        planner().with_robust(Some(bad)),
+        Err(throw_planner::PlanError::InvalidConfig { .. })
+    ));
     // On by default; `null` is the paper's planner.
     assert!(PlannerConfig::from_json("{}").unwrap().robust.is_some());
     assert!(

@@ -12,7 +12,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rprop_mlp::MlpData;
 
-use crate::config::{PlannerConfig, SearchConfig, matches};
+use crate::config::{PlannerConfig, RobustConfig, SearchConfig, matches};
 use crate::correction::{Correction, distance2};
 use crate::error::PlanError;
 use crate::keep_out::{Clearance, KeepOut, KeepOutData};
@@ -306,6 +306,19 @@ impl Planner {
         )?;
         p.set_templates(self.templates.clone())?;
         Ok(p)
+    }
+
+    /// This planner planning jitter-robustly with `robust`, or the paper's way with `None`
+    /// ([`PlannerConfig::robust`]); everything else kept (correction, residual, templates).
+    /// Checks the settings as [`Planner::new`] does.
+    pub fn with_robust(mut self, robust: Option<RobustConfig>) -> Result<Planner, PlanError> {
+        let config = PlannerConfig {
+            robust,
+            ..self.config.clone()
+        };
+        config.validate()?;
+        self.config = config;
+        Ok(self)
     }
 
     /// This planner with `added` effects after its forward model's own (for instance those a

@@ -11,9 +11,7 @@ use throw_planner::{
 
 use crate::campaign::{CampaignConfig, run_campaign, run_online_campaign, run_scored_campaign};
 use crate::error::{Error, check_count, check_range};
-use crate::experiment::{
-    Bins, check_bin, draw_bins, miss_rms, random_target, rate, rebuilt, score,
-};
+use crate::experiment::{Bins, check_bin, draw_bins, miss_rms, random_target, rate, score};
 use crate::robot::VirtualRobot;
 use sim2real::{OnlineConfig, OnlineLearner};
 
@@ -169,7 +167,7 @@ pub fn learning_curve<R: Rng + ?Sized>(
 
     // The paper's: uncorrected throws of the paper's planner (the first throw that hits, whatever
     // the planner given does by default), the network trained on each prefix.
-    let planner = &rebuilt(planner, planner.forward_model().config().clone(), None)?;
+    let planner = &planner.clone().with_robust(None)?;
     let mut log = ThrowLog::new();
     let mut train_rng = ChaCha8Rng::seed_from_u64(train_seed);
     run_campaign(planner, robot, &training, &once, &mut log, &mut train_rng)?;
@@ -198,11 +196,7 @@ pub fn learning_curve<R: Rng + ?Sized>(
     }
 
     // Ours: each throw planned with what the ones before it taught.
-    let robust = rebuilt(
-        planner,
-        planner.forward_model().config().clone(),
-        Some(config.robust.clone()),
-    )?;
+    let robust = planner.clone().with_robust(Some(config.robust.clone()))?;
     let mut learner = OnlineLearner::new(robust, config.online.clone())?;
     let mut train_rng = ChaCha8Rng::seed_from_u64(train_seed);
     let mut online = Vec::with_capacity(config.checkpoints.len());

@@ -2,12 +2,11 @@
 //! operating range, the correction trained on them, then 5 bins × 10 throws with the corrected
 //! and with the uncorrected planner, scored in the paper's bin, beside the noise ceiling.
 
-use ballistic_fwd::{Effect, ForwardModelConfig};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 use throw_planner::{
-    Correction, CorrectionConfig, Planner, PlannerConfig, ResidualConfig, ResidualCorrection,
-    RobustConfig, TemplateLibrary, ThrowLog, ThrowPlan,
+    Correction, CorrectionConfig, Planner, ResidualConfig, ResidualCorrection, RobustConfig,
+    TemplateLibrary, ThrowLog, ThrowPlan,
 };
 
 use sim2real::{DiagnosisConfig, diagnose};
@@ -456,11 +455,7 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
     .then(RobustConfig::default);
     // Every method plans as it is named, whatever the planner given does by default: the
     // others with the paper's planner (the first throw that hits).
-    let trainer = rebuilt(
-        planner,
-        planner.forward_model().config().clone(),
-        robust.clone(),
-    )?;
+    let trainer = planner.clone().with_robust(robust.clone())?;
     let mut learner = None;
     if config.method == CorrectionMethod::Online {
         let online = OnlineConfig {
@@ -524,7 +519,7 @@ pub fn run_paper_experiment<R: Rng + ?Sized>(
     // A bin a method's planner cannot reach is thrown at with its closest plan: it misses.
     let with = run_scored_campaign(&corrected, robot, &measured, &repeated, &mut scratch, rng)?;
     // The baseline is the paper's planner without a correction, for every method.
-    let nominal = rebuilt(planner, planner.forward_model().config().clone(), None)?;
+    let nominal = planner.clone().with_robust(None)?;
     let without = run_scored_campaign(&nominal, robot, &measured, &repeated, &mut scratch, rng)?;
     let mut ceiling = 0.0;
     for c in &with {
@@ -587,31 +582,6 @@ fn with_diagnosed_effects(
     let fm = planner.forward_model();
     let d = diagnose(log, None, fm, &DiagnosisConfig::default())?;
     let fitted = d.recommended_effects();
-    let p = with_effects(planner, fitted, robust)?;
+    let p = planner.with_added_effects(fitted)?.with_robust(robust)?;
     Ok((p, fitted.iter().map(|e| e.name().to_string()).collect()))
-}
-
-/// `planner` with `added` effects after its forward model's own, planning robustly with
-/// `robust` (its templates kept).
-fn with_effects(
-    planner: &Planner,
-    added: &[Effect],
-    robust: Option<RobustConfig>,
-) -> Result<Planner, Error> {
-    let mut forward = planner.forward_model().config().clone();
-    forward.effects.extend(added.iter().cloned());
-    rebuilt(planner, forward, robust)
-}
-
-/// `planner` with other forward-model settings and robust-planning settings (its templates kept).
-pub(crate) fn rebuilt(
-    planner: &Planner,
-    forward: ForwardModelConfig,
-    robust: Option<RobustConfig>,
-) -> Result<Planner, Error> {
-    let config = PlannerConfig {
-        robust,
-        ..planner.config().clone()
-    };
-    Ok(planner.rebuilt(forward, config)?)
 }

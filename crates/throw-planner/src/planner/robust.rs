@@ -36,6 +36,11 @@ const JACOBIAN_INTERVAL: u64 = 10;
 /// Central-difference step of the Jacobian, as a share of each coordinate's step-size scale.
 const JACOBIAN_STEP: f64 = 1e-3;
 
+/// The coordinates `mask` leaves free (all with `None`).
+fn free_coordinates(n: usize, mask: Option<&Vec<bool>>) -> Vec<usize> {
+    (0..n).filter(|&i| mask.is_none_or(|m| m[i])).collect()
+}
+
 /// One throw as the robust search sees it.
 #[derive(Clone, Copy)]
 struct Seen {
@@ -55,6 +60,31 @@ pub(super) struct Tangent {
 }
 
 impl Tangent {
+    /// The tangent of the Jacobian `j` (row-major 2 × `free.len()`) with the step-size scales
+    /// `scale`; `None` when the landing does not move in two independent directions.
+    fn from_jacobian(j: Vec<f64>, free: &[usize], scale: &[f64]) -> Option<Tangent> {
+        let k = free.len();
+        // A = J S² Jᵀ.
+        let mut a = [[0.0; 2]; 2];
+        for (c, &i) in free.iter().enumerate() {
+            let s2 = scale[i] * scale[i];
+            for r in 0..2 {
+                for q in 0..2 {
+                    a[r][q] += j[r * k + c] * s2 * j[q * k + c];
+                }
+            }
+        }
+        let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+        if !(det.is_finite() && det > 1e-12 * (a[0][0] * a[1][1]).max(f64::MIN_POSITIVE)) {
+            return None;
+        }
+        let inv = [
+            [a[1][1] / det, -a[0][1] / det],
+            [-a[1][0] / det, a[0][0] / det],
+        ];
+        Some(Tangent { j, inv })
+    }
+
     /// `x − S² Jᵀ (J S² Jᵀ)⁻¹ r` over the free coordinates.
     fn pull(&self, x: &mut [f64], free: &[usize], scale: &[f64], r: [f64; 2]) {
         let k = free.len();
@@ -176,25 +206,7 @@ impl Planner {
                 j[r * k + c] = (up.landing[r] - down.landing[r]) / (hi - lo);
             }
         }
-        // A = J S² Jᵀ.
-        let mut a = [[0.0; 2]; 2];
-        for (c, &i) in free.iter().enumerate() {
-            let s2 = self.scale[i] * self.scale[i];
-            for r in 0..2 {
-                for q in 0..2 {
-                    a[r][q] += j[r * k + c] * s2 * j[q * k + c];
-                }
-            }
-        }
-        let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
-        if !(det.is_finite() && det > 1e-12 * (a[0][0] * a[1][1]).max(f64::MIN_POSITIVE)) {
-            return Ok(None);
-        }
-        let inv = [
-            [a[1][1] / det, -a[0][1] / det],
-            [-a[1][0] / det, a[0][0] / det],
-        ];
-        Ok(Some(Tangent { j, inv }))
+        Ok(Tangent::from_jacobian(j, free, &self.scale))
     }
 
     /// Pulls the feasible candidate `x` onto the target by Gauss-Newton steps along the
@@ -208,9 +220,7 @@ impl Planner {
         evaluations: &mut u64,
     ) -> Result<Option<(Vec<f64>, Tangent)>, PlanError> {
         let tol2 = self.config.tolerance * self.config.tolerance;
-        let free: Vec<usize> = (0..x.len())
-            .filter(|&i| mask.is_none_or(|m| m[i]))
-            .collect();
+        let free = free_coordinates(x.len(), mask);
         let mut scratch = self.make_data();
         let Some(tangent) = self.tangent(&mut scratch, x, &free, evaluations)? else {
             return Ok(None);
@@ -235,8 +245,9 @@ impl Planner {
         Ok(hit.then_some((pulled, tangent)))
     }
 
-    /// From the hit `x` (with the landing's Jacobian there when known), searches (CMA-ES, `robust.max_evaluations`) for the feasible throw
-    /// within the tolerance whose landing moves least when the hand opens `σₜ` early or late:
+    /// From the hit `x` (with the landing's Jacobian there when known), searches (CMA-ES,
+    /// `robust.max_evaluations`) for the feasible throw within the tolerance whose landing
+    /// moves least when the hand opens `σₜ` early or late:
     /// minimises the jitter's mean squared shift to second order, `σₜ²|g′|² + ¾σₜ⁴|g″|²`
     /// (`g′`, `g″`: the landing's first and second derivative in the release time), plus the
     /// penalty and `W·|landing − d|²` (`W` = [`ON_TARGET_WEIGHT`], to keep the candidates on the
@@ -254,9 +265,7 @@ impl Planner {
     ) -> Result<Vec<f64>, PlanError> {
         let tol2 = self.config.tolerance * self.config.tolerance;
         let var = robust.release_jitter * robust.release_jitter;
-        let free: Vec<usize> = (0..x.len())
-            .filter(|&i| mask.is_none_or(|m| m[i]))
-            .collect();
+        let free = free_coordinates(x.len(), mask);
         let mut scratch = self.make_data();
         let mut used = 0u64;
         let mut best_spread = self.seen(&mut scratch, &x, var)?.spread2;
@@ -350,21 +359,8 @@ mod tests {
             0.3, -1.2, 0.8, 2.0, //
             1.1, 0.4, -0.6, 0.0,
         ];
-        let k = free.len();
-        let mut a = [[0.0; 2]; 2];
-        for (c, &i) in free.iter().enumerate() {
-            for r in 0..2 {
-                for q in 0..2 {
-                    a[r][q] += j[r * k + c] * scale[i] * scale[i] * j[q * k + c];
-                }
-            }
-        }
-        let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
-        let inv = [
-            [a[1][1] / det, -a[0][1] / det],
-            [-a[1][0] / det, a[0][0] / det],
-        ];
-        (Tangent { j, inv }, free, scale)
+        let t = Tangent::from_jacobian(j, &free, &scale).unwrap();
+        (t, free, scale)
     }
 
     fn landing_change(t: &Tangent, free: &[usize], dx: &[f64]) -> [f64; 2] {
