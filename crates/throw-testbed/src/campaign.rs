@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use throw_planner::{LogEntry, PlanError, Planner, ThrowLog, ThrowPlan};
 
 use crate::error::Error;
-use crate::robot::{VirtualRobot, VirtualThrow};
+use crate::robot::{Robot, VirtualThrow};
 use sim2real::OnlineLearner;
 use sim2real::progress::Progress;
 
@@ -61,9 +61,9 @@ pub struct CampaignTarget {
 ///
 /// With the `progress` feature a progress bar is shown on stderr once the campaign has taken
 /// longer than a second (and only on a terminal).
-pub fn run_campaign<R: Rng + ?Sized>(
+pub fn run_campaign<B: Robot + ?Sized, R: Rng + ?Sized>(
     planner: &Planner,
-    robot: &VirtualRobot,
+    robot: &B,
     targets: &[[f64; 2]],
     config: &CampaignConfig,
     log: &mut ThrowLog,
@@ -76,9 +76,9 @@ pub fn run_campaign<R: Rng + ?Sized>(
 /// `accept_within` is thrown with its closest feasible plan however far that lands (the method's
 /// throws at that bin all miss, and count), not an error; a target with no feasible plan at all
 /// still is.
-pub(crate) fn run_scored_campaign<R: Rng + ?Sized>(
+pub(crate) fn run_scored_campaign<B: Robot + ?Sized, R: Rng + ?Sized>(
     planner: &Planner,
-    robot: &VirtualRobot,
+    robot: &B,
     targets: &[[f64; 2]],
     config: &CampaignConfig,
     log: &mut ThrowLog,
@@ -87,9 +87,9 @@ pub(crate) fn run_scored_campaign<R: Rng + ?Sized>(
     campaign(planner, robot, targets, config, log, rng, true)
 }
 
-fn campaign<R: Rng + ?Sized>(
+fn campaign<B: Robot + ?Sized, R: Rng + ?Sized>(
     planner: &Planner,
-    robot: &VirtualRobot,
+    robot: &B,
     targets: &[[f64; 2]],
     config: &CampaignConfig,
     log: &mut ThrowLog,
@@ -107,7 +107,6 @@ fn campaign<R: Rng + ?Sized>(
         "must be in [0, 1] m",
     )?;
     let mut progress = Progress::new(targets.len(), "targets planned and thrown");
-    let mut data = robot.make_data();
     let mut out = Vec::with_capacity(targets.len());
     for &target in targets {
         let plan = match planner.plan_within(target, config.accept_within) {
@@ -120,7 +119,7 @@ fn campaign<R: Rng + ?Sized>(
         let plan_miss = plan.landing_error();
         let mut throws = Vec::with_capacity(config.repeats);
         for _ in 0..config.repeats {
-            let t = robot.throw_plan(&mut data, &plan, rng)?;
+            let t = robot.execute(&plan.configuration, &mut &mut *rng)?;
             log.push(entry(
                 target,
                 &plan.configuration,
@@ -145,9 +144,9 @@ fn campaign<R: Rng + ?Sized>(
 /// Plans each target with what `learner` has learnt so far, throws it once with `robot`, appends
 /// the throw to `log` and has `learner` learn from it ([`OnlineLearner::learn`]), in order: a
 /// campaign that learns from every throw. The noise is drawn from `rng`.
-pub(crate) fn run_online_campaign<R: Rng + ?Sized>(
+pub(crate) fn run_online_campaign<B: Robot + ?Sized, R: Rng + ?Sized>(
     learner: &mut OnlineLearner,
-    robot: &VirtualRobot,
+    robot: &B,
     targets: &[[f64; 2]],
     config: &CampaignConfig,
     log: &mut ThrowLog,
@@ -172,19 +171,18 @@ pub(crate) fn run_online_campaign<R: Rng + ?Sized>(
 /// log), appending one [`LogEntry`] per throw to `log`: the planner's predicted landing as the
 /// target and the prediction, the measured landing, and the observations `config` asks for
 /// (`repeats` and `accept_within` are not used). The noise is drawn from `rng`.
-pub fn throw_configurations<R: Rng + ?Sized>(
+pub fn throw_configurations<B: Robot + ?Sized, R: Rng + ?Sized>(
     planner: &Planner,
-    robot: &VirtualRobot,
+    robot: &B,
     configurations: &[ballistic_fwd::ThrowConfiguration],
     config: &CampaignConfig,
     log: &mut ThrowLog,
     rng: &mut R,
 ) -> Result<Vec<VirtualThrow>, Error> {
-    let mut data = robot.make_data();
     let mut out = Vec::with_capacity(configurations.len());
     for c in configurations {
         let (predicted, _) = planner.predict(c)?;
-        let t = robot.throw(&mut data, c, rng)?;
+        let t = robot.execute(c, &mut &mut *rng)?;
         log.push(entry(predicted.landing, c, predicted.landing, &t, config))?;
         out.push(t);
     }

@@ -12,7 +12,7 @@ use throw_planner::{
 use crate::campaign::{CampaignConfig, run_campaign, run_online_campaign, run_scored_campaign};
 use crate::error::{Error, check_count, check_range};
 use crate::experiment::{Bins, check_bin, draw_bins, miss_rms, random_target, rate, score};
-use crate::robot::VirtualRobot;
+use crate::robot::Robot;
 use sim2real::{OnlineConfig, OnlineLearner};
 
 /// The learning curve's settings; the evaluation's defaults are the paper's experiment's.
@@ -125,10 +125,10 @@ pub struct LearningCurve {
 /// planned once and thrown `throws_per_target` times with the same noise draws at every
 /// checkpoint — and the evaluation throws teach neither method. The paper's method below the
 /// throws its network needs plans uncorrected.
-pub fn learning_curve<R: Rng + ?Sized>(
+pub fn learning_curve<B: Robot + ?Sized, R: Rng + ?Sized>(
     preset: &str,
     planner: &Planner,
-    robot: &VirtualRobot,
+    robot: &B,
     config: &CurveConfig,
     rng: &mut R,
 ) -> Result<LearningCurve, Error> {

@@ -25,6 +25,9 @@ pub enum Error {
         /// The known names, comma-separated.
         known: String,
     },
+    /// A robot of another crate (a [`crate::Robot`] such as the physics robot) failed to throw.
+    #[error("the robot failed to throw: {0}")]
+    Robot(#[source] Box<dyn std::error::Error + Send + Sync>),
     /// A noise or hidden-effect setting that is not finite or outside its range.
     #[error("{what} = {value} is invalid: {reason}")]
     InvalidSetting {

@@ -15,8 +15,7 @@ use crate::campaign::{
     CampaignConfig, CampaignTarget, run_campaign, run_online_campaign, run_scored_campaign,
 };
 use crate::error::{Error, check_count, check_range};
-use crate::noise::NoiseModel;
-use crate::robot::VirtualRobot;
+use crate::robot::Robot;
 use sim2real::{OnlineConfig, OnlineLearner};
 
 /// How the experiment corrects the forward model after the training throws.
@@ -285,20 +284,17 @@ pub fn hit_fraction(deviations: &[[f64; 2]], radius: f64) -> f64 {
 /// The noise ceiling of a plan: the Monte-Carlo probability that a throw of `plan` lands within
 /// `radius` of where it lands without noise (a perfect plan's hit probability), over `samples`
 /// throws.
-pub fn noise_ceiling<R: Rng + ?Sized>(
-    robot: &VirtualRobot,
+pub fn noise_ceiling<B: Robot + ?Sized, R: Rng + ?Sized>(
+    robot: &B,
     plan: &ThrowPlan,
     radius: f64,
     samples: usize,
     rng: &mut R,
 ) -> Result<f64, Error> {
-    let mut data = robot.make_data();
-    let aim = robot
-        .noise_free_landing(&mut data, &plan.configuration)?
-        .true_landing;
+    let aim = robot.execute_noise_free(&plan.configuration)?.true_landing;
     let mut deviations = Vec::with_capacity(samples);
     for _ in 0..samples {
-        let t = robot.throw_plan(&mut data, plan, rng)?;
+        let t = robot.execute(&plan.configuration, &mut &mut *rng)?;
         deviations.push([t.true_landing[0] - aim[0], t.true_landing[1] - aim[1]]);
     }
     Ok(hit_fraction(&deviations, radius))
@@ -371,30 +367,19 @@ pub(crate) struct Bins {
 /// `count` bins at random places over the operating range and where the robot's vision system
 /// locates each (its bias and its landing noise); a bin located outside the range is drawn
 /// again, as an experimenter would move a bin the planner refuses.
-pub(crate) fn draw_bins<R: Rng + ?Sized>(
+pub(crate) fn draw_bins<B: Robot + ?Sized, R: Rng + ?Sized>(
     planner: &Planner,
-    robot: &VirtualRobot,
+    robot: &B,
     count: usize,
     rng: &mut R,
 ) -> Result<Bins, Error> {
-    let h = planner.config().bin_height;
-    let noise: &NoiseModel = &robot.truth().noise;
-    let fx = robot.forward_model().effects();
     let (mut bins, mut measured) = (Vec::new(), Vec::new());
     for _ in 0..1000 * count {
         if bins.len() == count {
             break;
         }
         let b = random_target(planner, rng);
-        let seen = fx.measure([b[0], b[1], h], h)?;
-        let z: [f64; 2] = [
-            rng.sample(rand_distr::StandardNormal),
-            rng.sample(rand_distr::StandardNormal),
-        ];
-        let m = [
-            seen[0] + noise.landing_noise * z[0],
-            seen[1] + noise.landing_noise * z[1],
-        ];
+        let m = robot.locate(b, &mut &mut *rng)?;
         if in_operating_area(planner, m) {
             bins.push(b);
             measured.push(m);
@@ -425,10 +410,10 @@ pub(crate) fn draw_bins<R: Rng + ?Sized>(
 ///    `throws_per_target` times, with the corrected and with the uncorrected planner. A hit is a
 ///    true landing within [`ExperimentConfig::hit_radius`] of the bin's true centre.
 /// 4. The noise ceiling of each corrected plan ([`noise_ceiling`]), averaged.
-pub fn run_paper_experiment<R: Rng + ?Sized>(
+pub fn run_paper_experiment<B: Robot + ?Sized, R: Rng + ?Sized>(
     preset: &str,
     planner: &Planner,
-    robot: &VirtualRobot,
+    robot: &B,
     config: &ExperimentConfig,
     rng: &mut R,
 ) -> Result<ExperimentReport, Error> {

@@ -8,7 +8,7 @@ use throw_planner::{Planner, ThrowLog};
 use crate::campaign::{CampaignConfig, throw_configurations};
 use crate::error::Error;
 use crate::experiment::in_operating_area;
-use crate::robot::VirtualRobot;
+use crate::robot::Robot;
 
 /// How far exploration moves each kind of parameter from the source: aiming angles by up to
 /// ±0.6 rad, active joints' end positions by ±0.35 rad (at most half the joint's sweep) and
@@ -140,9 +140,9 @@ pub struct ExplorationLogs {
 /// [`explore`]s `throws + test_throws` configurations and throws them with `robot` into a
 /// training log of the first `throws` and a test log of the rest, each entry with what
 /// `campaign` says to log (observations); every draw from `rng`, in that order.
-pub fn exploration_logs<R: Rng + ?Sized>(
+pub fn exploration_logs<B: Robot + ?Sized, R: Rng + ?Sized>(
     planner: &Planner,
-    robot: &VirtualRobot,
+    robot: &B,
     (throws, test_throws): (usize, usize),
     campaign: &CampaignConfig,
     rng: &mut R,

@@ -76,7 +76,7 @@ pub use explore::{ExplorationLogs, exploration_logs, explore};
 pub use hidden::{BaseSway, HIDDEN_NAMES, HiddenEffect, Wind};
 pub use noise::NoiseModel;
 pub use preset::{PRESET_NAMES, Preset};
-pub use robot::{Truth, VirtualRobot, VirtualThrow};
+pub use robot::{Robot, Truth, VirtualRobot, VirtualThrow};
 pub use study::{StudyCase, StudySetup, study_case, study_truth};
 /// The crates whose types this one's API exposes, re-exported so that users name them at
 /// matching versions: `throw_testbed::sim2real::diagnose`.

@@ -6,7 +6,7 @@ use ballistic_fwd::{
     ThrowConfiguration, drag_flight,
 };
 use kinematics::Model;
-use rand::{Rng, SeedableRng};
+use rand::{Rng, RngCore, SeedableRng};
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 use throw_planner::{EncoderTrace, ReleaseObservation, ThrowPlan};
@@ -32,6 +32,53 @@ impl Truth {
     /// Parses a truth from JSON (`{"effects": [...], "hidden": [...], "noise": {...}}`).
     pub fn from_json(text: &str) -> Result<Truth, Error> {
         Ok(serde_json::from_str(text)?)
+    }
+}
+
+/// A robot the testbed throws with: the formula robot of this crate ([`VirtualRobot`]), or one
+/// made of physics (the `throw-physics` crate). Campaigns, exploration, the paper's experiment
+/// and the learning curve take any.
+pub trait Robot: Send + Sync {
+    /// Executes a throw configuration once, this throw's noise drawn from `rng`.
+    fn execute(
+        &self,
+        configuration: &ThrowConfiguration,
+        rng: &mut dyn RngCore,
+    ) -> Result<VirtualThrow, Error>;
+
+    /// Executes a throw configuration without noise: where a perfect plan would aim.
+    fn execute_noise_free(&self, configuration: &ThrowConfiguration)
+    -> Result<VirtualThrow, Error>;
+
+    /// Where the robot's vision system reports a point of the bin's plane (a bin's centre),
+    /// with this report's measurement noise drawn from `rng`.
+    fn locate(&self, point: [f64; 2], rng: &mut dyn RngCore) -> Result<[f64; 2], Error>;
+}
+
+impl Robot for VirtualRobot {
+    fn execute(
+        &self,
+        configuration: &ThrowConfiguration,
+        rng: &mut dyn RngCore,
+    ) -> Result<VirtualThrow, Error> {
+        let mut data = self.make_data();
+        self.throw(&mut data, configuration, rng)
+    }
+
+    fn execute_noise_free(
+        &self,
+        configuration: &ThrowConfiguration,
+    ) -> Result<VirtualThrow, Error> {
+        let mut data = self.make_data();
+        self.noise_free_landing(&mut data, configuration)
+    }
+
+    /// The truth's measuring stage and its landing noise (two standard normal draws).
+    fn locate(&self, point: [f64; 2], rng: &mut dyn RngCore) -> Result<[f64; 2], Error> {
+        let h = self.model.config().bin_height;
+        let seen = self.model.effects().measure([point[0], point[1], h], h)?;
+        let sigma = self.truth.noise.landing_noise;
+        Ok([seen[0] + gauss(rng, sigma), seen[1] + gauss(rng, sigma)])
     }
 }
 
