@@ -23,7 +23,7 @@
 
 #![allow(clippy::expect_used)] // bench setup on shipped files: a failure should stop the bench
 
-use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
+use ballistic_fwd::{ForwardModelConfig, ReleaseRule, ReleaseVelocity, ThrowConfiguration};
 use kinematics::Urdf;
 use sim2real::DiagnosisConfig;
 use throw_physics::{CASE_NAMES, Score, physics_case, study_physics};
@@ -68,12 +68,11 @@ fn main() {
     let model = urdf.chain("base_link", "ball").expect("throwing chain");
     // A physical hand lets the ball go with the hand's whole velocity: the model is told so
     // (the paper's along-the-axis rule is ~10 cm off on the physics robot, its own test).
-    let mut source: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(root("robots/throwbot_source.json")).expect("source"),
-    )
-    .expect("json");
-    source["release"] = serde_json::json!({"velocity": "hand_velocity"});
-    let source = ThrowConfiguration::from_json(&source.to_string()).expect("source");
+    let source = ThrowConfiguration::from_file(root("robots/throwbot_source.json"))
+        .expect("source")
+        .with_release(ReleaseRule {
+            velocity: ReleaseVelocity::HandVelocity,
+        });
     let planner = Planner::new(
         model,
         ForwardModelConfig::default(),

@@ -7,8 +7,9 @@
 //! network of the learned correction, Eq. 11-12), [`throw_planner`] (target → throw, Eq. 8-10;
 //! logs, corrections, templates, a new robot's first throw), [`sim2real`] (the diagnosis of a
 //! real arm's sim-to-real gap from its throw log, and learning from every throw) and
-//! [`throw_testbed`] (the lab's virtual robots, campaigns and the paper's experiment). [`prelude`] holds the types a throwing program
-//! names.
+//! [`throw_testbed`] (the lab's virtual robots, campaigns and the paper's experiment), and with
+//! the feature `physics` `throw_physics` (a robot made of rigid-body physics to check them
+//! against). [`prelude`] holds the types a throwing program names.
 //!
 //! A throw of the shipped robot into a bin 1.8 m ahead and 0.4 m to the left:
 //!
@@ -82,6 +83,9 @@ pub use cmaes;
 pub use kinematics;
 pub use rprop_mlp;
 pub use sim2real;
+/// The physics robot (feature `physics`).
+#[cfg(feature = "physics")]
+pub use throw_physics;
 pub use throw_planner;
 pub use throw_testbed;
 /// The random-number crates whose `Rng` every seeded entry point takes, at throwkit's versions.

@@ -9,11 +9,12 @@
 //!
 //! Then `cargo run --release --example diagnose -- LOG.jsonl` diagnoses it as any lab's log.
 
-use ballistic_fwd::{ForwardModelConfig, ThrowConfiguration};
-use kinematics::Urdf;
+use ballistic_fwd::ReleaseVelocity;
 use rand::{Rng, SeedableRng};
 use throw_physics::{PhysicsRobot, PhysicsTruth};
-use throw_planner::{LogEntry, PlanError, Planner, PlannerConfig, ThrowLog};
+use throw_planner::{LogEntry, PlanError, ThrowLog};
+
+mod common;
 
 const USAGE: &str = "usage: physics_log [--truth JSON|FILE] [--throws N] [--seed S] \
     [--release-rule hand_velocity|along_aperture] [--log-release] [--log-encoders] --out LOG";
@@ -47,21 +48,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     let out = out.ok_or(USAGE)?;
-    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/");
-    let urdf = Urdf::from_file(format!("{root}throwbot.urdf"))?;
-    let model = urdf.chain("base_link", "ball")?;
-    let mut source: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(format!(
-        "{root}throwbot_source.json"
-    ))?)?;
-    source["release"] = serde_json::json!({ "velocity": rule });
-    let source = ThrowConfiguration::from_json(&source.to_string())?;
-    let scene = ForwardModelConfig::default();
-    let planner = Planner::new(
-        model.clone(),
-        scene.clone(),
-        source,
-        PlannerConfig::default(),
-    )?;
+    let velocity = match rule.as_str() {
+        "hand_velocity" => ReleaseVelocity::HandVelocity,
+        "along_aperture" => ReleaseVelocity::AlongAperture,
+        other => return Err(format!("--release-rule {other:?}; {USAGE}").into()),
+    };
+    let common::Throwbot {
+        urdf,
+        model,
+        planner,
+    } = common::throwbot(velocity)?;
+    let scene = planner.forward_model().config().clone();
     let mut robot = PhysicsRobot::new(&urdf, model, scene, truth)?;
     if log_encoders {
         robot = robot.with_encoder_trace(100.0)?;

@@ -41,8 +41,8 @@ const HOLD_LIMIT: f64 = 0.5;
 ///
 /// Nothing in it is the forward model's formula: the joints' motion comes out of the arm's
 /// dynamics, the release out of the contact between the ball and the palm, the flight out of
-/// an aerodynamics of its own ([`crate::air`]) and the report out of a camera model of its own
-/// ([`crate::camera`]). Only the commanded trajectory (the Bézier curves of the configuration,
+/// an aerodynamics of its own ([`Air`](crate::Air)) and the report out of a camera model of its own
+/// ([`LabCamera`](crate::LabCamera)). Only the commanded trajectory (the Bézier curves of the configuration,
 /// Eq. 1-4) and the commanded release instant (their peak speed along the aperture axis) come
 /// from `ballistic_fwd`, as a real controller would take them from the planner.
 #[derive(Clone, Debug)]
@@ -379,8 +379,10 @@ impl PhysicsRobot {
             mass: hand.ball_mass,
             inertia: ball_inertia,
         };
-        while leave.is_none() {
-            if t > duration.max(open_end) + HOLD_LIMIT || t > 30.0 {
+        // Until the ball has left, and with encoders until the motion's end (they record it
+        // whole, as the formula robot's do).
+        while leave.is_none() || (trace.is_some() && t <= duration) {
+            if leave.is_none() && t > duration.max(open_end) + HOLD_LIMIT {
                 return Err(failed("the ball never left the hand"));
             }
             // The controller's tick: new targets, held until the next.
@@ -459,7 +461,7 @@ impl PhysicsRobot {
                 &(),
             );
             t += dt;
-            if !grip_on {
+            if !grip_on && leave.is_none() {
                 let hand_now = *bodies
                     .get(last)
                     .ok_or_else(|| failed("no hand"))?

@@ -3,7 +3,9 @@
 
 #![allow(clippy::expect_used)] // test helpers on shipped files: a failure should stop the test
 
-use ballistic_fwd::{ForwardModel, ForwardModelConfig, ThrowConfiguration};
+use ballistic_fwd::{
+    ForwardModel, ForwardModelConfig, JointRole, ReleaseRule, ReleaseVelocity, ThrowConfiguration,
+};
 use kinematics::{Pose, Urdf};
 use rand::SeedableRng;
 use throw_physics::{Error, PhysicsNoise, PhysicsRobot, PhysicsTruth};
@@ -14,16 +16,21 @@ fn throwbot() -> Urdf {
     Urdf::from_file(format!("{ROBOTS}throwbot.urdf")).expect("shipped URDF")
 }
 
-/// The shipped source configuration, with the release rule `rule` and joint `joint`'s end
-/// moved by `shift` rad.
+/// The shipped source configuration, with the release rule `rule` (`hand_velocity` or
+/// `along_aperture`) and joint `joint`'s end moved by `shift` rad.
 fn source(rule: &str, joint: usize, shift: f64) -> ThrowConfiguration {
-    let text = std::fs::read_to_string(format!("{ROBOTS}throwbot_source.json")).expect("source");
-    let mut v: serde_json::Value = serde_json::from_str(&text).expect("json");
-    v["release"] = serde_json::json!({ "velocity": rule });
-    if let Some(end) = v["joints"][joint]["active"]["end"].as_f64() {
-        v["joints"][joint]["active"]["end"] = serde_json::json!(end + shift);
+    let c = ThrowConfiguration::from_file(format!("{ROBOTS}throwbot_source.json")).expect("source");
+    let velocity = match rule {
+        "hand_velocity" => ReleaseVelocity::HandVelocity,
+        _ => ReleaseVelocity::AlongAperture,
+    };
+    let mut joints = c.joints().to_vec();
+    if let JointRole::Active(curve) = &mut joints[joint].role {
+        curve.end += shift;
     }
-    ThrowConfiguration::from_json(&v.to_string()).expect("configuration")
+    ThrowConfiguration::new(joints)
+        .expect("configuration")
+        .with_release(ReleaseRule { velocity })
 }
 
 fn robot(truth: PhysicsTruth) -> PhysicsRobot {
@@ -148,6 +155,9 @@ fn the_encoders_read_the_commanded_start_and_a_stiff_servo_tracks() {
         }
     }
     assert!(worst < 0.005, "worst tracking error {worst} rad");
+    // The whole motion is recorded, not only until the ball left.
+    let end = trace.time.last().copied().unwrap_or(0.0);
+    assert!(end > 1.0, "the trace ends at {end} s");
     // A soft servo without feed-forward lags by much more.
     let soft = robot(
         PhysicsTruth::from_json(r#"{"servo": {"omega": 30, "zeta": 0.7, "feed_forward": 0}}"#)
@@ -270,5 +280,52 @@ fn bad_input_is_refused_with_a_named_error() {
             ),
             Err(Error::InvalidInertia { .. })
         ));
+    }
+}
+
+#[test]
+fn a_campaign_plans_and_throws_with_the_physics_robot_into_a_log_the_diagnosis_reads() {
+    let urdf = throwbot();
+    let chain = urdf.chain("base_link", "ball").expect("chain");
+    let planner = throw_planner::Planner::new(
+        chain.clone(),
+        ForwardModelConfig::default(),
+        source("hand_velocity", 0, 0.0),
+        throw_planner::PlannerConfig {
+            robust: None,
+            ..throw_planner::PlannerConfig::default()
+        },
+    )
+    .expect("planner");
+    let robot = PhysicsRobot::new(
+        &urdf,
+        chain,
+        ForwardModelConfig::default(),
+        PhysicsTruth::default(),
+    )
+    .expect("robot");
+    let targets = [[1.6, 0.2], [2.0, -0.3], [2.3, 0.1]];
+    let mut log = throw_planner::ThrowLog::new();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let thrown = throw_testbed::run_campaign(
+        &planner,
+        &robot,
+        &targets,
+        &throw_testbed::CampaignConfig {
+            log_release: true,
+            ..throw_testbed::CampaignConfig::default()
+        },
+        &mut log,
+        &mut rng,
+    )
+    .expect("campaign");
+    assert_eq!(log.len(), 3);
+    // A noise-free physics robot and a model that knows how its hand lets go: every throw lands
+    // within a centimetre of its target.
+    for (t, e) in thrown.iter().zip(log.entries()) {
+        let miss = distance(t.throws[0].measured_landing, t.target);
+        assert!(miss < 0.01, "{:?}: {miss} m", t.target);
+        assert_eq!(e.measured_landing, t.throws[0].measured_landing);
+        assert!(e.release.is_some());
     }
 }
