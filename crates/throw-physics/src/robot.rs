@@ -400,24 +400,25 @@ impl PhysicsRobot {
                 next_tick += control_period;
             }
             // The encoders: the moving joints as the engine has them, the held ones held.
-            if let Some(tr) = trace.as_mut() {
-                if t >= next_sample - 1e-12 && t <= duration + 1e-9 {
-                    tr.time.push(next_sample);
-                    let mut k = 0;
-                    for (i, &m) in moving.iter().enumerate() {
-                        if !m {
-                            tr.positions.push(held[i]);
-                            continue;
-                        }
-                        let (mb, id) = multibody_joints
-                            .get(arm_handles[k])
-                            .ok_or_else(|| failed("no link"))?;
-                        let link = mb.link(id).ok_or_else(|| failed("no link"))?;
-                        tr.positions.push(coordinate(&link.joint, arm.free_axis(k)));
-                        k += 1;
+            if let Some(tr) = trace.as_mut()
+                && t >= next_sample - 1e-12
+                && t <= duration + 1e-9
+            {
+                tr.time.push(next_sample);
+                let mut k = 0;
+                for (i, &m) in moving.iter().enumerate() {
+                    if !m {
+                        tr.positions.push(held[i]);
+                        continue;
                     }
-                    next_sample += 1.0 / tr.rate_hz;
+                    let (mb, id) = multibody_joints
+                        .get(arm_handles[k])
+                        .ok_or_else(|| failed("no link"))?;
+                    let link = mb.link(id).ok_or_else(|| failed("no link"))?;
+                    tr.positions.push(coordinate(&link.joint, arm.free_axis(k)));
+                    k += 1;
                 }
+                next_sample += 1.0 / tr.rate_hz;
             }
             // The fingers.
             if grip_on && t + dt > open_at {
