@@ -307,7 +307,7 @@ impl Arm {
             }
         }
         let Some(last) = joints.last_mut() else {
-            return Err(Error::ChainNotInUrdf {
+            return Err(Error::NoMovingJoint {
                 base: model.base().to_owned(),
                 tip: model.tip().to_owned(),
             });
@@ -336,7 +336,6 @@ impl Arm {
             if moving[i] {
                 out.joints.push(ArmJoint {
                     parent_from_joint: pending.compose(&j.parent_from_joint),
-                    mass: j.mass,
                     ..j.clone()
                 });
                 pending = Pose::IDENTITY;
@@ -355,7 +354,8 @@ impl Arm {
         out
     }
 
-    /// The engine's joint for moving joint `i` (motor not yet set).
+    /// The engine's joint for moving joint `i` (its motor's targets, gains and force cap not yet
+    /// set).
     pub(crate) fn engine_joint(&self, i: usize) -> GenericJoint {
         let j = &self.joints[i];
         let axis = convert::vector(&j.axis);
@@ -364,15 +364,14 @@ impl Arm {
         let frame1 =
             convert::pose(&j.parent_from_joint) * rapier3d_f64::math::Pose::from_rotation(align);
         let frame2 = rapier3d_f64::math::Pose::from_rotation(align);
-        let (locked, free) = match j.kind {
-            JointKind::Prismatic => (JointAxesMask::LOCKED_PRISMATIC_AXES, JointAxis::LinX),
-            _ => (JointAxesMask::LOCKED_REVOLUTE_AXES, JointAxis::AngX),
+        let locked = match j.kind {
+            JointKind::Prismatic => JointAxesMask::LOCKED_PRISMATIC_AXES,
+            _ => JointAxesMask::LOCKED_REVOLUTE_AXES,
         };
         GenericJointBuilder::new(locked)
             .local_frame1(frame1)
             .local_frame2(frame2)
-            .motor_model(free, MotorModel::AccelerationBased)
-            .motor_max_force(free, j.effort)
+            .motor_model(self.free_axis(i), MotorModel::AccelerationBased)
             .contacts_enabled(false)
             .build()
     }

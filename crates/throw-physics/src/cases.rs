@@ -5,6 +5,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
+use sim2real::Verdict;
 
 use crate::air::Air;
 use crate::error::Error;
@@ -187,25 +188,24 @@ pub enum Score {
     Wrong,
 }
 
-/// Scores a verdict (`verdict` one of `identified`, `confounded`, `none`, `unexplained`) that
-/// names `named` against `expected`.
-pub fn score(expected: &Expected, verdict: &str, named: &[String]) -> Score {
-    let confident = verdict == "identified";
+/// Scores a verdict that names `named` (`Diagnosis::named_effects`) against `expected`.
+pub fn score(expected: &Expected, verdict: Verdict, named: &[String]) -> Score {
+    let confident = verdict == Verdict::Identified;
     let right = match expected {
-        Expected::Nothing => verdict == "none",
-        Expected::Unexplained => verdict == "unexplained",
+        Expected::Nothing => verdict == Verdict::None,
+        Expected::Unexplained => verdict == Verdict::Unexplained,
         Expected::Effects(lists) => match verdict {
             // Identified: every physical effect named by one of its names, nothing else.
-            "identified" => {
+            Verdict::Identified => {
                 named.len() == lists.len()
                     && lists.iter().all(|l| named.iter().any(|n| l.contains(n)))
                     && named.iter().all(|n| lists.iter().any(|l| l.contains(n)))
             }
             // Confounded among at most three that include (for one effect) one right name.
-            "confounded" => {
+            Verdict::Confounded => {
                 lists.len() == 1 && named.len() <= 3 && named.iter().any(|n| lists[0].contains(n))
             }
-            _ => false,
+            Verdict::None | Verdict::Unexplained => false,
         },
     };
     if right {
@@ -244,46 +244,50 @@ mod tests {
         let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
         let one = names(&[&["release_delay", "finger_slip"]]);
         assert_eq!(
-            score(&one, "identified", &s(&["finger_slip"])),
+            score(&one, Verdict::Identified, &s(&["finger_slip"])),
             Score::Right
         );
         assert_eq!(
-            score(&one, "identified", &s(&["drag"])),
+            score(&one, Verdict::Identified, &s(&["drag"])),
             Score::ConfidentWrong
         );
         assert_eq!(
-            score(&one, "identified", &s(&["finger_slip", "drag"])),
+            score(&one, Verdict::Identified, &s(&["finger_slip", "drag"])),
             Score::ConfidentWrong
         );
         assert_eq!(
-            score(&one, "confounded", &s(&["drag", "release_delay", "servo"])),
+            score(
+                &one,
+                Verdict::Confounded,
+                &s(&["drag", "release_delay", "servo"])
+            ),
             Score::Right
         );
         assert_eq!(
             score(
                 &one,
-                "confounded",
+                Verdict::Confounded,
                 &s(&["drag", "release_delay", "servo", "ball_offset"])
             ),
             Score::Wrong
         );
-        assert_eq!(score(&one, "unexplained", &[]), Score::Wrong);
+        assert_eq!(score(&one, Verdict::Unexplained, &[]), Score::Wrong);
         let two = names(&[&["release_delay"], &["drag"]]);
         assert_eq!(
-            score(&two, "identified", &s(&["drag", "release_delay"])),
+            score(&two, Verdict::Identified, &s(&["drag", "release_delay"])),
             Score::Right
         );
         assert_eq!(
-            score(&two, "identified", &s(&["drag"])),
+            score(&two, Verdict::Identified, &s(&["drag"])),
             Score::ConfidentWrong
         );
-        assert_eq!(score(&Expected::Nothing, "none", &[]), Score::Right);
+        assert_eq!(score(&Expected::Nothing, Verdict::None, &[]), Score::Right);
         assert_eq!(
-            score(&Expected::Unexplained, "identified", &s(&["drag"])),
+            score(&Expected::Unexplained, Verdict::Identified, &s(&["drag"])),
             Score::ConfidentWrong
         );
         assert_eq!(
-            score(&Expected::Unexplained, "unexplained", &[]),
+            score(&Expected::Unexplained, Verdict::Unexplained, &[]),
             Score::Right
         );
     }

@@ -28,6 +28,16 @@ pub enum Error {
         /// The model's tip link.
         tip: String,
     },
+    /// The model's chain has no moving joint: nothing to throw with.
+    #[error(
+        "the chain {base:?} → {tip:?} has no moving joint: the physics robot has nothing to throw with"
+    )]
+    NoMovingJoint {
+        /// The model's base link.
+        base: String,
+        /// The model's tip link.
+        tip: String,
+    },
     /// A setting that is not finite or outside its range.
     #[error("{what} = {value} is invalid: must be in [{low}, {high}]")]
     InvalidSetting {

@@ -34,16 +34,6 @@ pub struct PhysicsStudyCase {
     pub held_out: [f64; 3],
 }
 
-/// The verdict's name as the scoring takes it.
-fn verdict_name(v: Verdict) -> &'static str {
-    match v {
-        Verdict::Identified => "identified",
-        Verdict::Confounded => "confounded",
-        Verdict::None => "none",
-        Verdict::Unexplained => "unexplained",
-    }
-}
-
 /// Diagnoses logs of `setup.throws` training and `setup.test_throws` test throws of the physics
 /// robot of `case` — exploration throws around `planner`'s source landing where it takes
 /// targets, the robot built from `urdf` and the planner's chain and scene — and scores the
@@ -79,16 +69,8 @@ pub fn study_physics(
         &mut rng,
     )?;
     let d = diagnose(&logs.train, logs.test.as_ref(), paper, config)?;
-    let named: Vec<String> = match d.verdict {
-        Verdict::Identified => d
-            .effects
-            .first()
-            .map(|e| e.effects.clone())
-            .unwrap_or_default(),
-        Verdict::Confounded => d.confounded_with.clone(),
-        _ => Vec::new(),
-    };
-    let s = score(&case.expected, verdict_name(d.verdict), &named);
+    let named = d.named_effects();
+    let s = score(&case.expected, d.verdict, &named);
     let case = PhysicsStudyCase {
         case: case.name.clone(),
         case_seed: case.seed,

@@ -264,23 +264,36 @@ fn bad_input_is_refused_with_a_named_error() {
         ),
         Err(Error::ChainNotInUrdf { .. })
     ));
+    // A chain without a moving joint.
+    let fixed = r#"<robot name="r"><link name="base"/><link name="hand"/>
+      <joint name="weld" type="fixed"><parent link="base"/><child link="hand"/></joint></robot>"#;
+    let u = Urdf::from_text(fixed).expect("urdf");
+    let m = u.chain("base", "hand").expect("a chain of no moving joint");
+    assert!(matches!(
+        PhysicsRobot::new(
+            &u,
+            m,
+            ForwardModelConfig::default(),
+            PhysicsTruth::default()
+        ),
+        Err(Error::NoMovingJoint { .. })
+    ));
     // A negative mass.
     let bad = r#"<robot name="r"><link name="base"/><link name="arm"><inertial><mass value="-1"/>
       <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
       <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
         <axis xyz="0 1 0"/><limit lower="-3" upper="3" velocity="10" effort="10"/></joint></robot>"#;
-    if let Ok(u) = Urdf::from_text(bad) {
-        let m = u.chain("base", "arm").expect("chain");
-        assert!(matches!(
-            PhysicsRobot::new(
-                &u,
-                m,
-                ForwardModelConfig::default(),
-                PhysicsTruth::default()
-            ),
-            Err(Error::InvalidInertia { .. })
-        ));
-    }
+    let u = Urdf::from_text(bad).expect("kinematics reads a negative mass (it uses no mass)");
+    let m = u.chain("base", "arm").expect("chain");
+    assert!(matches!(
+        PhysicsRobot::new(
+            &u,
+            m,
+            ForwardModelConfig::default(),
+            PhysicsTruth::default()
+        ),
+        Err(Error::InvalidInertia { .. })
+    ));
 }
 
 #[test]

@@ -133,15 +133,7 @@ pub fn study_truth(
     let d = diagnose(&train, test.as_ref(), paper, config)?;
     let hidden = !truth.hidden.is_empty();
     let truth: Vec<String> = truth.effects.iter().map(|e| e.name().to_string()).collect();
-    let named: Vec<String> = match d.verdict {
-        Verdict::Identified => d
-            .effects
-            .first()
-            .map(|e| e.effects.clone())
-            .unwrap_or_default(),
-        Verdict::Confounded => d.confounded_with.clone(),
-        _ => Vec::new(),
-    };
+    let named = d.named_effects();
     let correct = if hidden {
         d.verdict == Verdict::Unexplained
     } else if truth.is_empty() {

@@ -548,6 +548,20 @@ impl Diagnosis {
         }
     }
 
+    /// The effects the verdict names: the identified model's effects (one, or a pair), the
+    /// confounded set, or none for `none` and `unexplained`.
+    pub fn named_effects(&self) -> Vec<String> {
+        match self.verdict {
+            Verdict::Identified => self
+                .effects
+                .first()
+                .map(|e| e.effects.clone())
+                .unwrap_or_default(),
+            Verdict::Confounded => self.confounded_with.clone(),
+            Verdict::None | Verdict::Unexplained => Vec::new(),
+        }
+    }
+
     /// The noise the candidates were fitted under (the floor's jitter, the isotropic noise the
     /// best model leaves): what [`refit_effects`] takes to refit the recommended effects as this
     /// diagnosis fitted them.
