@@ -149,8 +149,22 @@ fn print_case(c: &StudyCase, d: &Diagnosis) {
         .find(|f| f.feature == "flight_time")
         .map_or([f64::NAN; 2], |f| f.span);
     let s = &d.structure;
+    let share = d.explained.as_ref().map_or(String::new(), |e| {
+        format!(
+            " [{}: gap {:.1} cm {:+.1} σ, explained {} ({} of its χ²), left {:.1} cm {:+.1} σ]",
+            d.verdict_rule,
+            100.0 * e.gap_rms,
+            e.gap_sigmas,
+            e.share
+                .map_or("–".to_string(), |x| format!("{:.0} %", 100.0 * x)),
+            e.excess_share
+                .map_or("–".to_string(), |x| format!("{:.0} %", 100.0 * x)),
+            100.0 * e.remainder_rms,
+            e.remainder_sigmas
+        )
+    });
     eprintln!(
-        "{} seed {}: {:?} {:?} (right: {}), held-out {:.1}/{:.1}/{:.1} cm (paper/effect/floor), \
+        "{} seed {}: {:?} {:?} (right: {}){share}, held-out {:.1}/{:.1}/{:.1} cm (paper/effect/floor), \
          flights {:.2}-{:.2} s, excess {:.1} σ (test log {:.1} σ), loo χ² {:.1} vs black box {:.1}, \
          jitter {:.1} ms (LR {:.1}), best {:?} {:?}, then {}",
         c.preset,

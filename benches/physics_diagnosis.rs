@@ -13,7 +13,9 @@
 //!
 //! Prints, per way, each case's right / confident-wrong / other counts and the pooled rates the
 //! issue asks for (right names ≥ 90 %, confident wrong ≤ 3 %, `none` on the noise ≥ 95 %,
-//! outside effects `unexplained` ≥ 90 %), as Markdown. `PHYSICS_VERBOSE=1` prints each run.
+//! outside effects `unexplained` ≥ 90 %), as Markdown. `PHYSICS_VERBOSE=1` prints each run: its
+//! score, verdict, names, held-out RMS, and the verdict's rule with how much of the gap the
+//! verdict's model explains (in size, and of the χ² above the noise) and what it leaves.
 //!
 //! ```text
 //! cargo bench --bench physics_diagnosis
@@ -114,7 +116,7 @@ fn main() {
                     seed: s + 100_000,
                     observe: false,
                 };
-                let (c, _) = study_physics(&planner, &urdf, &case, &setup, &config).expect("study");
+                let (c, d) = study_physics(&planner, &urdf, &case, &setup, &config).expect("study");
                 let k = match c.score {
                     Score::Right => 0,
                     Score::ConfidentWrong => 1,
@@ -128,8 +130,21 @@ fn main() {
                 };
                 pooled[group][k] += 1;
                 if verbose {
+                    let share = d.explained.as_ref().map_or(String::new(), |e| {
+                        format!(
+                            " [{}] gap {:.4} m ({:+.1} σ), explained {} ({} of its χ²), left {:.4} m ({:+.1} σ)",
+                            d.verdict_rule,
+                            e.gap_rms,
+                            e.gap_sigmas,
+                            e.share.map_or("–".into(), |s| format!("{:.0} %", 100.0 * s)),
+                            e.excess_share
+                                .map_or("–".into(), |s| format!("{:.0} %", 100.0 * s)),
+                            e.remainder_rms,
+                            e.remainder_sigmas
+                        )
+                    });
                     eprintln!(
-                        "{w} {name} seed {s}: {:?} {:?} {:?} held-out {:.4}/{:.4} floor {:.4}",
+                        "{w} {name} seed {s}: {:?} {:?} {:?} held-out {:.4}/{:.4} floor {:.4}{share}",
                         c.score, c.verdict, c.named, c.held_out[0], c.held_out[1], c.held_out[2]
                     );
                 }

@@ -123,6 +123,16 @@ fn a_late_hand_is_identified_with_its_size_and_the_gap_shrinks_to_the_floor() {
     let best = &d.effects[0];
     assert_eq!(best.name, "release_delay");
     assert_eq!(best.stage, "release");
+    // It explains the whole gap above the noise on the test log, and leaves noise.
+    assert_eq!(d.verdict_rule, "identified");
+    let e = d.explained.as_ref().expect("the share is measured");
+    assert_eq!(e.throws, 50);
+    assert!(e.gap_rms > 0.03 && e.gap_sigmas > 10.0, "{e:?}");
+    assert!(e.share.expect("a gap") > 0.9, "{e:?}");
+    assert!(e.remainder_rms < 0.3 * e.gap_rms, "{e:?}");
+    assert!(e.remainder_sigmas < 4.0, "{e:?}");
+    assert_eq!(best.gap_share, e.share);
+    assert!(d.held_back.is_none());
     // The truth is 25 ms late; the 95 % interval holds it.
     let delay = best.parameters["release_delay.delay"];
     let [lo, hi] = best.interval["release_delay.delay"];
@@ -256,14 +266,33 @@ fn a_biased_camera_is_identified_at_the_measuring_stage() {
 }
 
 #[test]
-fn a_crosswind_is_not_given_a_catalogue_name() {
+fn a_crosswind_is_named_only_with_the_remainder_it_leaves() {
+    // A crosswind moves the landings by about the flight time squared; a camera's offset with a
+    // slower release explains 95 % of its size on these 40 throws. It is named (the greater part
+    // of the gap is explained), with what it leaves: 3.5 cm RMS, many σ above the noise, which
+    // the report and the advice say — an effect outside the catalogue may be there too.
     let (c, d) = case("wind", 40, 0, 1);
-    assert_eq!(d.verdict, Verdict::Unexplained, "{}", report_text(&d));
-    assert!(c.correct);
-    assert!(d.confounded_with.is_empty());
-    // The report says so and shows the structure.
     let text = report_text(&d);
-    assert!(text.contains("VERDICT: unexplained"), "{text}");
+    assert!(!c.correct, "{text}");
+    let e = d.explained.as_ref().expect("the share is measured");
+    match d.verdict {
+        Verdict::Identified | Verdict::Confounded => {
+            assert!(e.share.expect("a gap") >= 0.5, "{e:?}");
+            assert!(e.remainder_sigmas > 4.0, "{e:?}");
+            assert!(e.remainder_rms > 0.01, "{e:?}");
+            let advice = d
+                .advice
+                .iter()
+                .find(|a| a.contains("leaves") && a.contains("outside the catalogue"))
+                .unwrap_or_else(|| panic!("{:?}", d.advice));
+            assert!(
+                advice.contains(&format!("{:.3} m RMS", e.remainder_rms)),
+                "{advice}"
+            );
+            assert!(text.contains("HOW MUCH:"), "{text}");
+        }
+        _ => assert_eq!(d.verdict, Verdict::Unexplained, "{text}"),
+    }
     // Throws across the workspace: no warning that the flights are too alike.
     assert!(!text.contains("flight times span only"), "{text}");
     // What the best model leaves here has no pattern left that 40 throws show: the residual
@@ -303,40 +332,68 @@ fn a_crosswind_on_flights_all_alike_is_said_to_look_like_a_camera_s_offset() {
 #[test]
 fn a_crosswind_that_looks_like_a_camera_s_offset_on_the_training_log_is_caught_by_the_test_log() {
     // Seed 2: on the UR5's 40 alike training throws a camera's offset leaves the noise floor's
-    // χ² (within 1 σ). On 50 test throws planned across the region the offset misses by far
-    // more than noise: the verdict must be `unexplained`, and say why.
+    // χ² (within 1 σ). On 50 test throws planned across the region it explains most of the
+    // crosswind's size but leaves far more than noise: the diagnosis must say that the fit does
+    // not carry over (in the verdict when it is `unexplained`, in the advice when the offset is
+    // named for the greater part of the gap it explains).
     let planner = ur5_through_its_table();
     let (c, d) = vendor_case(&planner, "wind", 50, 2);
-    assert_eq!(d.verdict, Verdict::Unexplained, "{}", report_text(&d));
-    assert!(c.correct);
+    let text = report_text(&d);
     // The best is the camera's offset; the training log's own check passes, the test log's
     // fails.
     assert_eq!(d.effects[0].name, "vision_bias");
     assert!(d.structure.excess_sigmas < 4.0, "{:?}", d.structure);
     let test = d.structure.test_excess_sigmas.unwrap();
     assert!(test > 4.0, "{test}");
-    let text = report_text(&d);
-    assert!(
-        text.contains("on the test log, which it was not fitted to"),
-        "{text}"
-    );
-    assert!(text.contains("does not carry over"), "{text}");
+    let e = d.explained.as_ref().expect("the share is measured");
+    assert_eq!(e.remainder_sigmas, test, "the remainder is the test log's");
+    if d.verdict == Verdict::Unexplained {
+        assert!(c.correct);
+        assert!(
+            text.contains("on the test log, which it was not fitted to"),
+            "{text}"
+        );
+        assert!(text.contains("does not carry over"), "{text}");
+    } else {
+        assert!(e.share.expect("a gap") >= 0.5, "{e:?}");
+        let advice = d
+            .advice
+            .iter()
+            .find(|a| a.contains("does not carry over"))
+            .unwrap_or_else(|| panic!("{:?}", d.advice));
+        assert!(
+            advice.contains("test log, which it was not fitted to"),
+            "{advice}"
+        );
+    }
 }
 
 #[test]
 fn the_report_says_a_fit_does_not_carry_over_only_when_the_test_log_is_what_is_worse() {
     // Seed 7: a swaying base leaves the best model far above noise on the training log already
     // (and less so on the test log): the report gives the test log's figure without claiming it
-    // is what gave the verdict.
+    // is what gave the verdict or the remainder.
     let (_, d) = case("base_sway", 40, 50, 7);
-    assert_eq!(d.verdict, Verdict::Unexplained, "{}", report_text(&d));
     let test = d.structure.test_excess_sigmas.unwrap();
     assert!(d.structure.excess_sigmas > test, "{:?}", d.structure);
     let text = report_text(&d);
-    assert!(
-        text.contains("on the test log, which it was not fitted to"),
-        "{text}"
-    );
+    match d.verdict {
+        Verdict::Unexplained => assert!(
+            text.contains("on the test log, which it was not fitted to"),
+            "{text}"
+        ),
+        _ => {
+            let e = d.explained.as_ref().expect("the share is measured");
+            assert!(e.remainder_sigmas > 4.0, "{e:?}");
+            assert!(
+                d.advice
+                    .iter()
+                    .any(|a| a.contains("leaves") && a.contains("σ")),
+                "{:?}",
+                d.advice
+            );
+        }
+    }
     assert!(!text.contains("does not carry over"), "{text}");
 }
 
@@ -1163,7 +1220,11 @@ fn figures_missing(d: &Diagnosis) -> Vec<String> {
         !(p.starts_with(".chain.")
             || p.ends_with("test_excess_sigmas")
             || p.ends_with("jitter_check")
-            || p.ends_with("landing_shift_interval"))
+            || p.ends_with("landing_shift_interval")
+            // `null`: nothing held back; no gap above the noise to share.
+            || p.ends_with("held_back")
+            || p.ends_with("gap_share")
+            || p == ".explained.share")
     });
     out
 }
@@ -1453,4 +1514,37 @@ fn a_bad_entry_is_named_by_its_place_in_the_log_given_whatever_was_left_out() {
     }
     let e = diagnose(&base, Some(&long), &model, &config).unwrap_err();
     assert_eq!(entry(e), ("test log", 33));
+}
+
+#[test]
+fn landings_noisier_than_configured_with_nothing_to_explain_them_are_the_noise_the_log_fits() {
+    // The paper's model, its hand's jitter as configured, but the landings measured with 2.5 cm
+    // of noise where 1 cm is configured: more scatter than the configured floor, nothing in the
+    // catalogue reduces it, no structure. The verdict is `none` under the noise the log fits, and
+    // the report says the log is noisier than configured (was `unexplained`).
+    let mut truth = throw_testbed::Truth::default();
+    truth.noise.landing_noise = 0.025;
+    let d = diagnose_truth(truth, (40, 50), 3, &DiagnosisConfig::default());
+    assert_eq!(d.verdict, Verdict::None, "{}", report_text(&d));
+    assert_eq!(d.verdict_rule, "noise_the_log_fits", "{}", report_text(&d));
+    let e = d.explained.as_ref().expect("the share is measured");
+    assert!(e.gap_rms > 0.01 && e.gap_sigmas > 4.0, "{e:?}");
+    assert_eq!(
+        e.share,
+        Some(0.0),
+        "the user's model explains none of its own gap"
+    );
+    let text = report_text(&d);
+    assert!(
+        text.contains("scatters more than the configured noise"),
+        "{text}"
+    );
+    assert!(
+        d.advice
+            .iter()
+            .any(|a| a.contains("noisier than configured")),
+        "{:?}",
+        d.advice
+    );
+    assert!(d.recommended_effects().is_empty());
 }

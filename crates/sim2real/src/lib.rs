@@ -65,11 +65,11 @@ pub mod progress;
 
 pub use diagnosis::{
     BallConfig, CandidateResult, ChainGap, DECISION_RULES, DECISION_RULES_HEADER, DecisionRule,
-    Diagnosis, DiagnosisConfig, DiagnosisCorrection, FeatureDependence, Figure, Gap,
-    IdenticalRecord, JITTER_FACTOR, JITTER_REJECTED, JitterCheck, MAX_FITTED_THROWS, MAX_LANDING,
-    MAX_PAIRS_OF_BEST, MIN_THROWS, NoiseFloor, NoiseParameters, NoisePrior, NoiseSource,
-    ReleaseGap, ResidualPoint, Structure, Thinned, TrackingGap, Undetermined, Verdict, diagnose,
-    refit_effects, report_text,
+    Diagnosis, DiagnosisConfig, DiagnosisCorrection, FeatureDependence, Figure, Gap, GapShare,
+    HeldBack, IdenticalRecord, JITTER_FACTOR, JITTER_REJECTED, JitterCheck, MAX_FITTED_THROWS,
+    MAX_LANDING, MAX_PAIRS_OF_BEST, MIN_THROWS, NoiseFloor, NoiseParameters, NoisePrior,
+    NoiseSource, ReleaseGap, ResidualPoint, Structure, Thinned, TrackingGap, Undetermined, Verdict,
+    diagnose, refit_effects, report_text,
 };
 pub use error::Error;
 pub use online::{MAX_REFIT_ITERATIONS, OnlineConfig, OnlineLearner, OnlineUpdate};

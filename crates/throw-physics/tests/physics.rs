@@ -342,3 +342,56 @@ fn a_campaign_plans_and_throws_with_the_physics_robot_into_a_log_the_diagnosis_r
         assert!(e.release.is_some());
     }
 }
+
+#[test]
+fn a_late_hand_of_physics_is_named_for_the_greater_part_of_the_gap_it_explains() {
+    // Tuning seed 4002 (never a blind one): fingers that open late, the paper's noise, diagnosed
+    // with the noise a user measured (the hand's 14 ms, 5 mm of landing noise). The catalogue's
+    // release delay is not the physics' form (the fingers let go over a finite opening, the
+    // ball's seat scatters it across the jitter's direction), so it leaves more than that noise
+    // by the χ²; it was `unexplained`. It explains the greater part of the gap's size, and is
+    // named, with the share and what it leaves.
+    let urdf = throwbot();
+    let chain = urdf.chain("base_link", "ball").expect("chain");
+    let planner = throw_planner::Planner::new(
+        chain,
+        ForwardModelConfig::default(),
+        source("hand_velocity", 0, 0.0),
+        throw_planner::PlannerConfig::default(),
+    )
+    .expect("planner");
+    let case = throw_physics::physics_case("hand_latency", 4002).expect("case");
+    let mut config = sim2real::DiagnosisConfig::default();
+    config.noise.release_jitter = Some(0.014);
+    config.noise.measurement_noise = 0.005;
+    let setup = throw_testbed::StudySetup {
+        throws: 17,
+        test_throws: 50,
+        seed: 104_002,
+        observe: false,
+    };
+    let (c, d) =
+        throw_physics::study_physics(&planner, &urdf, &case, &setup, &config).expect("study");
+    let text = sim2real::report_text(&d);
+    assert_eq!(c.score, throw_physics::Score::Right, "{text}");
+    assert!(c.named.iter().any(|n| n == "release_delay"), "{text}");
+    let e = d.explained.as_ref().expect("the share is measured");
+    assert!(e.share.expect("a gap") > 0.8, "{e:?}");
+    assert!(e.remainder_rms < 0.5 * e.gap_rms, "{e:?}");
+    assert!(
+        d.structure.excess_sigmas > 4.0 || d.structure.test_excess_sigmas.is_some_and(|t| t > 4.0),
+        "more than the configured noise by the χ²: {:?}",
+        d.structure
+    );
+    assert!(
+        text.contains("HOW MUCH:") && text.contains("explains"),
+        "{text}"
+    );
+    assert!(
+        d.recommended_effects()
+            .iter()
+            .any(|x| matches!(x, ballistic_fwd::Effect::ReleaseDelay(_))),
+        "{:?}",
+        d.recommended_effects()
+    );
+}

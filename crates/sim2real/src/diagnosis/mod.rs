@@ -153,6 +153,10 @@ pub struct DiagnosisConfig {
     /// A structure is left when a linear model of the features lowers the best model's
     /// penalised held-out χ² by more than this. Default: 12.
     pub structure_margin: f64,
+    /// An effect that explains at least this share of the held-out gap above the noise is named
+    /// even when it leaves a remainder (its form close to the real effect's, not exact): the
+    /// verdict says how much it leaves ([`GapShare`]). Default: 0.5, the greater part.
+    pub explained_share: f64,
     /// Which residual correction is trained on top of the identified effect (HOW FAR IT
     /// SHRINKS). Default: [`DiagnosisCorrection::Residual`].
     pub correction_method: DiagnosisCorrection,
@@ -183,6 +187,7 @@ impl Default for DiagnosisConfig {
             pair_margin: 6.0,
             excess_sigmas: 4.0,
             structure_margin: 12.0,
+            explained_share: 0.5,
             correction_method: DiagnosisCorrection::default(),
             residual: ResidualConfig::default(),
             correction: CorrectionConfig::default(),
@@ -252,6 +257,7 @@ impl DiagnosisConfig {
         check("pair_margin", self.pair_margin, 0.0, 1e4)?;
         check("excess_sigmas", self.excess_sigmas, 0.0, 100.0)?;
         check("structure_margin", self.structure_margin, 0.0, 1e4)?;
+        check("explained_share", self.explained_share, 0.0, 1.0)?;
         check("ball.diameter", self.ball.diameter, 1e-4, 1.0)?;
         check("ball.mass", self.ball.mass, 1e-4, 10.0)?;
         check("ball.air_density", self.ball.air_density, 1e-4, 2.0)?;
@@ -451,21 +457,67 @@ pub struct CandidateResult {
     /// diagnoses written before it was added.
     #[serde(default)]
     pub landing_shift_interval: Option<[f64; 2]>,
+    /// The share of the user's model's held-out gap above the noise that this candidate
+    /// explains ([`GapShare::share`]); `None` when there is no gap above the noise, and in
+    /// diagnoses written before it was added.
+    #[serde(default)]
+    pub gap_share: Option<f64>,
 }
 
 /// What the diagnosis concludes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Verdict {
-    /// One effect (or pair) explains the gap down to the noise floor.
+    /// One effect (or pair) explains the gap down to the noise floor, or the greater part of it
+    /// (what it leaves: [`Diagnosis::explained`]).
     Identified,
     /// Several explain it equally well: see `confounded_with` and `separating_observations`.
     Confounded,
-    /// The paper's model is already at the noise floor.
+    /// The paper's model is already at the noise floor, or at the noise the log fits when it
+    /// scatters more than configured and nothing improves on the model (the report says so).
     None,
-    /// Nothing in the catalogue brings the residual down to the noise floor, or it keeps a
-    /// structure.
+    /// No catalogue effect explains the greater part of a gap above the noise floor, or of a
+    /// structure the residual keeps.
     Unexplained,
+}
+
+/// How much of the gap above the noise the verdict's model explains, on the held-out throws
+/// (the test log's, or leave-one-out): sizes as mean squares above what the noise gives
+/// (`mean(|r|² − tr Σ)`, each throw's noise covariance `Σ` from the hand's jitter and the
+/// isotropic part), so that a scatter shaped unlike the noise model is not taken for a gap.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GapShare {
+    /// The held-out throws it is measured on.
+    pub throws: usize,
+    /// The user's model's held-out RMS above the noise \[m\] (0 when at or below it).
+    pub gap_rms: f64,
+    /// Its mean square's excess over the noise's, in standard deviations under the noise.
+    pub gap_sigmas: f64,
+    /// The share of that gap the verdict's model explains, `1 − remainder² / gap²` in `[0, 1]`
+    /// (`0` for the user's model itself); `None` when there is no gap above the noise.
+    pub share: Option<f64>,
+    /// The share of the gap's evidence it explains: `1 − remainder_sigmas / gap_sigmas` in
+    /// `[0, 1]` (its χ² above the noise's, each throw's residual in units of its own noise:
+    /// what lies across a throw's jitter counts for more than its metres say); `None` when the
+    /// user's model is within noise by that measure. Reported beside `share`, which decides: a
+    /// model that explains the gap's size but not its evidence leaves something the noise
+    /// model says is there, and `remainder_sigmas` says how much.
+    pub excess_share: Option<f64>,
+    /// What the verdict's model leaves above the noise, RMS \[m\].
+    pub remainder_rms: f64,
+    /// Its mean square's excess over the noise's, in standard deviations under the noise (about
+    /// 0 ± 1 when it leaves only noise).
+    pub remainder_sigmas: f64,
+}
+
+/// The verdict's model when it is not recommended: its held-out RMS is not below the user's
+/// model's (advice never makes the model worse).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HeldBack {
+    /// The candidate's name.
+    pub name: String,
+    /// Why.
+    pub reason: String,
 }
 
 /// The residual structure the best model leaves.
@@ -493,6 +545,10 @@ pub struct Structure {
 pub struct Diagnosis {
     /// The conclusion.
     pub verdict: Verdict,
+    /// The rule that decided it, a name of [`DECISION_RULES`] (`""` in diagnoses written
+    /// before it was added).
+    #[serde(default)]
+    pub verdict_rule: String,
     /// The candidates, best first.
     pub effects: Vec<CandidateResult>,
     /// With `confounded`: the names explaining the log as well as the best (the best first).
@@ -535,15 +591,28 @@ pub struct Diagnosis {
     /// included (`gap.throws` counts the throws fitted): which log this diagnosis is of.
     #[serde(default)]
     pub records: usize,
+    /// How much of the gap above the noise the verdict's model explains and what it leaves
+    /// (the user's model's figures with `none`); `None` in diagnoses written before it was
+    /// added.
+    #[serde(default)]
+    pub explained: Option<GapShare>,
+    /// The verdict's model when it is named but not recommended (its held-out RMS is not below
+    /// the user's model's), and why; `None` otherwise.
+    #[serde(default)]
+    pub held_back: Option<HeldBack>,
 }
 
 impl Diagnosis {
     /// The effects to add to the forward model: the winner's fitted effects when the verdict is
     /// `identified` or `confounded` (the best of the set: it explains the log as well as the
-    /// others), none when it is `none` or `unexplained`.
+    /// others), also when it leaves a remainder ([`Diagnosis::explained`]); none when it is
+    /// `none` or `unexplained`, or when the winner does worse on the held-out throws than the
+    /// user's model ([`Diagnosis::held_back`] says so).
     pub fn recommended_effects(&self) -> &[Effect] {
         match (self.verdict, self.effects.first()) {
-            (Verdict::Identified | Verdict::Confounded, Some(best)) => &best.fitted,
+            (Verdict::Identified | Verdict::Confounded, Some(best)) if self.held_back.is_none() => {
+                &best.fitted
+            }
             _ => &[],
         }
     }

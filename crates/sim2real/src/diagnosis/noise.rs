@@ -119,6 +119,62 @@ pub(crate) fn floor(jitter: &[Mat2], isotropic: f64) -> f64 {
     (jitter.iter().map(|j| variance(j, isotropic)).sum::<f64>() / jitter.len().max(1) as f64).sqrt()
 }
 
+/// How far residuals' mean square lies above what their noise gives: `excess` =
+/// `mean(|rᵢ|² − tr Σᵢ)` \[m²\] with `Σᵢ = Jᵢ + m² I`, and that in standard deviations of the
+/// mean under the noise, `Σ(|rᵢ|² − tr Σᵢ) / √(Σ 2 tr Σᵢ²)`. It compares sizes only, not shapes:
+/// a scatter whose direction the noise model gets wrong (a ball seated differently each throw,
+/// beside the jitter's own direction) is not taken for a gap as a χ² would take it. Throws whose
+/// residual is not finite are left out.
+pub(crate) fn energy(residuals: &[[f64; 2]], jitter: &[Mat2], isotropic: f64) -> Energy {
+    let m2 = isotropic * isotropic;
+    let (mut sum, mut var, mut n) = (0.0, 0.0, 0usize);
+    for (r, j) in residuals.iter().zip(jitter) {
+        if !(r[0].is_finite() && r[1].is_finite()) {
+            continue;
+        }
+        let (a, d, b) = (j[0][0] + m2, j[1][1] + m2, 0.5 * (j[0][1] + j[1][0]));
+        sum += r[0] * r[0] + r[1] * r[1] - (a + d);
+        var += 2.0 * (a * a + 2.0 * b * b + d * d);
+        n += 1;
+    }
+    if n == 0 {
+        return Energy {
+            excess: 0.0,
+            sigmas: 0.0,
+            throws: 0,
+        };
+    }
+    Energy {
+        excess: sum / n as f64,
+        sigmas: sum / var.sqrt().max(1e-300),
+        throws: n,
+    }
+}
+
+/// What [`energy`] measures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Energy {
+    /// The residuals' mean square above the noise's \[m²\] (negative when below it).
+    pub(crate) excess: f64,
+    /// That, in standard deviations of the mean square under the noise.
+    pub(crate) sigmas: f64,
+    /// The throws counted.
+    pub(crate) throws: usize,
+}
+
+impl Energy {
+    /// The RMS above the noise, `√max(excess, 0)` \[m\].
+    pub(crate) fn rms(&self) -> f64 {
+        self.excess.max(0.0).sqrt()
+    }
+
+    /// The share of `gap`'s excess this leaves unexplained taken away: `1 − max(excess, 0) /
+    /// gap.excess` in `[0, 1]`; `None` when `gap` lies at or below its noise (no gap to share).
+    pub(crate) fn share_of(&self, gap: &Energy) -> Option<f64> {
+        (gap.excess > 0.0).then(|| (1.0 - self.excess.max(0.0) / gap.excess).clamp(0.0, 1.0))
+    }
+}
+
 /// `−log likelihood` (up to a constant) of residuals `e` with covariances
 /// `factor·(k² Jᵢ + m² I)`.
 fn nll(k: f64, m: f64, e: &[[f64; 2]], jitter: &[Mat2], factors: &[f64]) -> f64 {
@@ -391,6 +447,61 @@ mod tests {
     use approx::assert_relative_eq;
     use rand::SeedableRng;
     use rand_distr::{Distribution, StandardNormal};
+
+    /// Residuals drawn from `N(0, J + m² I)` per throw, each throw's `J` elongated along its
+    /// own direction.
+    fn noisy(rng: &mut rand_chacha::ChaCha8Rng, n: usize, m: f64) -> (Vec<[f64; 2]>, Vec<Mat2>) {
+        let (mut e, mut j) = (Vec::new(), Vec::new());
+        for i in 0..n {
+            let th = 0.37 * i as f64;
+            let (s, c) = th.sin_cos();
+            let l = 0.03 + 0.001 * (i % 7) as f64;
+            let ji = [
+                [l * l * c * c, l * l * c * s],
+                [l * l * c * s, l * l * s * s],
+            ];
+            let (z1, z2, z3): (f64, f64, f64) = (
+                StandardNormal.sample(rng),
+                StandardNormal.sample(rng),
+                StandardNormal.sample(rng),
+            );
+            e.push([l * z1 * c + m * z2, l * z1 * s + m * z3]);
+            j.push(ji);
+        }
+        (e, j)
+    }
+
+    #[test]
+    fn energy_of_pure_noise_is_a_standard_normal_and_a_gap_adds_its_mean_square() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let m = 0.01;
+        let z: Vec<f64> = (0..300)
+            .map(|_| {
+                let (e, j) = noisy(&mut rng, 60, m);
+                energy(&e, &j, m).sigmas
+            })
+            .collect();
+        let mean = z.iter().sum::<f64>() / z.len() as f64;
+        let sd = (z.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / z.len() as f64).sqrt();
+        assert!(mean.abs() < 0.15, "mean {mean}");
+        assert!((0.85..1.15).contains(&sd), "sd {sd}");
+        // A 4 cm offset on every throw: the excess is its square, the share a model that
+        // removes it explains is 1, one that halves it explains 3/4.
+        let (e, j) = noisy(&mut rng, 2000, m);
+        let gap: Vec<[f64; 2]> = e.iter().map(|r| [r[0] + 0.04, r[1]]).collect();
+        let half: Vec<[f64; 2]> = e.iter().map(|r| [r[0] + 0.02, r[1]]).collect();
+        let (g, h, f) = (energy(&gap, &j, m), energy(&half, &j, m), energy(&e, &j, m));
+        assert_relative_eq!(g.excess, 0.0016, max_relative = 0.1);
+        assert_relative_eq!(g.rms(), 0.04, max_relative = 0.05);
+        assert!(g.sigmas > 20.0, "{}", g.sigmas);
+        assert_relative_eq!(h.share_of(&g).expect("a gap"), 0.75, epsilon = 0.05);
+        assert!(f.share_of(&g).expect("a gap") > 0.95);
+        assert_eq!(g.share_of(&f), None, "no gap above noise: nothing to share");
+        // Non-finite residuals are left out.
+        let mut bad = e.clone();
+        bad[0] = [f64::NAN, 0.0];
+        assert_eq!(energy(&bad, &j, m).throws, e.len() - 1);
+    }
 
     #[test]
     fn the_whitener_is_the_inverse_square_root_of_the_covariance() {

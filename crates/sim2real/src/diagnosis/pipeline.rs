@@ -5,7 +5,8 @@
 //! 2. estimate the [`noise`]: the floor from repeats or the configuration;
 //! 3. [`fit`] the candidates: every effect in each form (two passes, the second under the noise
 //!    the best leaves), one joint's own lag when a servo stands in for it, the pairs of the best;
-//! 4. what the [`observed`] releases and encoder traces rule out and measure, then [`rank`];
+//! 4. what the [`observed`] releases and encoder traces rule out and measure, then [`rank`], and
+//!    the [`share`] of the held-out gap above the noise each candidate explains;
 //! 5. [`decide`]: the verdict, by the rules of [`decide::VERDICT_RULES`];
 //! 6. measure how far the gap [`shrink`]s, with the effect and with a [`correction`] on top;
 //! 7. the report's [`figures`] and the advice (`report::advice`).
@@ -21,6 +22,7 @@ mod noise;
 mod observed;
 mod prepare;
 mod rank;
+mod share;
 mod shrink;
 
 use std::sync::Mutex;
@@ -79,13 +81,15 @@ pub fn diagnose(
     } = fit::fit_candidates(&ctx, log, &mut noise)?;
     let chain = observed::observe(&ctx, log, &mut scored, &noise.fitted)?;
     rank::rank(&mut scored, config);
-    let mut decision = decide::decide(&ctx, &baseline, &scored, &noise)?;
+    let energies = share::energies(&ctx, &baseline, &scored, &noise)?;
+    let mut decision = decide::decide(&ctx, &baseline, &scored, &noise, &energies)?;
     let chosen = shrink::chosen(decision.verdict, &scored);
     let shrink = shrink::shrink(&ctx, log, &baseline, chosen, &noise)?;
     let gap = figures::the_gap(&train, chosen, &noise, &mut decision, &shrink);
     let mut d = Diagnosis {
         verdict: decision.verdict,
-        effects: figures::results(model, &train, &scored)?,
+        verdict_rule: decision.rule.to_string(),
+        effects: figures::results(model, &train, &scored, &energies)?,
         structure: figures::structure(&decision),
         confounded_with: decision.confounded_with,
         separating_observations: decision.separating_observations,
@@ -101,6 +105,8 @@ pub fn diagnose(
         identical_records: identical,
         thinned,
         records,
+        held_back: decision.held_back.take(),
+        explained: Some(decision.explained.clone()),
     };
     d.advice = report::advice(&d, groups.len());
     Ok(d)

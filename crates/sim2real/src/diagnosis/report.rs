@@ -1,6 +1,6 @@
 //! The diagnosis in words: advice, and the text report for people.
 
-use super::{CandidateResult, Diagnosis, Figure, JitterCheck, NoiseSource, Verdict};
+use super::{CandidateResult, Diagnosis, Figure, GapShare, JitterCheck, NoiseSource, Verdict};
 
 /// What to do next.
 pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
@@ -35,7 +35,19 @@ pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
             t.log, t.of, t.used
         ));
     }
+    if let Some(h) = &d.held_back {
+        out.push(format!(
+            "{} is named but not recommended: {}. Adding it would not improve the model's \
+             predictions of these throws; log more throws, or the observation of its stage, \
+             before adding it (`recommended_effects()` is empty).",
+            h.name, h.reason
+        ));
+    }
+    if let Some(a) = remainder_advice(d) {
+        out.push(a);
+    }
     match d.verdict {
+        Verdict::Identified if d.held_back.is_some() => {}
         Verdict::Identified => {
             if let Some(e) = d.effects.first() {
                 out.push(format!(
@@ -81,6 +93,15 @@ pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
                 }
             ));
         }
+        Verdict::None if d.verdict_rule == "noise_the_log_fits" => out.push(
+            "The landings scatter more than the configured noise, and no effect improves the \
+             model on held-out throws nor does the scatter depend on where the throw went: \
+             the hand or the landing measurement is noisier than configured. Measure the noise \
+             (repeat a few plans 3-5 times: the diagnosis then takes the floor from them) or \
+             set `noise.measurement_noise` and `noise.release_jitter` to what you measured, \
+             and diagnose again; an effect smaller than this scatter is not seen in this log."
+                .to_string(),
+        ),
         Verdict::None => out.push(
             "The paper's model is at the noise floor: no effect improves it on held-out throws. \
              A correction would only fit noise."
@@ -133,6 +154,98 @@ pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
         ));
     }
     out
+}
+
+/// A named model leaving more than this many standard deviations above the noise is said, in
+/// the advice, to leave a remainder.
+const REMAINDER_SIGMAS: f64 = 3.0;
+
+/// When the named effect explains the greater part of the gap and leaves a remainder: what it
+/// leaves and what to do about it.
+fn remainder_advice(d: &Diagnosis) -> Option<String> {
+    let e = d.explained.as_ref()?;
+    let named = matches!(d.verdict, Verdict::Identified | Verdict::Confounded);
+    if !named || d.held_back.is_some() || e.remainder_sigmas <= REMAINDER_SIGMAS {
+        return None;
+    }
+    let best = d.effects.first()?;
+    // When the test log is where it leaves more: a fit that does not carry over.
+    let carry = match d.structure.test_excess_sigmas {
+        Some(t)
+            if t > d.structure.excess_sigmas && d.structure.excess_sigmas < REMAINDER_SIGMAS =>
+        {
+            format!(
+                " It leaves more on the test log, which it was not fitted to ({t:+.1} σ), than on \
+                 the training log ({:+.1} σ): it fits where the training throws lie and does not \
+                 carry over — an effect outside the catalogue that looks like this one there (a \
+                 crosswind on flights all alike looks like a camera's offset).",
+                d.structure.excess_sigmas
+            )
+        }
+        _ => String::new(),
+    };
+    Some(format!(
+        "{} explains {} of the gap and leaves {:.3} m RMS above the noise ({:+.1} σ under the \
+         floor's noise): the real effect's form is close to the catalogue's, not exact; or \
+         another effect, perhaps outside the catalogue, is there too; or the noise is larger \
+         than the floor assumes.{carry} Add it (it predicts these throws better), let a residual \
+         correction on top or the online learner take up what it leaves, and before taking the \
+         name for the cause, check it with the observation of its stage.",
+        best.name,
+        e.share.map_or("the greater part".to_string(), |x| format!(
+            "{:.0} %",
+            100.0 * x
+        )),
+        e.remainder_rms,
+        e.remainder_sigmas
+    ))
+}
+
+/// The verdict's share of the gap, for the report.
+fn how_much(d: &Diagnosis, e: &GapShare) -> String {
+    let on = if d.tested_on_separate_log {
+        "on the test log"
+    } else {
+        "leave-one-out"
+    };
+    let gap = if e.gap_rms > 0.0 {
+        format!(
+            "the model's held-out gap above the noise is {:.3} m RMS ({:+.1} σ, {} throws, {on})",
+            e.gap_rms, e.gap_sigmas, e.throws
+        )
+    } else {
+        format!(
+            "the model's held-out error is at or below the noise ({:+.1} σ, {} throws, {on})",
+            e.gap_sigmas, e.throws
+        )
+    };
+    let named = matches!(d.verdict, Verdict::Identified | Verdict::Confounded);
+    let best = d.effects.first().map_or("?", |c| c.name.as_str());
+    let part = match (named, e.share) {
+        (true, Some(x)) => format!(
+            "; {best} explains {:.0} % of it{} and leaves {:.3} m RMS above the noise ({:+.1} σ)",
+            100.0 * x,
+            e.excess_share.map_or(String::new(), |y| format!(
+                " ({:.0} % of its χ² above the noise)",
+                100.0 * y
+            )),
+            e.remainder_rms,
+            e.remainder_sigmas
+        ),
+        (true, None) => format!(
+            "; with {best} it stays there ({:+.1} σ)",
+            e.remainder_sigmas
+        ),
+        (false, _) => match d.effects.first().and_then(|c| c.gap_share.map(|x| (c, x))) {
+            Some((c, x)) if d.verdict == Verdict::Unexplained => format!(
+                "; the best candidate, {}, explains only {:.0} % of it",
+                c.name,
+                100.0 * x
+            ),
+            _ => String::new(),
+        },
+    };
+    format!("\nHOW MUCH: {gap}{part}.\n")
 }
 
 /// When the named effect's fit sits at an end of the range searched.
@@ -441,8 +554,11 @@ pub fn text(d: &Diagnosis) -> String {
             Some([lo, hi]) => format!("{:.3} m [{lo:.3}, {hi:.3}]", e.landing_shift_rms),
             None => format!("{:.3} m", e.landing_shift_rms),
         };
+        let share = e.gap_share.map_or(String::new(), |x| {
+            format!(", explains {:.0} % of the gap", 100.0 * x)
+        });
         s += &format!(
-            "  {}. {:<26} {}: held-out {:.3} m (score {:.1}), moves landings {size}\n     {}\n",
+            "  {}. {:<26} {}: held-out {:.3} m (score {:.1}){share}, moves landings {size}\n     {}\n",
             k + 1,
             e.name,
             e.stage,
@@ -461,6 +577,15 @@ pub fn text(d: &Diagnosis) -> String {
             Verdict::Confounded => format!(
                 "confounded — {} explain the log equally well",
                 d.confounded_with.join(", ")
+            ),
+            Verdict::None if d.verdict_rule == "noise_the_log_fits" => format!(
+                "none — nothing in the catalogue improves on the model and what it leaves has \
+                 no structure in the workspace, but it scatters more than the configured noise{}: \
+                 under the noise the log fits, the model stands",
+                d.explained.as_ref().filter(|e| e.gap_rms > 0.0).map_or(
+                    String::new(),
+                    |e| format!(" ({:.3} m RMS above it, {:+.1} σ)", e.gap_rms, e.gap_sigmas)
+                )
             ),
             Verdict::None => "none — the model is already at the noise floor".to_string(),
             Verdict::Unexplained => {
@@ -495,6 +620,9 @@ pub fn text(d: &Diagnosis) -> String {
             }
         }
     );
+    if let Some(e) = &d.explained {
+        s += &how_much(d, e);
+    }
     s += &format!(
         "\nHOW FAR IT SHRINKS ({}): the model {:.3} m → with the effect {:.3} m → plus a residual \
          correction{} {:.3} m (noise floor {:.3} m)\n",

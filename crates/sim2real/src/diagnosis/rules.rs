@@ -132,30 +132,54 @@ pub const DECISION_RULES: &[DecisionRule] = &[
         measured: "the servo 16 → 19 of 20 at 40 throws; the lag 16 → 20 at 17 throws",
     },
     DecisionRule {
+        name: "noise_the_log_fits",
+        stage: "decide",
+        rule: "none when no candidate beats the user's model by none_margin, no structure is \
+               left, and what the model leaves exceeds the configured noise: the verdict is \
+               reached under the noise the log fits, and the report says how much more it \
+               scatters",
+        why: "more scatter than configured that nothing in the catalogue reduces and that does \
+              not depend on where the throw went is noise (a hand or camera unlike the \
+              configured one), not an effect",
+        measured: "the physics robot's noise-only logs with 5 mm of configured landing noise \
+                   (the ball's seat scatters it 1-2 cm more): none in 9 → 16 of 20 (blind \
+                   seeds, 17 throws); paper_noise on the formula testbed 20/20 as before",
+    },
+    DecisionRule {
         name: "excess_over_floor",
         stage: "decide",
         rule: "unexplained when the judged model's χ² under the floor's noise is more than \
                excess_sigmas (4) standard deviations above what noise leaves (not when the \
-               floor is the best model's own)",
-        why: "an effect outside the catalogue leaves more than noise",
-        measured: "the crosswind and the swaying base unexplained in 20/20 at 17 and 40 throws",
+               floor is the best model's own), unless the best explains explained_share (0.5) \
+               or more of the held-out gap's size above the noise (then it is named, with what \
+               it leaves)",
+        why: "an effect outside the catalogue leaves more than noise; an effect whose form is \
+              close to the catalogue's but not exact leaves a little more too, and is still \
+              the effect",
+        measured: "the physics robot (blind seeds, 17 throws) with the noise a user measured: \
+                   effects named right 36 → 57 %, `none` on the noise 45 → 80 %, but confident \
+                   wrong names 14 → 28 % and outside effects unexplained 52 → 20 %; out of the \
+                   box 71 → 72 % right. The formula testbed's crosswind, 20/20 unexplained \
+                   before, is named for the 68-100 % of its size a camera offset and a slip \
+                   explain, leaving 11-36 σ, which the advice says",
     },
     DecisionRule {
         name: "excess_on_test_log",
         stage: "decide",
         rule: "unexplained when the judged model's χ² on the test log (each throw's counted up \
                to 16) is more than excess_sigmas above what noise and the fitted parameters' \
-               own error give",
+               own error give, unless the best explains explained_share of the gap",
         why: "a model that only fits where the training throws lie (a crosswind on flights all \
               alike looks like a camera's offset) does not carry over",
         measured: "the sway at 17 throws 16 → 20 of 20 unexplained; the UR5's crosswind wrongly \
-                   named 5 → 2 of 10",
+                   named 5 → 2 of 10 (formula testbed, before the share)",
     },
     DecisionRule {
         name: "structure_left",
         stage: "decide",
         rule: "unexplained when a linear model of the throws' features beats the judged model's \
-               leave-one-out χ² by more than structure_margin (12)",
+               leave-one-out χ² by more than structure_margin (12), unless the best explains \
+               explained_share of the gap",
         why: "what the best leaves still depends on where the throw went",
         measured: "none on paper_noise in 20/20 (the rule does not invent structure)",
     },
@@ -178,11 +202,13 @@ pub const DECISION_RULES: &[DecisionRule] = &[
     DecisionRule {
         name: "identified",
         stage: "decide",
-        rule: "identified otherwise: the best explains the log down to the noise floor and \
-               nothing rivals it",
+        rule: "identified otherwise: the best explains the log down to the noise floor, or \
+               the greater part of its gap (the verdict says what it leaves), and nothing \
+               rivals it",
         why: "what is left",
         measured: "the true effect named in 19-20 of 20 runs at 40 throws on the formula testbed; \
-                   11-17 of 22 on an independent physics engine (issue #32)",
+                   on the physics robot (blind seeds, 17 throws) 72 % of the effects out of the \
+                   box, 57 % with the noise measured (crates/sim2real/README.md)",
     },
 ];
 

@@ -16,6 +16,7 @@ use crate::error::Error;
 
 use super::decide::Decision;
 use super::noise::Noise;
+use super::share::Energies;
 use super::shrink::Shrink;
 
 /// Every candidate's figures, in rank order. A form with nothing fitted (the ball's drag at its
@@ -25,10 +26,17 @@ pub(super) fn results(
     model: &ForwardModel,
     train: &Throws,
     scored: &[Scored],
+    energies: &Energies,
 ) -> Result<Vec<CandidateResult>, Error> {
     let mut results: Vec<CandidateResult> = scored
         .iter()
-        .map(|s| result(model, train, s))
+        .enumerate()
+        .map(|(k, s)| {
+            result(model, train, s).map(|r| CandidateResult {
+                gap_share: energies.share(k),
+                ..r
+            })
+        })
         .collect::<Result<_, _>>()?;
     for (k, s) in scored.iter().enumerate() {
         if s.fit.free.is_empty() && s.model.parts.len() == 1 {
@@ -189,6 +197,7 @@ fn result(model: &ForwardModel, train: &Throws, s: &Scored) -> Result<CandidateR
         landing_shift_interval: size_sd
             .is_finite()
             .then(|| [(size - 1.96 * size_sd).max(0.0), size + 1.96 * size_sd]),
+        gap_share: None,
     })
 }
 
