@@ -289,11 +289,8 @@ fn main() {
                 if verbose {
                     print_case(&c, &d);
                 }
-                if d.gap
-                    .noise_floor
-                    .jitter_check
-                    .is_some_and(|j| j.rejects_configured())
-                {
+                // Rejected: the verdict was then reached under the jitter the log fits.
+                if d.jitter_overridden.is_some() {
                     rejected.push(format!("`{p}` seed {seed}"));
                 }
                 counts[column(&c)] += 1;
@@ -331,7 +328,8 @@ fn main() {
         }
         println!(
             "\nThe configured jitter (14 ms) said not to fit what the judged model leaves \
-             (`jitter_check`) in {} of {} runs{}{}.",
+             (`jitter_check`; the verdict then reached under the jitter the log fits, \
+             `jitter_overridden`) in {} of {} runs{}{}.",
             rejected.len(),
             seeds as usize * rows.len(),
             if rejected.is_empty() { "" } else { ": " },

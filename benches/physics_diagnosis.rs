@@ -143,6 +143,13 @@ fn main() {
                             e.remainder_sigmas
                         )
                     });
+                    let share = match &d.jitter_overridden {
+                        Some(j) => format!(
+                            "{share}, decided under the log's jitter {:.1} ms",
+                            1e3 * j.release_jitter
+                        ),
+                        None => share,
+                    };
                     eprintln!(
                         "{w} {name} seed {s}: {:?} {:?} {:?} held-out {:.4}/{:.4} floor {:.4}{share}",
                         c.score, c.verdict, c.named, c.held_out[0], c.held_out[1], c.held_out[2]

@@ -128,6 +128,10 @@ fn a_late_hand_is_identified_with_its_size_and_the_gap_shrinks_to_the_floor() {
     let e = d.explained.as_ref().expect("the share is measured");
     assert_eq!(e.throws, 50);
     assert!(e.gap_rms > 0.03 && e.gap_sigmas > 10.0, "{e:?}");
+    assert!(
+        e.gap_size_sigmas > 2.0,
+        "a size above the noise's scatter: {e:?}"
+    );
     assert!(e.share.expect("a gap") > 0.9, "{e:?}");
     assert!(e.remainder_rms < 0.3 * e.gap_rms, "{e:?}");
     assert!(e.remainder_sigmas < 4.0, "{e:?}");
@@ -739,29 +743,42 @@ fn hand_jitter(jitter: f64) -> throw_testbed::Truth {
 #[test]
 fn a_hand_that_opens_less_precisely_than_configured_is_said_to_and_its_jitter_estimated() {
     // 25 ms of jitter where 14 ms is configured: the scatter is more than the configured floor
-    // allows, so nothing is named (`unexplained`) — and the jitter check says what the scatter
-    // fits, so that the user measures the hand instead of hunting an effect.
+    // allows. The jitter check finds what the scatter fits, and the verdict is reached under
+    // that jitter: the paper's model at its floor (`none`), the configured jitter said not to
+    // fit, so that the user measures the hand instead of hunting an effect.
     let d = jitter_case(0.025, 40, 1);
     let c = d
-        .gap
-        .noise_floor
-        .jitter_check
-        .expect("a configured jitter is checked");
+        .jitter_overridden
+        .expect("the configured jitter is contradicted");
     assert!(c.rejects_configured(), "{c:?}");
+    assert_eq!(c.configured, 0.014);
     assert!(
         (c.release_jitter - 0.025).abs() < 3.0 * c.standard_error.value().unwrap(),
         "{c:?}"
     );
-    assert!(matches!(d.verdict, Verdict::Unexplained | Verdict::None));
+    assert_eq!(d.verdict, Verdict::None, "{}", report_text(&d));
+    assert_eq!(
+        d.gap.noise_floor.parameters.release_jitter, c.release_jitter,
+        "the floor is the jitter the log fits"
+    );
     let text = report_text(&d);
+    assert!(text.contains("does not fit the log, which fits"), "{text}");
+    assert!(
+        d.advice.iter().any(|a| a.contains("noise.release_jitter")
+            && a.contains("everything above is reached under that jitter")),
+        "{:?}",
+        d.advice
+    );
+    // Told to keep the configured jitter, it says the log does not fit it, and names nothing.
+    let mut keep = DiagnosisConfig::default();
+    keep.noise.follow_the_log = false;
+    let k = diagnose_truth(hand_jitter(0.025), (40, 0), 1, &keep);
+    assert!(k.jitter_overridden.is_none());
+    assert!(matches!(k.verdict, Verdict::Unexplained | Verdict::None));
+    let text = report_text(&k);
     assert!(
         text.contains("What is left fits a hand jitter of"),
         "{text}"
-    );
-    assert!(
-        d.advice.iter().any(|a| a.contains("noise.release_jitter")),
-        "{:?}",
-        d.advice
     );
     // Told to estimate the jitter from the log, the diagnosis finds the paper's model at its
     // floor, and has nothing to check the jitter against.
@@ -770,23 +787,32 @@ fn a_hand_that_opens_less_precisely_than_configured_is_said_to_and_its_jitter_es
     let e = diagnose_truth(hand_jitter(0.025), (40, 0), 1, &config);
     assert_eq!(e.verdict, Verdict::None, "{}", report_text(&e));
     assert!(e.gap.noise_floor.jitter_check.is_none());
+    assert!(e.jitter_overridden.is_none());
 }
 
 #[test]
 fn a_hand_that_opens_more_precisely_than_configured_is_said_to() {
-    // 5 ms where 14 ms is configured: the paper's model is (rightly) `none`, but the floor said
-    // is too high, so effects below it would be missed — the check says so.
+    // 5 ms where 14 ms is configured: the floor the configuration sets is too high, so that
+    // effects below it would be missed. The verdict is reached under the jitter the log fits.
     let d = jitter_case(0.005, 40, 2);
     assert_eq!(d.verdict, Verdict::None, "{}", report_text(&d));
-    let c = d.gap.noise_floor.jitter_check.unwrap();
+    let c = d
+        .jitter_overridden
+        .expect("the configured jitter is contradicted");
     assert!(c.rejects_configured(), "{c:?}");
     assert!(c.release_jitter < 0.009, "{c:?}");
+    assert!(d.gap.noise_floor.parameters.release_jitter < 0.009);
+    // Kept, the floor stays too high, and the advice says what that hides.
+    let mut keep = DiagnosisConfig::default();
+    keep.noise.follow_the_log = false;
+    let k = diagnose_truth(hand_jitter(0.005), (40, 0), 2, &keep);
+    assert_eq!(k.verdict, Verdict::None, "{}", report_text(&k));
     assert!(
-        d.advice
+        k.advice
             .iter()
             .any(|a| a.contains("effects smaller than the noise it assumes")),
         "{:?}",
-        d.advice
+        k.advice
     );
 }
 
@@ -801,6 +827,7 @@ fn the_configured_jitter_is_not_rejected_when_it_is_the_hand_s() {
             "{c:?}"
         );
         assert!(!d.advice.iter().any(|a| a.contains("noise.release_jitter")));
+        assert!(d.jitter_overridden.is_none());
     }
 }
 
@@ -1223,6 +1250,7 @@ fn figures_missing(d: &Diagnosis) -> Vec<String> {
             || p.ends_with("landing_shift_interval")
             // `null`: nothing held back; no gap above the noise to share.
             || p.ends_with("held_back")
+            || p.ends_with("jitter_overridden")
             || p.ends_with("gap_share")
             || p == ".explained.share")
     });

@@ -100,6 +100,12 @@ pub struct NoisePrior {
     pub release_position_noise: f64,
     /// A release observation's velocity noise per coordinate \[m/s\]. Default: 0.02.
     pub release_velocity_noise: f64,
+    /// When the log contradicts the configured `release_jitter` (the jitter check rejects it:
+    /// [`JitterCheck::rejects_configured`]), reach the verdict under the jitter the log fits,
+    /// and say so ([`Diagnosis::jitter_overridden`]); `false` keeps the configured jitter
+    /// whatever the log says. Default: `true` (a hand unlike the paper's is then not diagnosed
+    /// under the paper's jitter).
+    pub follow_the_log: bool,
 }
 
 impl Default for NoisePrior {
@@ -109,6 +115,7 @@ impl Default for NoisePrior {
             measurement_noise: 0.01,
             release_position_noise: 0.002,
             release_velocity_noise: 0.02,
+            follow_the_log: true,
         }
     }
 }
@@ -491,6 +498,10 @@ pub struct GapShare {
     pub throws: usize,
     /// The user's model's held-out RMS above the noise \[m\] (0 when at or below it).
     pub gap_rms: f64,
+    /// Its mean square's excess over the noise's in standard deviations of the mean square
+    /// under the noise: below about 2 the gap's size is within the noise's own scatter, and
+    /// `share` is uncertain (the report says so).
+    pub gap_size_sigmas: f64,
     /// Its mean square's excess over the noise's, in standard deviations under the noise.
     pub gap_sigmas: f64,
     /// The share of that gap the verdict's model explains, `1 − remainder² / gap²` in `[0, 1]`
@@ -545,10 +556,6 @@ pub struct Structure {
 pub struct Diagnosis {
     /// The conclusion.
     pub verdict: Verdict,
-    /// The rule that decided it, a name of [`DECISION_RULES`] (`""` in diagnoses written
-    /// before it was added).
-    #[serde(default)]
-    pub verdict_rule: String,
     /// The candidates, best first.
     pub effects: Vec<CandidateResult>,
     /// With `confounded`: the names explaining the log as well as the best (the best first).
@@ -591,6 +598,10 @@ pub struct Diagnosis {
     /// included (`gap.throws` counts the throws fitted): which log this diagnosis is of.
     #[serde(default)]
     pub records: usize,
+    /// The rule that decided it, a name of [`DECISION_RULES`] (`""` in diagnoses written
+    /// before it was added).
+    #[serde(default)]
+    pub verdict_rule: String,
     /// How much of the gap above the noise the verdict's model explains and what it leaves
     /// (the user's model's figures with `none`); `None` in diagnoses written before it was
     /// added.
@@ -600,6 +611,12 @@ pub struct Diagnosis {
     /// the user's model's), and why; `None` otherwise.
     #[serde(default)]
     pub held_back: Option<HeldBack>,
+    /// When the log contradicted the configured jitter ([`NoisePrior::follow_the_log`]): the
+    /// jitter check against the configured jitter. Everything else in this diagnosis is then
+    /// reached under the jitter the log fits (its `release_jitter`, also in
+    /// `gap.noise_floor.parameters`); `None` when the configured jitter stood.
+    #[serde(default)]
+    pub jitter_overridden: Option<JitterCheck>,
 }
 
 impl Diagnosis {

@@ -35,7 +35,7 @@ pub(super) use decide::VERDICT_RULES;
 pub(super) use prepare::{moving_joints, prepare};
 
 use super::scoring::Context;
-use super::{Diagnosis, DiagnosisConfig, report};
+use super::{Diagnosis, DiagnosisConfig, JitterCheck, report};
 use crate::error::Error;
 use crate::progress::Progress;
 
@@ -49,6 +49,34 @@ pub fn diagnose(
     config: &DiagnosisConfig,
 ) -> Result<Diagnosis, Error> {
     config.validate()?;
+    let d = diagnose_under(log, test, model, config, None)?;
+    // Decide under the noise the log supports: a configured jitter the log contradicts is
+    // replaced by the one it fits, and the diagnosis run again under it (once).
+    let contradicted = d
+        .gap
+        .noise_floor
+        .jitter_check
+        .filter(|c| config.noise.follow_the_log && c.rejects_configured());
+    let Some(check) = contradicted else {
+        return Ok(d);
+    };
+    let mut under = config.clone();
+    under.noise.release_jitter = Some(check.release_jitter.clamp(MIN_CONFIGURED_JITTER, 0.2));
+    diagnose_under(log, test, model, &under, Some(check))
+}
+
+/// The least jitter a configuration may give \[s\] (`DiagnosisConfig::validate`).
+const MIN_CONFIGURED_JITTER: f64 = 5e-4;
+
+/// [`diagnose`] under `config` as given (no second run); `overridden`: the check of the
+/// configured jitter that `config`'s replaced.
+fn diagnose_under(
+    log: &ThrowLog,
+    test: Option<&ThrowLog>,
+    model: &ForwardModel,
+    config: &DiagnosisConfig,
+    overridden: Option<JitterCheck>,
+) -> Result<Diagnosis, Error> {
     let records = log.len();
     // Identical records are one throw logged twice, not a repeat: left out, and said. A long
     // log is diagnosed on `max_throws` of its throws: the cost stays bounded.
@@ -107,6 +135,7 @@ pub fn diagnose(
         records,
         held_back: decision.held_back.take(),
         explained: Some(decision.explained.clone()),
+        jitter_overridden: overridden,
     };
     d.advice = report::advice(&d, groups.len());
     Ok(d)

@@ -130,6 +130,20 @@ pub(crate) fn advice(d: &Diagnosis, repeat_groups: usize) -> Vec<String> {
     if let Some(a) = jitter_advice(d) {
         out.push(a);
     }
+    if let Some(c) = &d.jitter_overridden {
+        out.push(format!(
+            "The configured hand jitter ({:.1} ms) does not fit the log: what the model leaves \
+             scatters as an opening jitter of {:.1}{} ms would (likelihood ratio {:.0}), and \
+             everything above is reached under that jitter. Measure the hand's opening time \
+             (the paper timed 50 openings) and set `noise.release_jitter` to it, or to null to \
+             have it estimated; `noise.follow_the_log: false` keeps the configured jitter \
+             whatever the log says.",
+            1e3 * c.configured,
+            1e3 * c.release_jitter,
+            plus_minus(c.standard_error, 1e3, 1),
+            c.likelihood_ratio
+        ));
+    }
     if let Some(a) = narrow_flights(d) {
         out.push(a);
     }
@@ -201,6 +215,10 @@ fn remainder_advice(d: &Diagnosis) -> Option<String> {
     ))
 }
 
+/// A gap whose size lies within this many standard deviations of the noise's own scatter has an
+/// uncertain share, and the report says so.
+const UNCERTAIN_SIZE_SIGMAS: f64 = 2.0;
+
 /// The verdict's share of the gap, for the report.
 fn how_much(d: &Diagnosis, e: &GapShare) -> String {
     let on = if d.tested_on_separate_log {
@@ -223,12 +241,20 @@ fn how_much(d: &Diagnosis, e: &GapShare) -> String {
     let best = d.effects.first().map_or("?", |c| c.name.as_str());
     let part = match (named, e.share) {
         (true, Some(x)) => format!(
-            "; {best} explains {:.0} % of it{} and leaves {:.3} m RMS above the noise ({:+.1} σ)",
+            "; {best} explains {:.0} % of it{}{} and leaves {:.3} m RMS above the noise ({:+.1} σ)",
             100.0 * x,
             e.excess_share.map_or(String::new(), |y| format!(
                 " ({:.0} % of its χ² above the noise)",
                 100.0 * y
             )),
+            if e.gap_size_sigmas < UNCERTAIN_SIZE_SIGMAS {
+                format!(
+                    " — a share of a size within the noise's own scatter ({:+.1} σ), uncertain",
+                    e.gap_size_sigmas
+                )
+            } else {
+                String::new()
+            },
             e.remainder_rms,
             e.remainder_sigmas
         ),
@@ -474,6 +500,16 @@ pub fn text(d: &Diagnosis) -> String {
             1e3 * c.release_jitter,
             plus_minus(c.standard_error, 1e3, 1),
             1e3 * c.configured,
+            c.likelihood_ratio
+        );
+    }
+    if let Some(c) = &d.jitter_overridden {
+        s += &format!(
+            "  The configured hand jitter ({:.1} ms) does not fit the log, which fits {:.1}{} ms \
+             (likelihood ratio {:.0}):\n  the diagnosis is reached under the jitter the log fits.\n",
+            1e3 * c.configured,
+            1e3 * c.release_jitter,
+            plus_minus(c.standard_error, 1e3, 1),
             c.likelihood_ratio
         );
     }

@@ -157,9 +157,9 @@ pub const DECISION_RULES: &[DecisionRule] = &[
               close to the catalogue's but not exact leaves a little more too, and is still \
               the effect",
         measured: "the physics robot (blind seeds, 17 throws) with the noise a user measured: \
-                   effects named right 36 → 57 %, `none` on the noise 45 → 80 %, but confident \
-                   wrong names 14 → 28 % and outside effects unexplained 52 → 20 %; out of the \
-                   box 71 → 72 % right. The formula testbed's crosswind, 20/20 unexplained \
+                   effects named right 36 → 56 %, `none` on the noise 45 → 80 %, but confident \
+                   wrong names 14 → 30 % and outside effects unexplained 52 → 20 %; out of the \
+                   box 71 → 71 % right. The formula testbed's crosswind, 20/20 unexplained \
                    before, is named for the 68-100 % of its size a camera offset and a slip \
                    explain, leaving 11-36 σ, which the advice says",
     },
@@ -207,8 +207,8 @@ pub const DECISION_RULES: &[DecisionRule] = &[
                rivals it",
         why: "what is left",
         measured: "the true effect named in 19-20 of 20 runs at 40 throws on the formula testbed; \
-                   on the physics robot (blind seeds, 17 throws) 72 % of the effects out of the \
-                   box, 57 % with the noise measured (crates/sim2real/README.md)",
+                   on the physics robot (blind seeds, 17 throws) 71 % of the effects out of the \
+                   box, 56 % with the noise measured (crates/sim2real/README.md)",
     },
 ];
 

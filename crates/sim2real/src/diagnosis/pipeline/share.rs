@@ -32,6 +32,7 @@ impl Energies {
         GapShare {
             throws: self.baseline.throws,
             gap_rms: self.baseline.rms(),
+            gap_size_sigmas: self.baseline.sigmas,
             gap_sigmas: sigmas[0],
             share: match judged {
                 Some(_) => left.share_of(&self.baseline),
