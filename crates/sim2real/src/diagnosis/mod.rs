@@ -45,6 +45,10 @@ pub use report::text as report_text;
 pub use rules::{DECISION_RULES, DECISION_RULES_HEADER, DecisionRule};
 pub use workspace::{FeatureDependence, ResidualPoint};
 
+/// The range a configured jitter must lie in \[s\]: below half a millisecond the jitter moves no
+/// landing measurably.
+pub(crate) const CONFIGURED_JITTER: (f64, f64) = (5e-4, 0.2);
+
 /// The fewest throws a diagnosis accepts.
 pub const MIN_THROWS: usize = 8;
 
@@ -233,7 +237,7 @@ impl DiagnosisConfig {
             crate::error::check_range(
                 "noise.release_jitter",
                 j,
-                (5e-4, 0.2),
+                CONFIGURED_JITTER,
                 "must be in [0.0005, 0.2] s: for a hand that opens very precisely give 0.0005, \
                  or null to estimate the jitter from the log",
             )?;

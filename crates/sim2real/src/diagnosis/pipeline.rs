@@ -35,7 +35,7 @@ pub(super) use decide::VERDICT_RULES;
 pub(super) use prepare::{moving_joints, prepare};
 
 use super::scoring::Context;
-use super::{Diagnosis, DiagnosisConfig, JitterCheck, report};
+use super::{CONFIGURED_JITTER, Diagnosis, DiagnosisConfig, JitterCheck, report};
 use crate::error::Error;
 use crate::progress::Progress;
 
@@ -61,12 +61,10 @@ pub fn diagnose(
         return Ok(d);
     };
     let mut under = config.clone();
-    under.noise.release_jitter = Some(check.release_jitter.clamp(MIN_CONFIGURED_JITTER, 0.2));
+    let (lo, hi) = CONFIGURED_JITTER;
+    under.noise.release_jitter = Some(check.release_jitter.clamp(lo, hi));
     diagnose_under(log, test, model, &under, Some(check))
 }
-
-/// The least jitter a configuration may give \[s\] (`DiagnosisConfig::validate`).
-const MIN_CONFIGURED_JITTER: f64 = 5e-4;
 
 /// [`diagnose`] under `config` as given (no second run); `overridden`: the check of the
 /// configured jitter that `config`'s replaced.

@@ -121,7 +121,7 @@ pub(super) struct Decision {
     pub(super) jitter_check: Option<JitterCheck>,
     /// How much of the gap the judged model explains.
     pub(super) explained: GapShare,
-    /// The best candidate, when it beat the user's model by the likelihood only.
+    /// The named model, when its held-out RMS is not below the user's model's (not recommended).
     pub(super) held_back: Option<HeldBack>,
 }
 
