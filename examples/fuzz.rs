@@ -363,7 +363,13 @@ fn check_diagnose(input: &[u8], fx: &Fixture) -> Result<bool, String> {
         !(p.starts_with(".chain.")
             || p.ends_with("test_excess_sigmas")
             || p.ends_with("jitter_check")
-            || p.ends_with("landing_shift_interval"))
+            || p.ends_with("landing_shift_interval")
+            // `null`: nothing held back, the configured jitter stood, no gap to share.
+            || p.ends_with("held_back")
+            || p.ends_with("jitter_overridden")
+            || p.ends_with("gap_share")
+            || p == ".explained.share"
+            || p == ".explained.excess_share")
     });
     ensure(
         missing.is_empty(),

@@ -1252,7 +1252,8 @@ fn figures_missing(d: &Diagnosis) -> Vec<String> {
             || p.ends_with("held_back")
             || p.ends_with("jitter_overridden")
             || p.ends_with("gap_share")
-            || p == ".explained.share")
+            || p == ".explained.share"
+            || p == ".explained.excess_share")
     });
     out
 }
