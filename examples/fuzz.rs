@@ -319,28 +319,10 @@ fn ensure(ok: bool, what: &str) -> Result<(), String> {
     if ok { Ok(()) } else { Err(what.to_owned()) }
 }
 
-/// The paths of `v`'s nulls (serde_json writes a non-finite number as `null`).
-fn nulls(v: &serde_json::Value, path: &str, out: &mut Vec<String>) {
-    match v {
-        serde_json::Value::Null => out.push(path.to_string()),
-        serde_json::Value::Array(a) => {
-            for (i, x) in a.iter().enumerate() {
-                nulls(x, &format!("{path}[{i}]"), out);
-            }
-        }
-        serde_json::Value::Object(o) => {
-            for (k, x) in o {
-                nulls(x, &format!("{path}.{k}"), out);
-            }
-        }
-        _ => {}
-    }
-}
-
 /// A hostile diagnosis: the input's first line is a `DiagnosisConfig`, the rest a throw log of
 /// the shipped robot. A diagnosis must be a typed error or hold only finite figures (no `null`
-/// but the documented absences: no observations, no test log, no jitter to check, no size
-/// interval), with a report that prints none.
+/// but the documented absences: `Diagnosis::missing_figures` is empty), with a report that
+/// prints none.
 fn check_diagnose(input: &[u8], fx: &Fixture) -> Result<bool, String> {
     let cut = input
         .iter()
@@ -356,21 +338,7 @@ fn check_diagnose(input: &[u8], fx: &Fixture) -> Result<bool, String> {
     let Ok(d) = sim2real::diagnose(&log, None, &fx.forward, &config) else {
         return Ok(false);
     };
-    let mut missing = Vec::new();
-    let value = serde_json::to_value(&d).map_err(|e| format!("to_value: {e}"))?;
-    nulls(&value, "", &mut missing);
-    missing.retain(|p| {
-        !(p.starts_with(".chain.")
-            || p.ends_with("test_excess_sigmas")
-            || p.ends_with("jitter_check")
-            || p.ends_with("landing_shift_interval")
-            // `null`: nothing held back, the configured jitter stood, no gap to share.
-            || p.ends_with("held_back")
-            || p.ends_with("jitter_overridden")
-            || p.ends_with("gap_share")
-            || p == ".explained.share"
-            || p == ".explained.excess_share")
-    });
+    let missing = d.missing_figures();
     ensure(
         missing.is_empty(),
         &format!("diagnose: non-finite {missing:?}"),

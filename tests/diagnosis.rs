@@ -1219,45 +1219,6 @@ fn the_docs_list_every_decision_rule() {
     assert!(sim2real::DECISION_RULES.len() >= 10);
 }
 
-/// Every number of a diagnosis's JSON, with its path: none may be missing as `null` where the
-/// report has a figure (serde_json writes a non-finite f64 as `null`).
-fn nulls(v: &serde_json::Value, path: &str, out: &mut Vec<String>) {
-    match v {
-        serde_json::Value::Null => out.push(path.to_string()),
-        serde_json::Value::Array(a) => {
-            for (i, x) in a.iter().enumerate() {
-                nulls(x, &format!("{path}[{i}]"), out);
-            }
-        }
-        serde_json::Value::Object(o) => {
-            for (k, x) in o {
-                nulls(x, &format!("{path}.{k}"), out);
-            }
-        }
-        _ => {}
-    }
-}
-
-/// The nulls of `d`'s JSON that are not a documented absence (no observations in the log, no
-/// test log, no jitter configured to check, no size interval).
-fn figures_missing(d: &Diagnosis) -> Vec<String> {
-    let mut out = Vec::new();
-    nulls(&serde_json::to_value(d).unwrap(), "", &mut out);
-    out.retain(|p| {
-        !(p.starts_with(".chain.")
-            || p.ends_with("test_excess_sigmas")
-            || p.ends_with("jitter_check")
-            || p.ends_with("landing_shift_interval")
-            // `null`: nothing held back; no gap above the noise to share.
-            || p.ends_with("held_back")
-            || p.ends_with("jitter_overridden")
-            || p.ends_with("gap_share")
-            || p == ".explained.share"
-            || p == ".explained.excess_share")
-    });
-    out
-}
-
 #[test]
 fn a_log_of_one_throw_repeated_or_with_a_wild_landing_has_no_infinite_figure() {
     // Ten throws of one configuration, landing 1 cm apart: the jitter's direction is the same
@@ -1299,7 +1260,11 @@ fn a_log_of_one_throw_repeated_or_with_a_wild_landing_has_no_infinite_figure() {
         ("repeats landing alike", &alike),
     ] {
         let d = diagnose(l, None, &paper_model(), &DiagnosisConfig::default()).unwrap();
-        assert_eq!(figures_missing(&d), Vec::<String>::new(), "{what}");
+        assert_eq!(d.missing_figures(), Vec::<String>::new(), "{what}");
+        // A non-finite figure is caught (serde writes it as `null`).
+        let mut broken = d.clone();
+        broken.noise_floor = f64::NAN;
+        assert_eq!(broken.missing_figures(), [".noise_floor"], "{what}");
         let text = report_text(&d);
         assert!(
             !text.contains("inf") && !text.contains("NaN"),

@@ -652,6 +652,31 @@ impl Diagnosis {
         }
     }
 
+    /// The JSON paths (`.effects[3].gap_share`) of this diagnosis's `null`s that are not a
+    /// documented absence: none unless a figure came out non-finite (serde writes a NaN or an
+    /// infinity as `null`). Documented absences: no observations in the log (`chain`), no test
+    /// log, no jitter configured to check, no size interval, nothing held back, the configured
+    /// jitter stood, no gap above the noise to share (`docs/diagnosis.md`).
+    pub fn missing_figures(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        match serde_json::to_value(self) {
+            Ok(v) => nulls(&v, "", &mut out),
+            Err(e) => out.push(format!("(not serialisable: {e})")),
+        }
+        out.retain(|p| {
+            !(p.starts_with(".chain.")
+                || p.ends_with("test_excess_sigmas")
+                || p.ends_with("jitter_check")
+                || p.ends_with("landing_shift_interval")
+                || p.ends_with("held_back")
+                || p.ends_with("jitter_overridden")
+                || p.ends_with("gap_share")
+                || p == ".explained.share"
+                || p == ".explained.excess_share")
+        });
+        out
+    }
+
     /// The noise the candidates were fitted under (the floor's jitter, the isotropic noise the
     /// best model leaves): what [`refit_effects`] takes to refit the recommended effects as this
     /// diagnosis fitted them.
@@ -661,6 +686,24 @@ impl Diagnosis {
             release_jitter: floor.parameters.release_jitter,
             isotropic: floor.best_model_isotropic,
         }
+    }
+}
+
+/// Every `null` in `v`, by its path from `path`.
+fn nulls(v: &serde_json::Value, path: &str, out: &mut Vec<String>) {
+    match v {
+        serde_json::Value::Null => out.push(path.to_string()),
+        serde_json::Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                nulls(x, &format!("{path}[{i}]"), out);
+            }
+        }
+        serde_json::Value::Object(o) => {
+            for (k, x) in o {
+                nulls(x, &format!("{path}.{k}"), out);
+            }
+        }
+        _ => {}
     }
 }
 
